@@ -1,0 +1,12 @@
+# Every cmd_*.cpp registers one subcommand; link the libraries of the modules that exist.
+file(GLOB POISE_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
+add_executable(poise main.cpp ${POISE_COMMAND_SOURCES})
+target_link_libraries(poise PRIVATE poise_warnings CLI11::CLI11)
+foreach(module IN LISTS POISE_MODULES)
+  if(TARGET poise_${module})
+    target_link_libraries(poise PRIVATE poise_${module})
+  endif()
+  if(TARGET poise_${module}_io)
+    target_link_libraries(poise PRIVATE poise_${module}_io)
+  endif()
+endforeach()
