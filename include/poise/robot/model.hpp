@@ -1,0 +1,89 @@
+// The humanoid model: an immutable wrapper around a MuJoCo mjModel with the named sites the
+// controller needs. Conventions (MuJoCo 2.2.2):
+//   q = qpos, nq = 7 + n: base position (world), base quaternion (w, x, y, z), joint angles.
+//   v = qvel, nv = 6 + n: base linear velocity in the WORLD frame, base angular velocity in the
+//   BODY (pelvis) frame, then joint velocities. Actuated joints are v[6:nv], in actuator order
+//   (load() checks that actuator i drives dof 6 + i).
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <Eigen/Core>
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace poise::robot {
+
+// Names of the sites the controller uses; change them to load another MJCF/URDF model.
+struct SiteMap {
+  std::string left_sole = "left_sole";  // sole centre on the bottom face, z up, x forward
+  std::string right_sole = "right_sole";
+  std::string right_hand = "right_hand";
+  std::string left_hand = "left_hand";
+  std::string torso = "torso";
+  std::string head = "head";
+};
+
+enum class Site { kLeftSole, kRightSole, kRightHand, kLeftHand, kTorso, kHead };
+inline constexpr int kSiteCount = 6;
+inline constexpr std::array<Site, kSiteCount> kAllSites = {Site::kLeftSole,  Site::kRightSole,
+                                                           Site::kRightHand, Site::kLeftHand,
+                                                           Site::kTorso,     Site::kHead};
+// "left_sole", "right_sole", ... (the role, not the model's site name).
+const char* site_role_name(Site site);
+
+struct MjModelDeleter {
+  void operator()(mjModel* m) const;
+};
+
+class Model {
+ public:
+  // Loads an MJCF (or URDF) file. Throws std::runtime_error naming the file (load error, missing
+  // site, missing sole geom, root not a free joint, actuator order != dof order).
+  static Model load(const std::string& path, const SiteMap& sites = {});
+
+  const mjModel* mj() const { return mj_.get(); }
+  const std::string& path() const { return path_; }
+  int nq() const { return mj_->nq; }
+  int nv() const { return mj_->nv; }
+  int num_actuated() const { return mj_->nv - 6; }  // == mj()->nu
+  double mass() const { return mass_; }
+  Eigen::Vector3d gravity() const;  // world frame, m/s^2 (0, 0, -9.81)
+  double timestep() const { return mj_->opt.timestep; }
+
+  int site_id(Site site) const { return site_ids_[static_cast<int>(site)]; }
+  int site_id(const std::string& name) const;  // throws std::invalid_argument if unknown
+  const std::string& site_name(Site site) const;
+  const SiteMap& site_map() const { return sites_; }
+
+  int root_body_id() const { return root_body_; }  // the pelvis (free-joint body)
+  int sole_body_id(Site sole) const;               // body carrying the sole site
+  int sole_geom_id(Site sole) const;               // the box geom whose bottom face is the sole
+
+  // Actuated joints, size num_actuated(), index i <-> v[6 + i] <-> ctrl[i].
+  const Eigen::VectorXd& q_min() const { return q_min_; }
+  const Eigen::VectorXd& q_max() const { return q_max_; }
+  const Eigen::VectorXd& tau_max() const { return tau_max_; }  // symmetric: |tau| <= tau_max
+  const std::vector<std::string>& actuated_joint_names() const { return joint_names_; }
+  int actuated_index(const std::string& joint_name) const;  // throws if unknown
+
+  Eigen::VectorXd keyframe(const std::string& name) const;  // qpos; throws if absent
+  Eigen::Vector2d sole_half_size() const { return sole_half_size_; }  // (x, y) half extents
+
+ private:
+  Model() = default;
+  std::shared_ptr<mjModel> mj_;  // shared so that Model is cheap to copy; never modified
+  std::string path_;
+  SiteMap sites_;
+  std::array<int, kSiteCount> site_ids_{};
+  std::array<int, 2> sole_geoms_{};
+  int root_body_ = -1;
+  double mass_ = 0.0;
+  Eigen::VectorXd q_min_, q_max_, tau_max_;
+  std::vector<std::string> joint_names_;
+  Eigen::Vector2d sole_half_size_ = Eigen::Vector2d::Zero();
+};
+
+}  // namespace poise::robot

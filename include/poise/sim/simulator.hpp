@@ -1,0 +1,122 @@
+// The closed-loop substrate: the "real" robot. Owns its own mjData (never the controller's).
+//   Physics mode: mj_step substeps with ctrl = tau (clamped to the torque limits).
+//   Ideal mode: the paper's perfect-model simulation, integrating the controller's v̇ exactly.
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <Eigen/Core>
+#include <array>
+#include <string>
+
+#include "poise/robot/model.hpp"
+
+namespace poise::sim {
+
+enum class Mode { kPhysics, kIdeal };
+
+struct SimConfig {
+  Mode mode = Mode::kPhysics;
+  double control_period = 0.005;  // s; physics substeps = control_period / model timestep
+  double fall_height = 0.4;       // m; the pelvis (root body) origin below this height = a fall
+  std::string start_keyframe = "half_sitting";
+  // Ideal mode: after integrating, project v so that the held soles have exactly zero velocity
+  // (same KKT as a push with zero impulse); removes the O(dt) drift of the discrete integration.
+  bool ideal_hold_contacts = true;
+};
+
+// Which soles are held (in support). Used by ideal mode and by pushes.
+struct ContactSet {
+  bool left = true;
+  bool right = true;
+};
+
+struct FallState {
+  bool fell = false;
+  double time = 0.0;   // s, first tick at which the fall was seen
+  std::string reason;  // "pelvis below 0.4 m", "link <body name> touched the floor"
+};
+
+// Contact wrench summary of one sole against the floor (physics mode; zero in ideal mode).
+struct SoleContact {
+  bool in_contact = false;
+  int num_points = 0;
+  Eigen::Vector3d force_world = Eigen::Vector3d::Zero();  // total force ON the foot, world frame
+  Eigen::Vector3d cop_world = Eigen::Vector3d::Zero();    // CoP on the floor plane (valid if f_z>0)
+};
+
+class Simulator {
+ public:
+  // Copies the (cheap, shared) model; starts at config.start_keyframe with v = 0.
+  // Throws std::invalid_argument if the control period is not a positive multiple of the
+  // model timestep (physics mode) or the keyframe does not exist.
+  Simulator(const robot::Model& model, const SimConfig& config = {});
+  ~Simulator();
+  Simulator(const Simulator&) = delete;
+  Simulator& operator=(const Simulator&) = delete;
+
+  void reset(const Eigen::VectorXd& q, const Eigen::VectorXd& v, double time = 0.0);
+
+  double time() const { return time_; }
+  const Eigen::VectorXd& q() const { return q_; }
+  const Eigen::VectorXd& v() const { return v_; }
+  const robot::Model& model() const { return model_; }
+  const SimConfig& config() const { return config_; }
+  int substeps() const { return substeps_; }
+
+  // Advances one control period. tau: num_actuated torques (physics mode), qdd: nv
+  // accelerations (ideal mode); the unused one may be empty. No heap allocation.
+  // Ideal: v⁺ = v + qdd·dt, q⁺ = mj_integratePos(q, v⁺, dt) (semi-implicit Euler), then the
+  // optional projection onto held-sole velocities = 0.
+  void step(const Eigen::VectorXd& tau, const Eigen::VectorXd& qdd, const ContactSet& contacts);
+
+  // Push (paper eq. 23-24): impulse (N·s, world frame) at a site; velocities jump, held soles
+  // keep zero velocity: [H, -Jcᵀ; Jc, 0][Δv; r_c] = [Jdᵀ r_d; -Jc v⁻].
+  void apply_impulse(robot::Site site, const Eigen::Vector3d& impulse_world,
+                     const ContactSet& contacts);
+
+  FallState fall() const { return fall_; }
+
+  // Torques actually applied in the last step (after clamping) and how many were clamped.
+  const Eigen::VectorXd& applied_torque() const { return tau_applied_; }
+  int clamped_count() const { return clamped_count_; }
+  double max_clamp_excess() const { return max_clamp_excess_; }  // N·m over the limit, last step
+  long total_clamped_ticks() const { return total_clamped_ticks_; }
+
+  // Contact summary per sole from the last physics substep.
+  const SoleContact& sole_contact(robot::Site sole) const;
+
+  // Positions from the simulator's data at the current state (for logs).
+  Eigen::Vector3d com() const;
+  Eigen::Vector3d site_position(robot::Site site) const;
+  Eigen::Vector3d total_linear_momentum() const;  // Σ m_i ċ_i, world frame, at the current (q, v)
+
+  const mjData* mj() const { return d_; }  // for the renderer; state = (q(), v())
+
+ private:
+  void sync_to_mj();
+  void refresh_positions();  // kinematics + CoM at the current q
+  void update_contacts_and_fall();
+  void check_pelvis_height();
+  void project_held_contacts(const ContactSet& contacts, const Eigen::VectorXd* J_impulse);
+  void record_fall(const std::string& reason);
+
+  robot::Model model_;
+  SimConfig config_;
+  mjData* d_ = nullptr;
+  int substeps_ = 1;
+  double time_ = 0.0;
+  Eigen::VectorXd q_, v_;
+  Eigen::VectorXd tau_applied_;
+  int clamped_count_ = 0;
+  double max_clamp_excess_ = 0.0;
+  long total_clamped_ticks_ = 0;
+  FallState fall_;
+  std::array<SoleContact, 2> soles_;
+  // Scratch for the KKT solve of pushes / projections (sized once).
+  Eigen::MatrixXd H_, kkt_, Jc_;
+  Eigen::VectorXd rhs_, sol_;
+  Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor> jacp_, jacr_;
+};
+
+}  // namespace poise::sim
