@@ -1,0 +1,4 @@
+# Scenario files: YAML -> plain structs (no dependency on the controller or the simulator).
+add_library(poise_scenario scenario.cpp)
+target_include_directories(poise_scenario PUBLIC ${CMAKE_SOURCE_DIR}/include)
+target_link_libraries(poise_scenario PUBLIC Eigen3::Eigen PRIVATE yaml-cpp poise_warnings)

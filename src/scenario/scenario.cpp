@@ -1,0 +1,474 @@
+#include "poise/scenario/scenario.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <variant>
+
+namespace poise::scenario {
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// Names
+
+struct SiteSpelling {
+  SiteName site;
+  const char* text;
+};
+constexpr SiteSpelling kSiteSpellings[] = {
+    {SiteName::kLeftSole, "left_sole"},   {SiteName::kRightSole, "right_sole"},
+    {SiteName::kRightHand, "right_hand"}, {SiteName::kLeftHand, "left_hand"},
+    {SiteName::kTorso, "torso"},          {SiteName::kHead, "head"},
+};
+
+// ---------------------------------------------------------------------------------------------
+// Controller keys: the one table of valid `controller:` keys, their types, ranges and meanings.
+
+enum class Range { kAny, kPositive, kNonNegative };
+
+using BoolField = std::optional<bool> ControllerOverrides::*;
+using IntField = std::optional<int> ControllerOverrides::*;
+using NumberField = std::optional<double> ControllerOverrides::*;
+
+struct ControllerKeySpec {
+  const char* name;
+  std::variant<BoolField, IntField, NumberField> field;
+  Range range;
+  const char* meaning;
+};
+
+const std::vector<ControllerKeySpec>& controller_key_specs() {
+  using C = ControllerOverrides;
+  static const std::vector<ControllerKeySpec> specs = {
+      {"capturability", &C::capturability, Range::kAny,
+       "terminal capturability constraint (level 3) on/off"},
+      {"preview_intervals", &C::preview_intervals, Range::kPositive,
+       "number N of preview intervals"},
+      {"preview_interval", &C::preview_interval, Range::kPositive,
+       "duration T of one preview interval, s"},
+      {"step_duration", &C::step_duration, Range::kPositive,
+       "one step: single support + transitional double support, s"},
+      {"tds_duration", &C::tds_duration, Range::kNonNegative,
+       "transitional double support at the end of each step, s"},
+      {"initial_double_support", &C::initial_double_support, Range::kNonNegative,
+       "double support before the first step, s"},
+      {"step_height", &C::step_height, Range::kPositive, "swing foot apex height, m"},
+      {"com_height", &C::com_height, Range::kPositive,
+       "CoM height of the point-mass model and of the CoM height task, m"},
+      {"hand_kp", &C::hand_kp, Range::kNonNegative,
+       "hand position stiffness, 1/s^2 (damping critical)"},
+      {"posture_kp", &C::posture_kp, Range::kNonNegative,
+       "joint posture stiffness, 1/s^2 (damping critical)"},
+      {"torso_kp", &C::torso_kp, Range::kNonNegative, "torso orientation stiffness, 1/s^2"},
+      {"swing_kp", &C::swing_kp, Range::kNonNegative, "swing foot orientation stiffness, 1/s^2"},
+      {"com_height_kp", &C::com_height_kp, Range::kNonNegative, "CoM height stiffness, 1/s^2"},
+      {"hand_weight", &C::hand_weight, Range::kNonNegative, "weight of the hand objective"},
+      {"posture_weight", &C::posture_weight, Range::kNonNegative,
+       "weight of the joint posture objective"},
+      {"swing_jerk_weight", &C::swing_jerk_weight, Range::kNonNegative,
+       "weight of the swing foot jerk objective"},
+      {"cop_centering_weight", &C::cop_centering_weight, Range::kNonNegative,
+       "weight of the CoP centring objective"},
+      {"cop_velocity_weight", &C::cop_velocity_weight, Range::kNonNegative,
+       "weight of the CoP velocity objective"},
+      {"max_iterations", &C::max_iterations, Range::kPositive,
+       "solver cap on active-set changes per solve"},
+  };
+  return specs;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Error reporting: "<origin>:<line>: <field>: expected <what>, got <value>"
+
+class Reader {
+ public:
+  explicit Reader(std::string origin) : origin_(std::move(origin)) {}
+
+  [[noreturn]] void fail(const YAML::Node& at, const std::string& field,
+                         const std::string& message) const {
+    std::ostringstream out;
+    out << origin_;
+    const YAML::Mark mark = at.IsDefined() ? at.Mark() : YAML::Mark::null_mark();
+    if (mark.line >= 0)
+      out << ":" << mark.line + 1;
+    out << ": " << (field.empty() ? std::string("(top level)") : field) << ": " << message;
+    throw std::invalid_argument(out.str());
+  }
+
+  [[noreturn]] void expected(const YAML::Node& at, const std::string& field,
+                             const std::string& what) const {
+    fail(at, field, "expected " + what + ", got " + describe(at));
+  }
+
+  static std::string describe(const YAML::Node& node) {
+    if (!node.IsDefined())
+      return "nothing";
+    switch (node.Type()) {
+      case YAML::NodeType::Null:
+        return "an empty value";
+      case YAML::NodeType::Scalar:
+        return "'" + node.Scalar() + "'";
+      case YAML::NodeType::Sequence:
+        return "a list of " + std::to_string(node.size()) + " item(s)";
+      case YAML::NodeType::Map:
+        return "a map";
+      default:
+        return "an undefined value";
+    }
+  }
+
+  // Every key of the map must be one of `valid`.
+  void check_keys(const YAML::Node& map, const std::string& field,
+                  const std::vector<std::string>& valid) const {
+    if (!map.IsMap())
+      expected(map, field, "a map with keys " + join(valid));
+    for (const auto& entry : map) {
+      const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : "?";
+      if (std::find(valid.begin(), valid.end(), key) == valid.end()) {
+        fail(entry.first, join_field(field, key),
+             "unknown key '" + key + "'; valid keys: " + join(valid));
+      }
+    }
+  }
+
+  double number(const YAML::Node& node, const std::string& field, Range range,
+                const std::string& unit) const {
+    const std::string what = range_text(range) + unit;
+    if (!node.IsScalar())
+      expected(node, field, what);
+    double value = 0.0;
+    if (!YAML::convert<double>::decode(node, value) || !std::isfinite(value)) {
+      expected(node, field, what);
+    }
+    if ((range == Range::kPositive && !(value > 0.0)) ||
+        (range == Range::kNonNegative && !(value >= 0.0))) {
+      expected(node, field, what);
+    }
+    return value;
+  }
+
+  int integer(const YAML::Node& node, const std::string& field, Range range) const {
+    const std::string what = range_text(range) + "integer";
+    if (!node.IsScalar())
+      expected(node, field, what);
+    long long value = 0;
+    if (!YAML::convert<long long>::decode(node, value))
+      expected(node, field, what);
+    if (value > 1000000 || value < -1000000)
+      expected(node, field, what + " of sane size");
+    if ((range == Range::kPositive && value <= 0) || (range == Range::kNonNegative && value < 0)) {
+      expected(node, field, what);
+    }
+    return static_cast<int>(value);
+  }
+
+  bool boolean(const YAML::Node& node, const std::string& field) const {
+    bool value = false;
+    if (!node.IsScalar() || !YAML::convert<bool>::decode(node, value)) {
+      expected(node, field, "true or false");
+    }
+    return value;
+  }
+
+  std::string text(const YAML::Node& node, const std::string& field) const {
+    if (!node.IsScalar())
+      expected(node, field, "a text");
+    return node.Scalar();
+  }
+
+  Eigen::Vector3d vector3(const YAML::Node& node, const std::string& field,
+                          const std::string& unit) const {
+    const std::string what = "a list of 3 numbers [x, y, z] in " + unit;
+    if (!node.IsSequence() || node.size() != 3)
+      expected(node, field, what);
+    Eigen::Vector3d value;
+    for (std::size_t i = 0; i < 3; ++i) {
+      double component = 0.0;
+      if (!node[i].IsScalar() || !YAML::convert<double>::decode(node[i], component) ||
+          !std::isfinite(component)) {
+        expected(node[i], field + "[" + std::to_string(i) + "]", "a number in " + unit);
+      }
+      value[static_cast<Eigen::Index>(i)] = component;
+    }
+    return value;
+  }
+
+  template <typename Parse>
+  auto enumerated(const YAML::Node& node, const std::string& field, Parse parse) const {
+    if (!node.IsScalar())
+      expected(node, field, "one of the names listed in docs/scenarios.md");
+    try {
+      return parse(node.Scalar());
+    } catch (const std::invalid_argument& e) {
+      fail(node, field, e.what());
+    }
+  }
+
+  static std::string join_field(const std::string& parent, const std::string& key) {
+    return parent.empty() ? key : parent + "." + key;
+  }
+
+  static std::string join(const std::vector<std::string>& names) {
+    std::string out;
+    for (const auto& name : names)
+      out += (out.empty() ? "" : ", ") + name;
+    return out;
+  }
+
+ private:
+  static std::string range_text(Range range) {
+    switch (range) {
+      case Range::kPositive:
+        return "a positive ";
+      case Range::kNonNegative:
+        return "a non-negative ";
+      default:
+        return "a ";
+    }
+  }
+
+  std::string origin_;
+};
+
+std::string number_unit(const char* unit) {
+  return std::string("number") + unit;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Sections
+
+HandTarget read_hand_target(const Reader& r, const YAML::Node& node) {
+  const std::string field = "hand_target";
+  r.check_keys(node, field, {"site", "waypoints"});
+  HandTarget target;
+  if (node["site"]) {
+    target.site = r.enumerated(node["site"], field + ".site", parse_site_name);
+    if (target.site != SiteName::kRightHand && target.site != SiteName::kLeftHand) {
+      r.expected(node["site"], field + ".site", "right_hand or left_hand");
+    }
+  }
+  const YAML::Node waypoints = node["waypoints"];
+  if (!waypoints)
+    r.fail(node, field + ".waypoints", "missing; expected a list of {t, position}");
+  if (!waypoints.IsSequence() || waypoints.size() == 0) {
+    r.expected(waypoints, field + ".waypoints", "a non-empty list of {t, position}");
+  }
+  for (std::size_t i = 0; i < waypoints.size(); ++i) {
+    const std::string item = field + ".waypoints[" + std::to_string(i) + "]";
+    const YAML::Node w = waypoints[i];
+    r.check_keys(w, item, {"t", "position"});
+    if (!w["t"])
+      r.fail(w, item + ".t", "missing; expected a time in s");
+    if (!w["position"])
+      r.fail(w, item + ".position", "missing; expected [x, y, z] in m");
+    Waypoint waypoint;
+    waypoint.t = r.number(w["t"], item + ".t", Range::kNonNegative, number_unit(" of s"));
+    if (!target.waypoints.empty() && !(waypoint.t > target.waypoints.back().t)) {
+      r.expected(w["t"], item + ".t",
+                 "a time later than the previous waypoint's " +
+                     std::to_string(target.waypoints.back().t) + " s");
+    }
+    waypoint.position_world = r.vector3(w["position"], item + ".position", "m (world frame)");
+    target.waypoints.push_back(waypoint);
+  }
+  return target;
+}
+
+std::vector<Push> read_pushes(const Reader& r, const YAML::Node& node) {
+  if (!node.IsSequence())
+    r.expected(node, "pushes", "a list of {t, impulse, site}");
+  std::vector<Push> pushes;
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    const std::string item = "pushes[" + std::to_string(i) + "]";
+    const YAML::Node p = node[i];
+    r.check_keys(p, item, {"t", "impulse", "site"});
+    if (!p["t"])
+      r.fail(p, item + ".t", "missing; expected a time in s");
+    if (!p["impulse"])
+      r.fail(p, item + ".impulse", "missing; expected [x, y, z] in N*s");
+    Push push;
+    push.t = r.number(p["t"], item + ".t", Range::kNonNegative, number_unit(" of s"));
+    push.impulse_world = r.vector3(p["impulse"], item + ".impulse", "N*s (world frame)");
+    if (p["site"])
+      push.site = r.enumerated(p["site"], item + ".site", parse_site_name);
+    pushes.push_back(push);
+  }
+  std::stable_sort(pushes.begin(), pushes.end(),
+                   [](const Push& a, const Push& b) { return a.t < b.t; });
+  return pushes;
+}
+
+ControllerOverrides read_controller(const Reader& r, const YAML::Node& node) {
+  std::vector<std::string> valid;
+  for (const auto& spec : controller_key_specs())
+    valid.emplace_back(spec.name);
+  r.check_keys(node, "controller", valid);
+  ControllerOverrides overrides;
+  for (const auto& spec : controller_key_specs()) {
+    const YAML::Node value = node[spec.name];
+    if (!value)
+      continue;
+    const std::string field = std::string("controller.") + spec.name;
+    std::visit(
+        [&](auto member) {
+          using Member = decltype(member);
+          if constexpr (std::is_same_v<Member, BoolField>) {
+            overrides.*member = r.boolean(value, field);
+          } else if constexpr (std::is_same_v<Member, IntField>) {
+            overrides.*member = r.integer(value, field, spec.range);
+          } else {
+            overrides.*member = r.number(value, field, spec.range, "number");
+          }
+        },
+        spec.field);
+  }
+  return overrides;
+}
+
+std::filesystem::path resolve(const std::filesystem::path& base_dir, const std::string& text) {
+  const std::filesystem::path path(text);
+  if (path.is_absolute() || base_dir.empty())
+    return path.lexically_normal();
+  return (base_dir / path).lexically_normal();
+}
+
+}  // namespace
+
+// -----------------------------------------------------------------------------------------------
+
+const char* to_string(SimulationMode mode) {
+  return mode == SimulationMode::kPhysics ? "physics" : "ideal";
+}
+
+const char* to_string(SiteName site) {
+  for (const auto& s : kSiteSpellings) {
+    if (s.site == site)
+      return s.text;
+  }
+  return "?";
+}
+
+SimulationMode parse_simulation_mode(std::string_view text) {
+  if (text == "physics")
+    return SimulationMode::kPhysics;
+  if (text == "ideal")
+    return SimulationMode::kIdeal;
+  throw std::invalid_argument("expected physics or ideal, got '" + std::string(text) + "'");
+}
+
+SiteName parse_site_name(std::string_view text) {
+  std::string valid;
+  for (const auto& s : kSiteSpellings) {
+    if (text == s.text)
+      return s.site;
+    valid += (valid.empty() ? "" : ", ") + std::string(s.text);
+  }
+  throw std::invalid_argument("expected one of " + valid + ", got '" + std::string(text) + "'");
+}
+
+int HandTarget::active_index(double t) const {
+  int index = -1;
+  for (std::size_t i = 0; i < waypoints.size(); ++i) {
+    if (waypoints[i].t <= t)
+      index = static_cast<int>(i);
+  }
+  return index;
+}
+
+bool ControllerOverrides::empty() const {
+  bool any = false;
+  for (const auto& spec : controller_key_specs()) {
+    std::visit([&](auto member) { any = any || (this->*member).has_value(); }, spec.field);
+  }
+  return !any;
+}
+
+const std::vector<ControllerKey>& controller_keys() {
+  static const std::vector<ControllerKey> keys = [] {
+    std::vector<ControllerKey> out;
+    for (const auto& spec : controller_key_specs()) {
+      const char* type = std::holds_alternative<BoolField>(spec.field)  ? "bool"
+                         : std::holds_alternative<IntField>(spec.field) ? "int"
+                                                                        : "number";
+      out.push_back({spec.name, type, spec.meaning});
+    }
+    return out;
+  }();
+  return keys;
+}
+
+const std::vector<std::string>& top_level_keys() {
+  static const std::vector<std::string> keys = {"name",  "description", "duration", "simulation",
+                                                "robot", "hand_target", "pushes",   "controller"};
+  return keys;
+}
+
+Scenario parse(const std::string& yaml_text, const std::filesystem::path& origin) {
+  const Reader r(origin.empty() ? std::string("<scenario>") : origin.string());
+  YAML::Node loaded;
+  try {
+    loaded = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    std::ostringstream out;
+    out << (origin.empty() ? "<scenario>" : origin.string());
+    if (e.mark.line >= 0)
+      out << ":" << e.mark.line + 1;
+    out << ": not valid YAML: " << e.msg;
+    throw std::invalid_argument(out.str());
+  }
+  // Read through a const view: yaml-cpp's non-const operator[] would insert missing keys.
+  const YAML::Node& root = loaded;
+  if (!root.IsMap())
+    r.expected(root, "", "a map with keys " + Reader::join(top_level_keys()));
+  r.check_keys(root, "", top_level_keys());
+
+  Scenario scenario;
+  scenario.source = origin;
+  scenario.name = origin.stem().string();
+  const std::filesystem::path base_dir = origin.parent_path();
+
+  if (root["name"])
+    scenario.name = r.text(root["name"], "name");
+  if (scenario.name.empty())
+    r.expected(root["name"], "name", "a non-empty name");
+  if (root["description"])
+    scenario.description = r.text(root["description"], "description");
+  if (root["duration"]) {
+    scenario.duration =
+        r.number(root["duration"], "duration", Range::kPositive, number_unit(" of s"));
+  }
+  if (root["simulation"]) {
+    scenario.simulation = r.enumerated(root["simulation"], "simulation", parse_simulation_mode);
+  }
+  if (root["robot"]) {
+    const std::string text = r.text(root["robot"], "robot");
+    if (text.empty())
+      r.expected(root["robot"], "robot", "a model file path");
+    scenario.robot = resolve(base_dir, text);
+  }
+  if (root["hand_target"])
+    scenario.hand_target = read_hand_target(r, root["hand_target"]);
+  if (root["pushes"])
+    scenario.pushes = read_pushes(r, root["pushes"]);
+  if (root["controller"])
+    scenario.controller = read_controller(r, root["controller"]);
+  return scenario;
+}
+
+Scenario load(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in)
+    throw std::runtime_error("cannot read scenario file '" + file.string() + "'");
+  std::ostringstream text;
+  text << in.rdbuf();
+  std::error_code error;
+  const std::filesystem::path absolute = std::filesystem::absolute(file, error);
+  return parse(text.str(), error ? file : absolute.lexically_normal());
+}
+
+}  // namespace poise::scenario

@@ -1,0 +1,255 @@
+#include "poise/scenario/scenario.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+
+namespace poise::scenario {
+namespace {
+
+// The shape given in docs/scenarios.md.
+constexpr const char* kExample = R"(
+duration: 15.0
+simulation: physics
+robot: ../models/hrp2like/hrp2like.xml
+hand_target:
+  site: right_hand
+  waypoints:
+    - {t: 0.0, position: [1.0, -0.3, 0.8]}
+    - {t: 4.6, position: [1.4, -0.3, 0.8]}
+pushes:
+  - {t: 2.5, impulse: [0.0, 15.0, 0.0], site: torso}
+controller: {capturability: true}
+)";
+
+const std::filesystem::path kOrigin = "/data/runs/scenarios/example.yaml";
+
+// Parses `text` and returns the exception message; fails the test if nothing is thrown.
+std::string error_of(const std::string& text) {
+  try {
+    parse(text, kOrigin);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no error for:\n" << text;
+  return "";
+}
+
+TEST(Scenario, ExampleShapeParses) {
+  const Scenario s = parse(kExample, kOrigin);
+  EXPECT_EQ(s.name, "example");
+  EXPECT_DOUBLE_EQ(s.duration, 15.0);
+  EXPECT_EQ(s.simulation, SimulationMode::kPhysics);
+  EXPECT_EQ(s.robot, std::filesystem::path("/data/runs/models/hrp2like/hrp2like.xml"));
+  ASSERT_TRUE(s.hand_target.has_value());
+  EXPECT_EQ(s.hand_target->site, SiteName::kRightHand);
+  ASSERT_EQ(s.hand_target->waypoints.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.hand_target->waypoints[1].t, 4.6);
+  EXPECT_TRUE(s.hand_target->waypoints[1].position_world.isApprox(Eigen::Vector3d(1.4, -0.3, 0.8)));
+  ASSERT_EQ(s.pushes.size(), 1u);
+  EXPECT_DOUBLE_EQ(s.pushes[0].t, 2.5);
+  EXPECT_TRUE(s.pushes[0].impulse_world.isApprox(Eigen::Vector3d(0.0, 15.0, 0.0)));
+  EXPECT_EQ(s.pushes[0].site, SiteName::kTorso);
+  ASSERT_TRUE(s.controller.capturability.has_value());
+  EXPECT_TRUE(*s.controller.capturability);
+  EXPECT_FALSE(s.controller.empty());
+}
+
+TEST(Scenario, DefaultsWhenKeysAreOmitted) {
+  const Scenario s = parse("duration: 3\n", kOrigin);
+  EXPECT_DOUBLE_EQ(s.duration, 3.0);
+  EXPECT_EQ(s.simulation, SimulationMode::kPhysics);
+  EXPECT_TRUE(s.robot.empty());
+  EXPECT_FALSE(s.hand_target.has_value());
+  EXPECT_TRUE(s.pushes.empty());
+  EXPECT_TRUE(s.controller.empty());
+  const Scenario defaults = parse("{}", kOrigin);
+  EXPECT_DOUBLE_EQ(defaults.duration, 15.0);
+}
+
+TEST(Scenario, PushSiteDefaultsToTorsoAndPushesAreSortedByTime) {
+  const Scenario s = parse(R"(
+pushes:
+  - {t: 7.0, impulse: [-15, 0, 0]}
+  - {t: 2.5, impulse: [0, 15, 0], site: head}
+)",
+                           kOrigin);
+  ASSERT_EQ(s.pushes.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.pushes[0].t, 2.5);
+  EXPECT_EQ(s.pushes[0].site, SiteName::kHead);
+  EXPECT_EQ(s.pushes[1].site, SiteName::kTorso);
+}
+
+TEST(Scenario, UnknownTopLevelKeyListsValidKeys) {
+  const std::string message = error_of("duraton: 15\n");
+  EXPECT_NE(message.find("duraton"), std::string::npos) << message;
+  for (const auto& key : top_level_keys()) {
+    EXPECT_NE(message.find(key), std::string::npos) << key << " missing from: " << message;
+  }
+  EXPECT_NE(message.find("example.yaml:1"), std::string::npos) << message;
+}
+
+TEST(Scenario, UnknownControllerKeyListsEveryControllerKey) {
+  const std::string message = error_of("controller: {capturabilty: false}\n");
+  EXPECT_NE(message.find("controller.capturabilty"), std::string::npos) << message;
+  for (const auto& key : controller_keys()) {
+    EXPECT_NE(message.find(key.name), std::string::npos) << key.name << " in: " << message;
+  }
+}
+
+TEST(Scenario, EveryControllerKeyParsesWithItsType) {
+  for (const auto& key : controller_keys()) {
+    const std::string type = key.type;
+    const std::string value = type == "bool" ? "false" : type == "int" ? "3" : "0.25";
+    const Scenario s =
+        parse("controller: {" + std::string(key.name) + ": " + value + "}\n", kOrigin);
+    EXPECT_FALSE(s.controller.empty()) << key.name;
+    if (type != "bool") {
+      EXPECT_NE(error_of("controller: {" + std::string(key.name) + ": [1]}\n").find(key.name),
+                std::string::npos);
+    }
+  }
+  const Scenario s = parse("controller: {capturability: false, preview_intervals: 8}\n", kOrigin);
+  EXPECT_EQ(s.controller.capturability, false);
+  EXPECT_EQ(s.controller.preview_intervals, 8);
+  EXPECT_FALSE(s.controller.step_duration.has_value());
+}
+
+TEST(Scenario, WrongTypesAndValuesNameTheField) {
+  struct Case {
+    const char* text;
+    const char* field;
+    const char* expected;
+  };
+  const Case cases[] = {
+      {"duration: -1\n", "duration", "positive"},
+      {"duration: fast\n", "duration", "'fast'"},
+      {"simulation: rigid\n", "simulation", "physics or ideal"},
+      {"robot: [a]\n", "robot", "text"},
+      {"pushes:\n  - {t: 1, impulse: [0, 1, 0]}\n  - {t: 2, impulse: [0, 1]}\n",
+       "pushes[1].impulse", "3 numbers"},
+      {"pushes:\n  - {t: 1, impulse: [0, x, 0]}\n", "pushes[0].impulse[1]", "number"},
+      {"pushes:\n  - {t: 1, impulse: [0, 1, 0], site: elbow}\n", "pushes[0].site", "torso"},
+      {"pushes:\n  - {impulse: [0, 1, 0]}\n", "pushes[0].t", "missing"},
+      {"pushes: {t: 1}\n", "pushes", "list"},
+      {"pushes:\n  - {t: 1, impulse: [0, 1, 0], when: 2}\n", "pushes[0].when", "valid keys: t"},
+      {"hand_target: {waypoints: []}\n", "hand_target.waypoints", "non-empty"},
+      {"hand_target: {site: torso, waypoints: [{t: 0, position: [1, 0, 1]}]}\n", "hand_target.site",
+       "right_hand or left_hand"},
+      {"hand_target:\n  waypoints:\n    - {t: 1, position: [1, 0, 1]}\n    - {t: 1, position: [1, "
+       "0, 1]}\n",
+       "hand_target.waypoints[1].t", "later than"},
+      {"hand_target: {site: left_hand}\n", "hand_target.waypoints", "missing"},
+      {"controller: {capturability: 3}\n", "controller.capturability", "true or false"},
+      {"controller: {preview_intervals: 1.5}\n", "controller.preview_intervals", "integer"},
+      {"controller: {step_duration: 0}\n", "controller.step_duration", "positive"},
+      {"controller: 3\n", "controller", "map"},
+      {"[1, 2]\n", "(top level)", "map"},
+  };
+  for (const auto& c : cases) {
+    const std::string message = error_of(c.text);
+    EXPECT_NE(message.find(std::string(c.field) + ":"), std::string::npos)
+        << "field " << c.field << " not in: " << message;
+    EXPECT_NE(message.find(c.expected), std::string::npos)
+        << "'" << c.expected << "' not in: " << message;
+    EXPECT_NE(message.find(kOrigin.string()), std::string::npos) << message;
+  }
+}
+
+TEST(Scenario, ErrorsCarryTheLineNumber) {
+  const std::string message =
+      error_of("duration: 15\npushes:\n  - {t: 1, impulse: [0, 1, 0]}\n  - {t: 2, impulse: 4}\n");
+  EXPECT_NE(message.find("example.yaml:4: pushes[1].impulse"), std::string::npos) << message;
+}
+
+TEST(Scenario, InvalidYamlIsReportedWithTheFile) {
+  const std::string message = error_of("duration: [1, 2\n");
+  EXPECT_NE(message.find("example.yaml"), std::string::npos) << message;
+  EXPECT_NE(message.find("not valid YAML"), std::string::npos) << message;
+}
+
+TEST(Scenario, ActiveWaypointIndex) {
+  const Scenario s = parse(kExample, kOrigin);
+  const HandTarget& target = *s.hand_target;
+  EXPECT_EQ(target.active_index(-0.1), -1);
+  EXPECT_EQ(target.active_index(0.0), 0);
+  EXPECT_EQ(target.active_index(4.599), 0);
+  EXPECT_EQ(target.active_index(4.6), 1);
+  EXPECT_EQ(target.active_index(100.0), 1);
+}
+
+class ScenarioFile : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("poise_scenario_test_" +
+            std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_ / "sub");
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::filesystem::path write(const std::string& relative, const std::string& text) {
+    const auto path = dir_ / relative;
+    std::ofstream(path) << text;
+    return path;
+  }
+  std::filesystem::path dir_;
+};
+
+TEST_F(ScenarioFile, RelativePathsResolveAgainstTheFile) {
+  const auto file = write("sub/walk.yaml", "robot: ../models/robot.xml\n");
+  const Scenario s = load(file);
+  EXPECT_EQ(s.robot, (dir_ / "models/robot.xml").lexically_normal());
+  EXPECT_EQ(s.name, "walk");
+  EXPECT_EQ(s.source, file.lexically_normal());
+  const auto absolute = write("abs.yaml", "robot: /opt/model.xml\n");
+  EXPECT_EQ(load(absolute).robot, std::filesystem::path("/opt/model.xml"));
+}
+
+TEST_F(ScenarioFile, MissingFileIsNamed) {
+  const auto missing = dir_ / "nope.yaml";
+  try {
+    load(missing);
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(missing.string()), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(ScenarioFile, BadContentNamesTheFile) {
+  const auto file = write("bad.yaml", "duration: 1\nsimulation: 3\n");
+  try {
+    load(file);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(file.string() + ":2: simulation"), std::string::npos)
+        << e.what();
+  }
+}
+
+// The project's own scenarios all load and say what the acceptance tests expect of them.
+TEST(ProjectScenarios, AllLoad) {
+  const std::filesystem::path dir = POISE_SCENARIOS_DIR;
+  const Scenario reach = load(dir / "reach.yaml");
+  ASSERT_TRUE(reach.hand_target.has_value());
+  EXPECT_GE(reach.hand_target->waypoints.size(), 4u);
+  EXPECT_TRUE(reach.pushes.empty());
+  EXPECT_FALSE(reach.robot.empty());
+  EXPECT_TRUE(std::filesystem::path(reach.robot).is_absolute());
+
+  const Scenario push = load(dir / "reach_push.yaml");
+  ASSERT_EQ(push.pushes.size(), 2u);
+  EXPECT_GT(push.pushes[0].impulse_world.y(), 0.0);  // from the right: towards +y
+  EXPECT_LT(push.pushes[1].impulse_world.x(), 0.0);  // from the front: towards -x
+  EXPECT_NEAR(push.pushes[0].impulse_world.norm(), 15.0, 1e-12);
+  EXPECT_NEAR(push.pushes[1].impulse_world.norm(), 15.0, 1e-12);
+
+  EXPECT_FALSE(load(dir / "ablation_no_hand.yaml").hand_target.has_value());
+  EXPECT_EQ(load(dir / "ablation_no_capturability.yaml").controller.capturability, false);
+}
+
+}  // namespace
+}  // namespace poise::scenario
