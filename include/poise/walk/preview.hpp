@@ -1,0 +1,213 @@
+// Point-mass preview with automatic footsteps: the long-term balance part of the controller
+// (Sherikov et al. 2014, sections III-V; docs/walk.md).
+//
+// Model, per horizontal axis: state x = (c, ċ, c̈), CoP z = c - c̈/ω², ω² = g/h (eq. 10). The
+// preview covers N intervals. Interval 0 runs from the current time t to the next multiple of T
+// (length T0 in (0, T]); intervals 1..N-1 last T each. The grid is absolute (multiples of T since
+// t = 0) so that every CoP variable stays attached to one instant while t advances between
+// boundaries: the problem changes continuously, support changes (which happen on grid points when
+// the gait durations are multiples of T) never fall inside an interval, and the previous solution
+// is an exact warm start. The input of interval k is the CoP at its end, z_{k+1}; the CoP moves
+// linearly inside an interval (zero-order hold on ż, discretised exactly, docs/walk.md).
+//
+// Decision block w (size num_variables() = 2 + 2N + 2 kMaxSteps):
+//   w = [ c̈₀ (x, y) | ẑ_0 .. ẑ_{N-1} (x, y each) | Δp̂_0, Δp̂_1 (x, y each) ]
+// - c̈₀: the CoM acceleration now (the coupling to the whole body, eq. 15).
+// - ẑ_k: the CoP at the end of interval k, in the frame of its support (z_world = o_k + R_k ẑ_k):
+//   SS: the stance foot; TDS: the foot that just landed; DS with both feet known and aligned: the
+//   midpoint of the feet with the box spanning both; otherwise the support foot (docs/walk.md).
+// - Δp̂_j: the j-th variable footstep (the next landings, in order) in the frame of the foot it
+//   follows (p_{j} = p_{j-1} + R_{j-1} Δp̂_j, p_{-1} = the current stance foot or, in double
+//   support, the stance foot of the next step). A slot whose step is not in the horizon is fixed
+//   at 0 by its bounds and has zero columns everywhere, so the layout never changes size.
+// Footstep orientations are fixed in advance (yaw of the reference foot + turn_per_step per step).
+//
+// After update() every quantity is an AffineRows (value = A w + b) or a simple bound on w. No heap
+// allocation happens in update() or the accessors; footsteps() (a convenience) allocates.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <vector>
+
+#include "poise/walk/gait.hpp"
+
+namespace poise::walk {
+
+inline constexpr int kMaxSteps = 2;  // variable footsteps in the horizon
+
+struct Footstep {
+  Eigen::Vector2d p_world = Eigen::Vector2d::Zero();  // origin of the foot frame on the ground
+  double yaw = 0.0;                                   // about the vertical, world frame
+  Foot foot = Foot::kLeft;
+  Eigen::Matrix2d R_world_foot() const;  // columns: the foot's x and y axes in the world
+};
+
+// The feet on the ground now. In single support only the stance foot's entry is used.
+struct Footholds {
+  Footstep left{Eigen::Vector2d(0.0, 0.095), 0.0, Foot::kLeft};
+  Footstep right{Eigen::Vector2d(0.0, -0.095), 0.0, Foot::kRight};
+  const Footstep& of(Foot foot) const { return foot == Foot::kLeft ? left : right; }
+  Footstep& of(Foot foot) { return foot == Foot::kLeft ? left : right; }
+};
+
+// The swing foot's tracked point now (required in single support).
+struct SwingState {
+  Eigen::Vector3d position_world = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity_world = Eigen::Vector3d::Zero();
+  double ground_height = 0.0;  // height of the tracked point when the foot stands on the ground
+};
+
+struct PreviewConfig {
+  int intervals = 16;         // N
+  double interval = 0.1;      // T, s; every GaitConfig duration must be a multiple of it
+  double com_height = 0.814;  // h, m
+  double gravity = 9.81;      // m/s²
+  Eigen::Vector2d cop_half_size{0.0686, 0.029};    // CoP box of one foot, foot frame, m
+  Eigen::Vector2d step_x_range{-0.2, 0.2};         // Δp̂ x, previous-foot frame, m
+  Eigen::Vector2d step_lateral_range{0.19, 0.30};  // |Δp̂ y|, sign given by the landing foot, m
+  double step_height = 0.07;   // swing apex above ground_height, reached at mid-swing, m
+  double turn_per_step = 0.0;  // yaw of each planned step relative to the previous foot, rad
+  // Lower clamp of the remaining time l in the swing cubic: near touchdown (l -> 0) the cubic's
+  // gains 6/l², 12/l³ would explode; below it the cubic acts as a fixed-gain tracker
+  // (docs/walk.md).
+  double swing_min_time = 0.04;  // s
+};
+
+// value = A w + b.
+struct AffineRows {
+  Eigen::MatrixXd A;
+  Eigen::VectorXd b;
+  int rows() const { return static_cast<int>(A.rows()); }
+  void resize(int rows, int cols);  // zero-filled
+  Eigen::VectorXd value(const Eigen::VectorXd& w) const { return A * w + b; }
+};
+
+// The support in which the CoP at the end of one interval must lie.
+struct CopSupport {
+  Phase::Kind phase = Phase::Kind::kSingle;
+  int footstep = -1;  // >= 0: the origin is variable footstep j (its current value); -1: fixed
+  Eigen::Vector2d origin_world = Eigen::Vector2d::Zero();  // when footstep == -1
+  Eigen::Matrix2d R_world_support = Eigen::Matrix2d::Identity();
+  Eigen::Vector2d lower = Eigen::Vector2d::Zero();  // bounds of ẑ in the support frame
+  Eigen::Vector2d upper = Eigen::Vector2d::Zero();
+};
+
+class Preview {
+ public:
+  // Throws std::invalid_argument naming the PreviewConfig / GaitConfig field: non-positive sizes,
+  // inverted ranges, gait durations that are not multiples of `interval`, a single support longer
+  // than (N-1) T (the current landing would leave the horizon) or more than kMaxSteps landings
+  // in N T.
+  Preview(const PreviewConfig& config, const GaitTimeline& timeline);
+
+  const PreviewConfig& config() const { return config_; }
+  const GaitTimeline& timeline() const { return timeline_; }
+  double omega() const { return omega_; }
+  int intervals() const { return config_.intervals; }
+  int num_variables() const { return 2 + 2 * config_.intervals + 2 * kMaxSteps; }
+  int com_acc_index() const { return 0; }                                    // + axis (0 x, 1 y)
+  int cop_index(int k) const { return 2 + 2 * k; }                           // ẑ_k x; y = +1
+  int step_index(int j) const { return 2 + 2 * config_.intervals + 2 * j; }  // Δp̂_j x; y = +1
+  // Row of com_states(): state at the end of interval k (k = 0..N-1), axis 0/1, order 0 c, 1 ċ, 2
+  // c̈.
+  static int state_row(int k, int axis, int order) { return 6 * k + 3 * axis + order; }
+
+  // Call every control tick. t >= 0 (s); com, com_velocity: measured CoM x, y (world); feet: the
+  // footholds on the ground; swing: the swing foot (required in single support, ignored
+  // otherwise). Throws std::invalid_argument on t < 0, a missing swing state or NaN input.
+  void update(double t, const Eigen::Vector2d& com, const Eigen::Vector2d& com_velocity,
+              const Footholds& feet, const SwingState* swing = nullptr);
+
+  // --- valid after update() ---
+  double time() const { return t_; }
+  const Phase& phase() const { return phase_; }  // timeline phase now
+  double interval_duration(int k) const { return k == 0 ? first_duration_ : config_.interval; }
+  double interval_end_time(int k) const;  // absolute time of z_{k+1}
+  const CopSupport& cop_support(int k) const { return supports_[k]; }
+  int steps_in_horizon() const { return steps_in_horizon_; }  // K in 0..kMaxSteps
+  int first_variable_step() const { return first_step_; }     // timeline step of Δp̂_0
+  bool swing_active() const { return phase_.kind == Phase::Kind::kSingle; }
+  const Footstep& reference_foot() const { return reference_foot_; }  // p_{-1}
+
+  const AffineRows& com_states() const { return states_; }        // 6N rows, see state_row()
+  const AffineRows& cop_positions() const { return cop_world_; }  // 2N rows, world, row 2k+axis
+  const AffineRows& cop_velocities() const { return cop_rate_; }  // 2N rows, ż over interval k
+  const AffineRows& current_cop() const { return cop_now_; }      // 2 rows: c - c̈₀/ω² (world)
+  const AffineRows& capturability() const { return capture_; }  // 2 rows: ċ_N + c̈_N/ω (eq. 14)
+  // Eq. 21, ||Z - V P||: with ẑ in support frames the residual is R_k ẑ_k, whose norm is |ẑ_k|,
+  // so the rows are ẑ itself (the origin of a DS box is the midpoint of the feet).
+  const AffineRows& cop_centering() const { return centering_; }  // 2N rows
+  // Eq. 22: CoP increments over the nominal T, (z_{k+1} - z_k)/T. For k >= 1 this is ż_k; for the
+  // shortened first interval it is ż_0 T0/T, so the penalty does not blow up as T0 -> 0.
+  const AffineRows& cop_velocity_rows() const { return cop_rate_objective_; }  // 2N rows
+  const Eigen::VectorXd& lower() const { return lower_; }  // simple bounds on every entry of w
+  const Eigen::VectorXd& upper() const { return upper_; }  // (c̈₀: ±inf)
+  // Swing foot tracked point now (world x, y, z), from the cubic towards Δp̂₀'s landing point
+  // (x, y) and towards the apex / the ground (z). Zero rows when !swing_active().
+  const AffineRows& swing_acceleration() const { return swing_acc_; }  // 3 rows
+  const AffineRows& swing_jerk() const { return swing_jerk_; }         // 3 rows (eq. 20)
+
+  // Planned footsteps in the horizon (steps_in_horizon() of them), world. Allocates.
+  std::vector<Footstep> footsteps(const Eigen::VectorXd& w) const;
+  Footstep footstep(int j, const Eigen::VectorXd& w) const;  // j < steps_in_horizon()
+
+  // Warm start: how the layout moved since the previous update() (0 on the first one).
+  int cop_shift() const { return cop_shift_; }    // intervals the grid advanced
+  int step_shift() const { return step_shift_; }  // footsteps that landed
+  // Maps a solution of the previous update() onto the current layout: ẑ and Δp̂ shifted by
+  // cop_shift() / step_shift() (new tail entries: copies of the last ẑ / the centre of the step
+  // bounds), then clamped to [lower(), upper()]. w must have num_variables() entries.
+  void shift_guess(Eigen::VectorXd& w) const;
+
+ private:
+  void compute_discrete_model();
+  void compute_supports(const Footholds& feet);
+  void compute_cop_maps();
+  void compute_condensed(const Eigen::Vector2d& com, const Eigen::Vector2d& com_velocity);
+  void compute_swing(const SwingState& swing);
+
+  PreviewConfig config_;
+  GaitTimeline timeline_;
+  double omega_ = 0.0;
+
+  double t_ = 0.0;
+  Phase phase_;
+  long grid_index_ = -1;  // index of the grid point that starts interval 0 (the one before t)
+  int first_step_ = 0;
+  int steps_in_horizon_ = 0;
+  int cop_shift_ = 0, step_shift_ = 0;
+  bool updated_ = false;
+  double first_duration_ = 0.0;
+  Footstep reference_foot_;
+  std::vector<CopSupport> supports_;  // N, sized at construction
+  std::vector<double> step_yaw_;      // kMaxSteps
+  // Variable footstep positions: p_j = reference + steps_A_[j] Δp̂ (2 x 2 kMaxSteps blocks).
+  std::vector<Eigen::Matrix<double, 2, 2 * kMaxSteps>> steps_A_;
+
+  // Exact per-interval maps x_{k+1} = Abar x_k + bbar z_{k+1} (same for both axes).
+  Eigen::Matrix3d Abar_first_, Abar_;
+  Eigen::Vector3d bbar_first_, bbar_;
+  // Condensed, per axis: x_{k+1} = Phi (c, ċ, c̈₀) + Gamma (z_1 .. z_N).
+  Eigen::MatrixXd Phi_;      // 3N x 3
+  Eigen::MatrixXd Gamma_;    // 3N x N
+  AffineRows cop_axis_[2];   // N rows each: world CoP of one axis
+  Eigen::MatrixXd scratch_;  // 3N x nw
+
+  AffineRows states_, cop_world_, cop_rate_, cop_now_, capture_, centering_, cop_rate_objective_;
+  AffineRows swing_acc_, swing_jerk_;
+  Eigen::VectorXd lower_, upper_;
+};
+
+// The swing cubic of one axis (docs/walk.md): from (s0, ṡ0) to P with zero velocity in time l,
+// s(τ) = a τ³ + b τ² + ṡ0 τ + s0. Exposed for tests and plots.
+struct SwingCubic {
+  double a, b, v0, s0;
+  static SwingCubic through(double s0, double v0, double target, double l);
+  double position(double tau) const { return ((a * tau + b) * tau + v0) * tau + s0; }
+  double velocity(double tau) const { return (3 * a * tau + 2 * b) * tau + v0; }
+  double acceleration(double tau) const { return 6 * a * tau + 2 * b; }
+  double jerk() const { return 6 * a; }
+};
+
+}  // namespace poise::walk
