@@ -69,7 +69,7 @@ class Model {
   const std::vector<std::string>& actuated_joint_names() const { return joint_names_; }
   int actuated_index(const std::string& joint_name) const;  // throws if unknown
 
-  Eigen::VectorXd keyframe(const std::string& name) const;  // qpos; throws if absent
+  Eigen::VectorXd keyframe(const std::string& name) const;            // qpos; throws if absent
   Eigen::Vector2d sole_half_size() const { return sole_half_size_; }  // (x, y) half extents
 
  private:

@@ -1,0 +1,119 @@
+#include "poise/robot/data.hpp"
+
+#include <stdexcept>
+#include <string>
+
+namespace poise::robot {
+
+Data::Data(const Model& model) : model_(model) {
+  const mjModel* m = model_.mj();
+  d_ = mj_makeData(m);
+  if (d_ == nullptr)
+    throw std::runtime_error("robot::Data: mj_makeData failed");
+  const int nv = m->nv;
+  q_ = Eigen::Map<const Eigen::VectorXd>(m->qpos0, m->nq);  // the model's reference pose
+  v_ = Eigen::VectorXd::Zero(nv);
+  M_ = Eigen::MatrixXd::Zero(nv, nv);
+  h_ = Eigen::VectorXd::Zero(nv);
+  for (Frame& f : frames_)
+    f.J = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, nv);
+  J_com_ = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, nv);
+  jacp_ = Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor>::Zero(3, nv);
+  jacr_ = Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor>::Zero(3, nv);
+  update(q_, v_);
+}
+
+Data::~Data() {
+  if (d_ != nullptr)
+    mj_deleteData(d_);
+}
+
+Data::Data(Data&& other) noexcept
+    : model_(other.model_),
+      d_(other.d_),
+      q_(std::move(other.q_)),
+      v_(std::move(other.v_)),
+      M_(std::move(other.M_)),
+      h_(std::move(other.h_)),
+      frames_(std::move(other.frames_)),
+      com_(other.com_),
+      com_velocity_(other.com_velocity_),
+      J_com_(std::move(other.J_com_)),
+      com_jdot_v_(other.com_jdot_v_),
+      jacp_(std::move(other.jacp_)),
+      jacr_(std::move(other.jacr_)) {
+  other.d_ = nullptr;
+}
+
+void Data::update(const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
+  const mjModel* m = model_.mj();
+  if (q.size() != m->nq || v.size() != m->nv) {
+    throw std::invalid_argument("robot::Data::update: expected q of size " + std::to_string(m->nq) +
+                                " and v of size " + std::to_string(m->nv) + ", got " +
+                                std::to_string(q.size()) + " and " + std::to_string(v.size()));
+  }
+  if (&q != &q_)
+    q_ = q;  // sizes match: no allocation
+  if (&v != &v_)
+    v_ = v;
+  Eigen::Map<Eigen::VectorXd>(d_->qpos, m->nq) = q_;
+  Eigen::Map<Eigen::VectorXd>(d_->qvel, m->nv) = v_;
+  Eigen::Map<Eigen::VectorXd>(d_->qacc, m->nv).setZero();
+
+  // Position stage: frames, CoM, composite inertia -> M (armature included by mj_crb).
+  mj_kinematics(m, d_);
+  mj_comPos(m, d_);
+  mj_crb(m, d_);
+  mj_fullM(m, M_.data(), d_->qM);  // symmetric, so row- vs column-major does not matter
+
+  // Velocity stage: cvel, cdof_dot; h = bias (C v + g) minus passive forces (joint damping,
+  // springs) so that M v̇ + h = S τ + Jᵀ f holds even if the model has damping.
+  mj_comVel(m, d_);
+  mj_passive(m, d_);
+  mj_rne(m, d_, 0, d_->qfrc_bias);
+  h_ = Eigen::Map<const Eigen::VectorXd>(d_->qfrc_bias, m->nv) -
+       Eigen::Map<const Eigen::VectorXd>(d_->qfrc_passive, m->nv);
+
+  // J̇v: accelerations with v̇ = 0. No collision was run on this mjData, so no contact force
+  // enters cacc. MuJoCo seeds the world acceleration with -g: add g back.
+  mj_rnePostConstraint(m, d_);
+  const Eigen::Vector3d g = model_.gravity();
+
+  for (Site site : kAllSites) {
+    Frame& f = frames_[static_cast<int>(site)];
+    const int id = model_.site_id(site);
+    f.p_world = Eigen::Map<const Eigen::Vector3d>(d_->site_xpos + 3 * id);
+    f.R_world =
+        Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d_->site_xmat + 9 * id);
+    mj_jacSite(m, d_, jacp_.data(), jacr_.data(), id);
+    f.J.topRows<3>() = jacp_;
+    f.J.bottomRows<3>() = jacr_;
+    f.velocity.noalias() = f.J * v_;
+    // [angular; linear] classical accelerations of the site origin (MuJoCo adds ω × v).
+    mjtNum acc[6];
+    mj_objectAcceleration(m, d_, mjOBJ_SITE, id, acc, 0);
+    f.Jdot_v.head<3>() = Eigen::Map<const Eigen::Vector3d>(acc + 3) + g;
+    f.Jdot_v.tail<3>() = Eigen::Map<const Eigen::Vector3d>(acc);
+  }
+
+  // CoM of the whole model (subtree of the world body) and its Jacobian.
+  com_ = Eigen::Map<const Eigen::Vector3d>(d_->subtree_com);
+  mj_jacSubtreeCom(m, d_, jacp_.data(), 0);
+  J_com_ = jacp_;
+  com_velocity_.noalias() = J_com_ * v_;
+  // c̈ at v̇ = 0 = mass-weighted classical accelerations of the body CoMs (mjOBJ_BODY = xipos).
+  com_jdot_v_.setZero();
+  double total_mass = 0.0;
+  for (int b = 1; b < m->nbody; ++b) {
+    const double mass = m->body_mass[b];
+    if (mass <= 0.0)
+      continue;
+    mjtNum acc[6];
+    mj_objectAcceleration(m, d_, mjOBJ_BODY, b, acc, 0);
+    com_jdot_v_ += mass * (Eigen::Map<const Eigen::Vector3d>(acc + 3) + g);
+    total_mass += mass;
+  }
+  com_jdot_v_ /= total_mass;
+}
+
+}  // namespace poise::robot
