@@ -1,0 +1,156 @@
+// What one closed-loop run is judged by: per-tick samples in, summary out (summary.json).
+//
+// Pure functions on plain data, so they are tested on synthetic logs without a robot, a
+// simulator or a controller. The runner (runner.hpp) fills one TickSample per control tick
+// into a buffer sized before the loop.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "poise/scenario/scenario.hpp"
+
+namespace poise::experiment {
+
+// The hand counts as having reached a waypoint when it comes this close to it.
+inline constexpr double kReachTolerance = 0.03;  // m
+
+enum class Foot { kLeft, kRight };
+const char* to_string(Foot foot);  // "left" | "right"
+
+// One control tick, as the experiment sees it (world frame throughout).
+struct TickSample {
+  double t = 0.0;  // s, time of the state the controller saw
+  Eigen::Vector3d com_world = Eigen::Vector3d::Zero();
+  Eigen::Vector3d com_velocity_world = Eigen::Vector3d::Zero();
+  Eigen::Vector3d hand_world = Eigen::Vector3d::Zero();  // the scenario's hand site
+  int waypoint = -1;                                     // active waypoint; -1: no target
+  // Support as the controller holds it: a foot is held when it is a support (not swinging).
+  bool left_held = true;
+  bool right_held = true;
+  Eigen::Vector3d left_sole_world = Eigen::Vector3d::Zero();
+  Eigen::Vector3d right_sole_world = Eigen::Vector3d::Zero();
+  double left_sole_yaw = 0.0;  // rad, about world z
+  double right_sole_yaw = 0.0;
+  // Solver and tick costs.
+  double solve_ms = 0.0;
+  double tick_ms = 0.0;  // whole control tick: robot update + controller tick
+  int iterations = 0;
+  bool iteration_limit = false;
+  // Problem size of this tick.
+  int variables = 0;
+  int equalities = 0;
+  int inequalities = 0;
+};
+
+// A foot that touched down: a completed step.
+struct Footstep {
+  double t = 0.0;  // s, first tick at which the foot is held again
+  Foot foot = Foot::kLeft;
+  Eigen::Vector3d position_world = Eigen::Vector3d::Zero();  // sole centre at touchdown
+  double yaw = 0.0;                                          // rad
+};
+
+struct TargetResult {
+  double t = 0.0;  // s, time the target jumps here
+  Eigen::Vector3d position_world = Eigen::Vector3d::Zero();
+  // First time, while this waypoint is the active target, that the hand is within
+  // kReachTolerance of it; empty if never.
+  std::optional<double> reached_time;
+  // Smallest hand-target distance while this waypoint is the active target (m); +inf if the
+  // run ended before the waypoint's time.
+  double min_error = 0.0;
+};
+
+struct TimeStats {
+  double mean_ms = 0.0;
+  double median_ms = 0.0;
+  double p99_ms = 0.0;
+  double max_ms = 0.0;
+};
+
+struct ProblemSize {
+  int variables_min = 0, variables_max = 0;
+  int equalities_min = 0, equalities_max = 0;
+  int inequalities_min = 0, inequalities_max = 0;
+};
+
+struct PushRecord {
+  double t = 0.0;          // s, scenario time
+  double applied_t = 0.0;  // s, tick at which it was applied (first tick >= t); <0 if never
+  Eigen::Vector3d impulse_world = Eigen::Vector3d::Zero();
+  std::string site;
+};
+
+// How the run ended, as the simulator saw it.
+struct RunEnd {
+  bool fell = false;
+  double fall_time = 0.0;
+  std::string fall_reason;
+};
+
+struct Summary {
+  std::string scenario;
+  std::string simulation;  // "physics" | "ideal"
+  std::string hand_site;   // "right_hand" | "left_hand" | "" without a target
+  double duration = 0.0;   // s, scenario duration
+  double simulated = 0.0;  // s, time actually simulated (shorter after a fall)
+  int ticks = 0;
+  Eigen::Vector2d sole_half_size = Eigen::Vector2d::Zero();  // m, for drawing footsteps
+
+  bool fell = false;
+  std::optional<double> fall_time;
+  std::string fall_reason;
+
+  int steps = 0;  // completed steps (touchdowns)
+  std::vector<Footstep> footsteps;
+
+  std::optional<double> final_hand_error;  // m, at the last tick; empty without a target
+  std::vector<TargetResult> targets;
+
+  TimeStats solver;
+  double mean_iterations = 0.0;
+  int max_iterations = 0;
+  int iteration_limit_ticks = 0;
+  TimeStats tick;
+
+  ProblemSize problem;
+
+  Eigen::Vector3d com_initial_world = Eigen::Vector3d::Zero();
+  Eigen::Vector3d com_final_world = Eigen::Vector3d::Zero();
+  double com_displacement = 0.0;      // m, horizontal distance initial -> final
+  double com_max_displacement = 0.0;  // m, largest horizontal distance from the initial CoM
+  // First time the CoM's ground projection is outside the convex hull of the held soles.
+  std::optional<double> com_outside_support_time;
+
+  std::vector<PushRecord> pushes;
+};
+
+// Linear interpolation between closest ranks (numpy's default): p in [0, 100].
+// Throws std::invalid_argument for an empty list or p outside [0, 100].
+double percentile(std::vector<double> values, double p);
+
+// Touchdowns: a foot that was not held at the previous tick and is held at this one.
+std::vector<Footstep> detect_footsteps(const std::vector<TickSample>& ticks);
+
+// Hand-target results per waypoint of `target`.
+std::vector<TargetResult> target_results(const std::vector<TickSample>& ticks,
+                                         const scenario::HandTarget& target);
+
+// Is the point (x, y) inside the convex hull of the held soles' rectangles (half extents
+// `sole_half_size` in the sole frame)? Points on the boundary count as inside.
+bool inside_support(const Eigen::Vector2d& point_world, const TickSample& tick,
+                    const Eigen::Vector2d& sole_half_size);
+
+// Everything above, for one run. `sole_half_size`: the sole rectangle's half extents (x, y).
+Summary summarize(const std::vector<TickSample>& ticks, const scenario::Scenario& scenario,
+                  scenario::SimulationMode simulation, const RunEnd& end,
+                  const std::vector<PushRecord>& pushes, const Eigen::Vector2d& sole_half_size);
+
+nlohmann::json to_json(const Summary& summary);
+
+}  // namespace poise::experiment
