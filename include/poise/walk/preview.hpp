@@ -93,6 +93,16 @@ struct CopSupport {
   Eigen::Vector2d upper = Eigen::Vector2d::Zero();
 };
 
+// Exact discretisation of one interval of the point-mass model, per axis (docs/walk.md).
+struct IntervalModel {
+  Eigen::Matrix3d A_zoh;  // x+ = A_zoh x + B_zoh ż (ż constant over the interval)
+  Eigen::Vector3d B_zoh;
+  Eigen::Matrix3d A;  // x+ = A x + B z_end (z_end: the CoP at the end of the interval)
+  Eigen::Vector3d B;
+};
+// Throws std::invalid_argument for omega <= 0 or duration <= 0.
+IntervalModel discretize(double omega, double duration);
+
 class Preview {
  public:
   // Throws std::invalid_argument naming the PreviewConfig / GaitConfig field: non-positive sizes,
@@ -161,7 +171,6 @@ class Preview {
   void shift_guess(Eigen::VectorXd& w) const;
 
  private:
-  void compute_discrete_model();
   void compute_supports(const Footholds& feet);
   void compute_cop_maps();
   void compute_condensed(const Eigen::Vector2d& com, const Eigen::Vector2d& com_velocity);
@@ -177,6 +186,7 @@ class Preview {
   int first_step_ = 0;
   int steps_in_horizon_ = 0;
   int cop_shift_ = 0, step_shift_ = 0;
+  int previous_steps_in_horizon_ = 0;
   bool updated_ = false;
   double first_duration_ = 0.0;
   Footstep reference_foot_;
@@ -186,8 +196,7 @@ class Preview {
   std::vector<Eigen::Matrix<double, 2, 2 * kMaxSteps>> steps_A_;
 
   // Exact per-interval maps x_{k+1} = Abar x_k + bbar z_{k+1} (same for both axes).
-  Eigen::Matrix3d Abar_first_, Abar_;
-  Eigen::Vector3d bbar_first_, bbar_;
+  IntervalModel first_model_, model_;
   // Condensed, per axis: x_{k+1} = Phi (c, ċ, c̈₀) + Gamma (z_1 .. z_N).
   Eigen::MatrixXd Phi_;      // 3N x 3
   Eigen::MatrixXd Gamma_;    // 3N x N

@@ -1,0 +1,503 @@
+#include "poise/walk/preview.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace poise::walk {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+Eigen::Matrix2d rotation(double yaw) {
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  Eigen::Matrix2d R;
+  R << c, -s, s, c;
+  return R;
+}
+
+[[noreturn]] void bad_config(const std::string& field, double value, const std::string& expected) {
+  throw std::invalid_argument("PreviewConfig." + field + " = " + std::to_string(value) +
+                              ": expected " + expected);
+}
+
+void require_positive(double value, const char* field) {
+  if (!std::isfinite(value) || value <= 0.0) {
+    bad_config(field, value, "a finite value > 0");
+  }
+}
+
+void require_range(const Eigen::Vector2d& range, const char* field) {
+  if (!range.allFinite() || range[0] > range[1]) {
+    bad_config(std::string(field) + "[0]", range[0],
+               "a finite range with [0] <= [1] (got [1] = " + std::to_string(range[1]) + ")");
+  }
+}
+
+void require_multiple(double duration, double interval, const char* field) {
+  const double ratio = duration / interval;
+  if (std::abs(ratio - std::round(ratio)) > 1e-6) {
+    throw std::invalid_argument(
+        std::string("GaitConfig.") + field + " = " + std::to_string(duration) +
+        " s: expected a multiple of PreviewConfig.interval = " + std::to_string(interval) + " s");
+  }
+}
+
+double wrap_angle(double angle) {
+  return std::atan2(std::sin(angle), std::cos(angle));
+}
+
+}  // namespace
+
+Eigen::Matrix2d Footstep::R_world_foot() const {
+  return rotation(yaw);
+}
+
+void AffineRows::resize(int rows, int cols) {
+  A.setZero(rows, cols);
+  b.setZero(rows);
+}
+
+SwingCubic SwingCubic::through(double s0, double v0, double target, double l) {
+  if (!(l > 0.0)) {
+    throw std::invalid_argument("SwingCubic::through: remaining time l = " + std::to_string(l) +
+                                " s: expected l > 0");
+  }
+  const double d = target - s0;
+  SwingCubic cubic;
+  cubic.b = 3.0 * d / (l * l) - 2.0 * v0 / l;
+  cubic.a = -2.0 * d / (l * l * l) + v0 / (l * l);
+  cubic.v0 = v0;
+  cubic.s0 = s0;
+  return cubic;
+}
+
+IntervalModel discretize(double omega, double duration) {
+  if (!(omega > 0.0) || !(duration > 0.0) || !std::isfinite(omega) || !std::isfinite(duration)) {
+    throw std::invalid_argument("walk::discretize: omega = " + std::to_string(omega) +
+                                ", duration = " + std::to_string(duration) +
+                                ": expected both finite and > 0");
+  }
+  const double w = omega, T = duration, sh = std::sinh(w * T), ch = std::cosh(w * T);
+  IntervalModel model;
+  model.A_zoh << 1.0, sh / w, (ch - 1.0) / (w * w), 0.0, ch, sh / w, 0.0, w * sh, ch;
+  model.B_zoh << T - sh / w, 1.0 - ch, -w * sh;
+  // With D = [1, 0, -1/ω²] (z = D x): D A_zoh = D and D B_zoh = T, so ż = (z_end - D x)/T exactly.
+  const Eigen::RowVector3d D(1.0, 0.0, -1.0 / (w * w));
+  model.A = model.A_zoh - model.B_zoh * D / T;
+  model.B = model.B_zoh / T;
+  return model;
+}
+
+Preview::Preview(const PreviewConfig& config, const GaitTimeline& timeline)
+    : config_(config), timeline_(timeline) {
+  if (config.intervals < 1) {
+    bad_config("intervals", config.intervals, "an integer >= 1");
+  }
+  require_positive(config.interval, "interval");
+  require_positive(config.com_height, "com_height");
+  require_positive(config.gravity, "gravity");
+  require_positive(config.cop_half_size.x(), "cop_half_size[0]");
+  require_positive(config.cop_half_size.y(), "cop_half_size[1]");
+  require_range(config.step_x_range, "step_x_range");
+  require_range(config.step_lateral_range, "step_lateral_range");
+  if (config.step_lateral_range[0] < 0.0) {
+    bad_config("step_lateral_range[0]", config.step_lateral_range[0],
+               "a lateral distance >= 0 (the sign comes from the landing foot)");
+  }
+  if (!std::isfinite(config.step_height) || config.step_height < 0.0) {
+    bad_config("step_height", config.step_height, "a finite height >= 0");
+  }
+  if (!std::isfinite(config.turn_per_step)) {
+    bad_config("turn_per_step", config.turn_per_step, "a finite angle in rad");
+  }
+  require_positive(config.swing_min_time, "swing_min_time");
+
+  const GaitConfig& gait = timeline.config();
+  require_multiple(gait.initial_double_support, config.interval, "initial_double_support");
+  require_multiple(gait.single_support, config.interval, "single_support");
+  require_multiple(gait.transitional_double_support, config.interval,
+                   "transitional_double_support");
+  const double horizon = config.intervals * config.interval;
+  if (gait.single_support > (config.intervals - 1) * config.interval + 1e-9) {
+    throw std::invalid_argument(
+        "GaitConfig.single_support = " + std::to_string(gait.single_support) +
+        " s: expected <= (PreviewConfig.intervals - 1) * interval = " +
+        std::to_string((config.intervals - 1) * config.interval) +
+        " s, so that the current landing stays in the preview");
+  }
+  if (std::ceil(horizon / timeline.step_period() - 1e-9) > kMaxSteps) {
+    throw std::invalid_argument("PreviewConfig.intervals * interval = " + std::to_string(horizon) +
+                                " s: expected at most kMaxSteps = " + std::to_string(kMaxSteps) +
+                                " step periods (" + std::to_string(timeline.step_period()) +
+                                " s each) in the preview");
+  }
+
+  omega_ = std::sqrt(config.gravity / config.com_height);
+  const int n = config.intervals;
+  const int nw = num_variables();
+  supports_.resize(n);
+  step_yaw_.assign(kMaxSteps, 0.0);
+  steps_A_.assign(kMaxSteps, Eigen::Matrix<double, 2, 2 * kMaxSteps>::Zero());
+  Phi_.setZero(3 * n, 3);
+  Gamma_.setZero(3 * n, n);
+  for (auto& rows : cop_axis_) {
+    rows.resize(n, nw);
+  }
+  scratch_.setZero(3 * n, nw);
+  states_.resize(6 * n, nw);
+  cop_world_.resize(2 * n, nw);
+  cop_rate_.resize(2 * n, nw);
+  cop_now_.resize(2, nw);
+  capture_.resize(2, nw);
+  centering_.resize(2 * n, nw);
+  cop_rate_objective_.resize(2 * n, nw);
+  swing_acc_.resize(3, nw);
+  swing_jerk_.resize(3, nw);
+  lower_.setZero(nw);
+  upper_.setZero(nw);
+  for (int k = 0; k < n; ++k) {
+    centering_.A(2 * k, cop_index(k)) = 1.0;
+    centering_.A(2 * k + 1, cop_index(k) + 1) = 1.0;
+  }
+  model_ = discretize(omega_, config.interval);  // the regular intervals never change
+}
+
+double Preview::interval_end_time(int k) const {
+  return static_cast<double>(grid_index_ + 1 + k) * config_.interval;
+}
+
+void Preview::update(double t, const Eigen::Vector2d& com, const Eigen::Vector2d& com_velocity,
+                     const Footholds& feet, const SwingState* swing) {
+  if (!std::isfinite(t) || t < 0.0) {
+    throw std::invalid_argument("Preview::update: time " + std::to_string(t) +
+                                " s: expected a finite time >= 0");
+  }
+  if (!com.allFinite() || !com_velocity.allFinite() || !feet.left.p_world.allFinite() ||
+      !feet.right.p_world.allFinite() || !std::isfinite(feet.left.yaw) ||
+      !std::isfinite(feet.right.yaw)) {
+    throw std::invalid_argument(
+        "Preview::update: CoM position/velocity and footholds (p_world, yaw) must be finite");
+  }
+  phase_ = timeline_.at(t);
+  if (phase_.kind == Phase::Kind::kSingle) {
+    if (swing == nullptr) {
+      throw std::invalid_argument(
+          "Preview::update: swing state missing at t = " + std::to_string(t) +
+          " s: expected a SwingState in single support");
+    }
+    if (!swing->position_world.allFinite() || !swing->velocity_world.allFinite() ||
+        !std::isfinite(swing->ground_height)) {
+      throw std::invalid_argument("Preview::update: SwingState fields must be finite");
+    }
+  }
+
+  const long grid = static_cast<long>(std::floor((t + kTimeEpsilon) / config_.interval));
+  const int landed = timeline_.steps_landed(t);
+  cop_shift_ = updated_ ? static_cast<int>(std::max(0L, grid - grid_index_)) : 0;
+  step_shift_ = updated_ ? std::max(0, landed - first_step_) : 0;
+  previous_steps_in_horizon_ = updated_ ? steps_in_horizon_ : 0;
+  updated_ = true;
+  t_ = t;
+  grid_index_ = grid;
+  first_step_ = landed;
+  first_duration_ = static_cast<double>(grid + 1) * config_.interval - t;
+
+  first_model_ = discretize(omega_, first_duration_);
+  compute_supports(feet);
+  compute_cop_maps();
+  compute_condensed(com, com_velocity);
+  swing_acc_.A.setZero();
+  swing_acc_.b.setZero();
+  swing_jerk_.A.setZero();
+  swing_jerk_.b.setZero();
+  if (swing_active()) {
+    compute_swing(*swing);
+  }
+}
+
+void Preview::compute_supports(const Footholds& feet) {
+  const int n = config_.intervals;
+  const Eigen::Vector2d& half = config_.cop_half_size;
+  const double horizon_end = interval_end_time(n - 1);
+
+  // Variable footsteps: the next landings that still have an interval after them in the horizon.
+  const Foot reference = phase_.kind == Phase::Kind::kFinalDouble
+                             ? phase_.support
+                             : timeline_.stance_foot(first_step_);
+  reference_foot_ = feet.of(reference);
+  steps_in_horizon_ = 0;
+  for (int j = 0; j < kMaxSteps; ++j) {
+    const int step = first_step_ + j;
+    if (timeline_.has_step(step) && timeline_.landing_time(step) < horizon_end - kTimeEpsilon) {
+      steps_in_horizon_ = j + 1;
+    }
+  }
+  double yaw = reference_foot_.yaw;
+  for (int j = 0; j < kMaxSteps; ++j) {
+    steps_A_[j].setZero();
+    if (j >= steps_in_horizon_) {
+      continue;
+    }
+    if (j > 0) {
+      steps_A_[j] = steps_A_[j - 1];
+    }
+    steps_A_[j].block<2, 2>(0, 2 * j) = rotation(yaw);  // Δp̂_j is in the previous foot's frame
+    yaw += config_.turn_per_step;
+    step_yaw_[j] = yaw;
+  }
+
+  auto single_box = [&](CopSupport& support) {
+    support.lower = -half;
+    support.upper = half;
+  };
+  // Fixed foothold of `foot`, single-foot box.
+  auto fixed_foot = [&](CopSupport& support, Foot foot) {
+    const Footstep& step = feet.of(foot);
+    support.footstep = -1;
+    support.origin_world = step.p_world;
+    support.R_world_support = step.R_world_foot();
+    single_box(support);
+  };
+  // Both feet on the ground and known: the box spanning both when they are aligned (same yaw,
+  // overlapping along their x axis), centred at the midpoint; otherwise `fallback`'s own box.
+  auto both_feet = [&](CopSupport& support, Foot fallback) {
+    const Footstep& l = feet.left;
+    const Footstep& r = feet.right;
+    const Eigen::Vector2d mid = 0.5 * (l.p_world + r.p_world);
+    const Eigen::Vector2d d = l.R_world_foot().transpose() * (l.p_world - mid);
+    if (std::abs(wrap_angle(l.yaw - r.yaw)) > 1e-9 || std::abs(d.x()) > half.x()) {
+      fixed_foot(support, fallback);
+      return;
+    }
+    support.footstep = -1;
+    support.origin_world = mid;
+    support.R_world_support = l.R_world_foot();
+    support.lower = Eigen::Vector2d(std::abs(d.x()) - half.x(), -std::abs(d.y()) - half.y());
+    support.upper = Eigen::Vector2d(half.x() - std::abs(d.x()), std::abs(d.y()) + half.y());
+  };
+  auto variable_foot = [&](CopSupport& support, int j) {
+    support.footstep = j;
+    support.origin_world = reference_foot_.p_world;  // plus steps_A_[j] Δp̂
+    support.R_world_support = rotation(step_yaw_[j]);
+    single_box(support);
+  };
+  // The foot that landed at `step` (or the initial foot of the stance when step < 0).
+  auto landed_at = [&](CopSupport& support, int step, Foot foot) {
+    if (step < first_step_) {
+      fixed_foot(support, foot);
+    } else {
+      variable_foot(support, step - first_step_);
+    }
+  };
+
+  for (int k = 0; k < n; ++k) {
+    // Intervals never straddle a phase boundary: classify by the nominal interval's midpoint.
+    const double mid_time = interval_end_time(k) - 0.5 * config_.interval;
+    const Phase phase = timeline_.at(std::max(0.0, mid_time));
+    CopSupport& support = supports_[k];
+    support.phase = phase.kind;
+    switch (phase.kind) {
+      case Phase::Kind::kInitialDouble:
+        both_feet(support, phase.support);
+        break;
+      case Phase::Kind::kSingle:
+        landed_at(support, phase.step_index - 2, phase.support);
+        break;
+      case Phase::Kind::kTransitionalDouble:
+        landed_at(support, phase.step_index - 1, phase.support);
+        break;
+      case Phase::Kind::kFinalDouble: {
+        const int last = phase.step_index - 1;
+        if (last < first_step_) {
+          both_feet(support, phase.support);
+        } else {
+          variable_foot(support, last - first_step_);  // the last foot is not known yet
+        }
+        break;
+      }
+    }
+  }
+
+  const int nw = num_variables();
+  lower_.setZero(nw);
+  upper_.setZero(nw);
+  lower_.head<2>().setConstant(-kInf);
+  upper_.head<2>().setConstant(kInf);
+  for (int k = 0; k < n; ++k) {
+    lower_.segment<2>(cop_index(k)) = supports_[k].lower;
+    upper_.segment<2>(cop_index(k)) = supports_[k].upper;
+  }
+  for (int j = 0; j < steps_in_horizon_; ++j) {
+    const bool lands_left = timeline_.swing_foot(first_step_ + j) == Foot::kLeft;
+    const Eigen::Vector2d& lateral = config_.step_lateral_range;
+    lower_[step_index(j)] = config_.step_x_range[0];
+    upper_[step_index(j)] = config_.step_x_range[1];
+    lower_[step_index(j) + 1] = lands_left ? lateral[0] : -lateral[1];
+    upper_[step_index(j) + 1] = lands_left ? lateral[1] : -lateral[0];
+  }
+}
+
+void Preview::compute_cop_maps() {
+  const int n = config_.intervals;
+  for (int axis = 0; axis < 2; ++axis) {
+    AffineRows& rows = cop_axis_[axis];
+    rows.A.setZero();
+    for (int k = 0; k < n; ++k) {
+      const CopSupport& support = supports_[k];
+      rows.A.block<1, 2>(k, cop_index(k)) = support.R_world_support.row(axis);
+      rows.b[k] = support.origin_world[axis];
+      if (support.footstep >= 0) {
+        rows.A.block<1, 2 * kMaxSteps>(k, step_index(0)) = steps_A_[support.footstep].row(axis);
+      }
+    }
+  }
+}
+
+void Preview::compute_condensed(const Eigen::Vector2d& com, const Eigen::Vector2d& com_velocity) {
+  const int n = config_.intervals;
+  // x_{k+1} = Phi_k x_0 + sum_i Gamma_{k,i} z_{i+1}; the first step uses the shortened interval.
+  Phi_.block<3, 3>(0, 0) = first_model_.A;
+  Gamma_.setZero();
+  Gamma_.block<3, 1>(0, 0) = first_model_.B;
+  for (int k = 1; k < n; ++k) {
+    Phi_.block<3, 3>(3 * k, 0).noalias() = model_.A * Phi_.block<3, 3>(3 * (k - 1), 0);
+    for (int i = 0; i < k; ++i) {
+      Gamma_.block<3, 1>(3 * k, i).noalias() = model_.A * Gamma_.block<3, 1>(3 * (k - 1), i);
+    }
+    Gamma_.block<3, 1>(3 * k, k) = model_.B;
+  }
+
+  const double w2 = omega_ * omega_;
+  const double T = config_.interval;
+  states_.A.setZero();
+  cop_now_.A.setZero();
+  for (int axis = 0; axis < 2; ++axis) {
+    const AffineRows& cop = cop_axis_[axis];
+    // Coefficient-wise product: small sizes, no GEMM blocking buffers (and no GCC 12 AVX-512
+    // false positive in Eigen's GEMM kernel).
+    scratch_.noalias() = Gamma_.lazyProduct(cop.A);
+    for (int k = 0; k < n; ++k) {
+      for (int order = 0; order < 3; ++order) {
+        const int row = state_row(k, axis, order);
+        const int local = 3 * k + order;
+        states_.A.row(row) = scratch_.row(local);
+        states_.A(row, com_acc_index() + axis) += Phi_(local, 2);
+        states_.b[row] = Phi_(local, 0) * com[axis] + Phi_(local, 1) * com_velocity[axis] +
+                         Gamma_.row(local).dot(cop.b);
+      }
+      cop_world_.A.row(2 * k + axis) = cop.A.row(k);
+      cop_world_.b[2 * k + axis] = cop.b[k];
+    }
+    cop_now_.A(axis, com_acc_index() + axis) = -1.0 / w2;
+    cop_now_.b[axis] = com[axis];
+
+    // CoP rates: over interval 0 from the CoP now; then z_{k+1} - z_k (exact: D x_k = z_k).
+    for (int k = 0; k < n; ++k) {
+      const int row = 2 * k + axis;
+      auto A_rate = cop_rate_objective_.A.row(row);
+      A_rate = cop.A.row(k);
+      double b_rate = cop.b[k];
+      if (k == 0) {
+        A_rate -= cop_now_.A.row(axis);
+        b_rate -= cop_now_.b[axis];
+      } else {
+        A_rate -= cop.A.row(k - 1);
+        b_rate -= cop.b[k - 1];
+      }
+      cop_rate_objective_.b[row] = b_rate / T;
+      A_rate /= T;
+      const double scale = T / interval_duration(k);
+      cop_rate_.A.row(row) = cop_rate_objective_.A.row(row) * scale;
+      cop_rate_.b[row] = cop_rate_objective_.b[row] * scale;
+    }
+
+    // Capturability (eq. 14): the unstable mode ċ + c̈/ω of the last state vanishes.
+    const int vel = state_row(n - 1, axis, 1), acc = state_row(n - 1, axis, 2);
+    capture_.A.row(axis) = states_.A.row(vel) + states_.A.row(acc) / omega_;
+    capture_.b[axis] = states_.b[vel] + states_.b[acc] / omega_;
+  }
+}
+
+void Preview::compute_swing(const SwingState& swing) {
+  // Horizontal: the cubic lands on Δp̂₀'s footstep with zero velocity at the landing time. Its
+  // current acceleration and jerk are affine in the target, hence in Δp̂₀.
+  const double landing = phase_.t_end;
+  const double l = std::max(landing - t_, config_.swing_min_time);
+  const double l2 = l * l, l3 = l2 * l;
+  for (int axis = 0; axis < 2; ++axis) {
+    const double s0 = swing.position_world[axis], v0 = swing.velocity_world[axis];
+    const double p0 = reference_foot_.p_world[axis];
+    const auto target_row = steps_A_[0].row(axis);
+    swing_acc_.A.block<1, 2 * kMaxSteps>(axis, step_index(0)) = 6.0 / l2 * target_row;
+    swing_acc_.b[axis] = 6.0 * (p0 - s0) / l2 - 4.0 * v0 / l;
+    swing_jerk_.A.block<1, 2 * kMaxSteps>(axis, step_index(0)) = -12.0 / l3 * target_row;
+    swing_jerk_.b[axis] = -12.0 * (p0 - s0) / l3 + 6.0 * v0 / l2;
+  }
+  // Vertical: up to the apex (zero velocity) at mid-swing, then down to the ground.
+  const double mid = 0.5 * (phase_.t_start + landing);
+  const bool rising = t_ + kTimeEpsilon < mid;
+  const double target = swing.ground_height + (rising ? config_.step_height : 0.0);
+  const double lz = std::max((rising ? mid : landing) - t_, config_.swing_min_time);
+  const SwingCubic vertical =
+      SwingCubic::through(swing.position_world.z(), swing.velocity_world.z(), target, lz);
+  swing_acc_.b[2] = vertical.acceleration(0.0);
+  swing_jerk_.b[2] = vertical.jerk();
+}
+
+Footstep Preview::footstep(int j, const Eigen::VectorXd& w) const {
+  if (j < 0 || j >= steps_in_horizon_ || w.size() != num_variables()) {
+    throw std::invalid_argument(
+        "Preview::footstep: index " + std::to_string(j) + " with w of size " +
+        std::to_string(w.size()) + ": expected 0 <= index < steps_in_horizon() = " +
+        std::to_string(steps_in_horizon_) + " and size " + std::to_string(num_variables()));
+  }
+  Footstep step;
+  step.p_world = reference_foot_.p_world + steps_A_[j] * w.segment<2 * kMaxSteps>(step_index(0));
+  step.yaw = step_yaw_[j];
+  step.foot = timeline_.swing_foot(first_step_ + j);
+  return step;
+}
+
+std::vector<Footstep> Preview::footsteps(const Eigen::VectorXd& w) const {
+  std::vector<Footstep> steps;
+  for (int j = 0; j < steps_in_horizon_; ++j) {
+    steps.push_back(footstep(j, w));
+  }
+  return steps;
+}
+
+void Preview::shift_guess(Eigen::VectorXd& w) const {
+  if (w.size() != num_variables()) {
+    throw std::invalid_argument(
+        "Preview::shift_guess: w has " + std::to_string(w.size()) +
+        " entries: expected num_variables() = " + std::to_string(num_variables()));
+  }
+  const int n = config_.intervals;
+  for (int k = 0; k < n; ++k) {
+    const int from = std::min(k + cop_shift_, n - 1);
+    w.segment<2>(cop_index(k)) = w.segment<2>(cop_index(from));
+  }
+  for (int j = 0; j < kMaxSteps; ++j) {
+    const int from = j + step_shift_;
+    if (from < kMaxSteps) {
+      w.segment<2>(step_index(j)) = w.segment<2>(step_index(from));
+    } else {
+      w.segment<2>(step_index(j)).setZero();
+    }
+  }
+  // A slot that just entered the horizon had no meaning before: start it at its bounds' centre.
+  for (int j = 0; j < steps_in_horizon_; ++j) {
+    if (j + step_shift_ >= previous_steps_in_horizon_) {
+      w.segment<2>(step_index(j)) =
+          0.5 * (lower_.segment<2>(step_index(j)) + upper_.segment<2>(step_index(j)));
+    }
+  }
+  for (int i = 0; i < w.size(); ++i) {  // a plain loop: Eigen's AVX-512 min/max trip GCC 12
+    w[i] = std::clamp(w[i], lower_[i], upper_[i]);
+  }
+}
+
+}  // namespace poise::walk
