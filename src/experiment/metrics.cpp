@@ -202,8 +202,8 @@ Summary summarize(const std::vector<TickSample>& ticks, const scenario::Scenario
     tick_ms.push_back(tick.tick_ms);
     iteration_sum += tick.iterations;
     s.max_iterations = std::max(s.max_iterations, tick.iterations);
-    if (tick.iteration_limit)
-      ++s.iteration_limit_ticks;
+    s.iteration_limit_ticks += tick.iteration_limit ? 1 : 0;
+    s.fallback_ticks += tick.controller_ok ? 0 : 1;
     ProblemSize& p = s.problem;
     p.variables_min = std::min(p.variables_min, tick.variables);
     p.variables_max = std::max(p.variables_max, tick.variables);
@@ -262,7 +262,9 @@ nlohmann::json to_json(const Summary& s) {
                    {"max_ms", s.solver.max_ms},
                    {"mean_iterations", s.mean_iterations},
                    {"max_iterations", s.max_iterations},
-                   {"iteration_limit_ticks", s.iteration_limit_ticks}};
+                   {"iteration_limit_ticks", s.iteration_limit_ticks},
+                   {"fallback_ticks", s.fallback_ticks}};
+  out["torque_clamped_ticks"] = s.torque_clamped_ticks;
   out["tick"] = {{"mean_ms", s.tick.mean_ms},
                  {"median_ms", s.tick.median_ms},
                  {"p99_ms", s.tick.p99_ms},

@@ -45,6 +45,7 @@ struct TickSample {
   int variables = 0;
   int equalities = 0;
   int inequalities = 0;
+  bool controller_ok = true;  // false: the controller fell back (no valid solve)
 };
 
 // A foot that touched down: a completed step.
@@ -116,6 +117,8 @@ struct Summary {
   double mean_iterations = 0.0;
   int max_iterations = 0;
   int iteration_limit_ticks = 0;
+  int fallback_ticks = 0;         // ticks whose controller report was not ok
+  long torque_clamped_ticks = 0;  // ticks at which the simulator clamped a torque (runner)
   TimeStats tick;
 
   ProblemSize problem;

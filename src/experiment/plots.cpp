@@ -1,0 +1,49 @@
+#include "poise/experiment/plots.hpp"
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+
+namespace poise::experiment {
+
+namespace {
+
+// Single-quoted for /bin/sh: the only character to escape is the quote itself.
+std::string shell_quote(const std::string& text) {
+  std::string out = "'";
+  for (const char c : text)
+    out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+}  // namespace
+
+std::filesystem::path plot_script() {
+  return POISE_PLOT_SCRIPT;
+}
+
+PlotOutcome make_plots(const std::filesystem::path& run_dir) {
+  const std::filesystem::path script = plot_script();
+  if (!std::filesystem::exists(script)) {
+    return {false, "plot script '" + script.string() + "' not found"};
+  }
+  // Exit status 127: the shell found no python3; 3: plot_run.py found no matplotlib.
+  const std::string command = "python3 " + shell_quote(script.string()) + " " +
+                              shell_quote(run_dir.string()) + " >/dev/null";
+  const int status = std::system(command.c_str());
+  if (status == -1 || !WIFEXITED(status))
+    return {false, "could not run python3"};
+  switch (WEXITSTATUS(status)) {
+    case 0:
+      return {true, ""};
+    case 127:
+      return {false, "python3 not found (install python3 and python3-matplotlib)"};
+    case 3:
+      return {false, "matplotlib missing (install python3-matplotlib)"};
+    default:
+      return {false,
+              "tools/plot_run.py failed with exit status " + std::to_string(WEXITSTATUS(status))};
+  }
+}
+
+}  // namespace poise::experiment
