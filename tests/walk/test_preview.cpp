@@ -1,1 +1,390 @@
+// Point-mass preview: discretisation, condensing, frames, bounds, capturability, warm start.
 #include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+#include "poise/walk/preview.hpp"
+#include "preview_fixture.hpp"
+
+namespace poise::walk {
+namespace {
+
+using testing::cop_of;
+using testing::random_w;
+using testing::simulate;
+using testing::some_swing;
+
+// Matrix exponential by scaling and squaring of a Taylor series: an independent reference.
+Eigen::Matrix4d expm(const Eigen::Matrix4d& M) {
+  const int squarings = 10;
+  const Eigen::Matrix4d S = M / std::pow(2.0, squarings);
+  Eigen::Matrix4d result = Eigen::Matrix4d::Identity(), term = Eigen::Matrix4d::Identity();
+  for (int i = 1; i < 20; ++i) {
+    term = term * S / i;
+    result += term;
+  }
+  for (int i = 0; i < squarings; ++i) {
+    result = result * result;
+  }
+  return result;
+}
+
+// Exact simulation of one axis over `duration` with ż constant, by the matrix exponential in long
+// double: the capturability test runs open loop for seconds, where the cancelled unstable mode
+// amplifies any error by e^{ωt}.
+using Vector3l = Eigen::Matrix<long double, 3, 1>;
+Vector3l simulate_exact(const Vector3l& x, long double cop_rate, long double duration,
+                        long double omega) {
+  using Matrix4l = Eigen::Matrix<long double, 4, 4>;
+  Matrix4l M = Matrix4l::Zero();
+  M(0, 1) = 1.0L;
+  M(1, 2) = 1.0L;
+  M(2, 1) = omega * omega;
+  M(2, 3) = -omega * omega;
+  const int squarings = 8;
+  const Matrix4l S = M * duration / std::pow(2.0L, squarings);
+  Matrix4l E = Matrix4l::Identity(), term = Matrix4l::Identity();
+  for (int i = 1; i < 25; ++i) {
+    term = (term * S / static_cast<long double>(i)).eval();
+    E += term;
+  }
+  for (int i = 0; i < squarings; ++i) {
+    E = (E * E).eval();
+  }
+  return E.topLeftCorner<3, 3>() * x + E.topRightCorner<3, 1>() * cop_rate;
+}
+
+TEST(Discretize, MatchesReferenceCheckValues) {
+  const double omega = std::sqrt(9.8 / 0.814);
+  const IntervalModel model = discretize(omega, 0.1);
+  Eigen::Matrix3d A_expected;
+  A_expected << 1.0201867, 0.10201867, 0.0033736, 0.6080293, 1.0608029, 0.0515150, 12.282345,
+      1.2282345, 0.0406163;
+  const Eigen::Vector3d B_expected(-0.0201867, -0.6080293, -12.282345);
+  // The reference prints 7-8 significant digits.
+  EXPECT_LT((model.A - A_expected).cwiseAbs().maxCoeff(), 1e-6) << model.A;
+  EXPECT_LT((model.B - B_expected).cwiseAbs().maxCoeff(), 1e-5) << model.B.transpose();
+}
+
+TEST(Discretize, EqualsMatrixExponentialAndKeepsTheCopExact) {
+  for (double duration : {0.1, 0.037, 1e-3}) {
+    const double omega = std::sqrt(9.81 / 0.814);
+    const IntervalModel model = discretize(omega, duration);
+    Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
+    M(0, 1) = 1.0;
+    M(1, 2) = 1.0;
+    M(2, 1) = omega * omega;
+    M(2, 3) = -omega * omega;
+    const Eigen::Matrix4d E = expm(M * duration);
+    EXPECT_LT((model.A_zoh - E.topLeftCorner<3, 3>()).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT((model.B_zoh - E.topRightCorner<3, 1>()).cwiseAbs().maxCoeff(), 1e-12);
+    // The CoP at the end of the interval is exactly the input z_end.
+    const Eigen::RowVector3d D(1.0, 0.0, -1.0 / (omega * omega));
+    EXPECT_LT((D * model.A).norm(), 1e-12);
+    EXPECT_NEAR(D * model.B, 1.0, 1e-12);
+  }
+  EXPECT_THROW(discretize(0.0, 0.1), std::invalid_argument);
+  EXPECT_THROW(discretize(3.0, -0.1), std::invalid_argument);
+}
+
+struct Scenario {
+  PreviewConfig config;
+  GaitConfig gait;
+  Footholds feet;
+};
+
+Scenario rotated_scenario() {
+  Scenario s;
+  s.config.turn_per_step = 0.05;
+  s.feet.right.p_world = Eigen::Vector2d(0.3, -0.1);
+  s.feet.right.yaw = 0.2;
+  s.feet.left.p_world = Eigen::Vector2d(0.25, 0.12);
+  s.feet.left.yaw = 0.1;
+  return s;
+}
+
+// Every quantity against a step-by-step RK4 simulation of the continuous model, for random
+// decision variables, at times in every phase and with partial first intervals.
+TEST(Preview, CondensedPreviewEqualsSimulation) {
+  std::mt19937 rng(7);
+  Scenario s = rotated_scenario();
+  Preview preview(s.config, GaitTimeline(s.gait));
+  const double omega = preview.omega();
+  const int n = preview.intervals();
+  for (double t : {0.0, 0.1, 0.29, 0.537, 0.999, 1.0, 1.034, 1.85, 2.77}) {
+    SCOPED_TRACE(t);
+    const Eigen::Vector2d com(0.27, 0.01), com_velocity(0.3, -0.2);
+    const SwingState swing = some_swing(rng);
+    preview.update(t, com, com_velocity, s.feet, &swing);
+    const double first = std::ceil((t + 1e-9) / 0.1 + 1e-12) * 0.1 - t;
+    EXPECT_NEAR(preview.interval_duration(0), first < 1e-9 ? 0.1 : first, 1e-9);
+    for (int trial = 0; trial < 3; ++trial) {
+      const Eigen::VectorXd w = random_w(preview, rng);
+      const Eigen::VectorXd z = preview.cop_positions().value(w);
+      const Eigen::VectorXd states = preview.com_states().value(w);
+      const Eigen::VectorXd rates = preview.cop_velocities().value(w);
+      const Eigen::VectorXd rate_rows = preview.cop_velocity_rows().value(w);
+      const Eigen::VectorXd capture = preview.capturability().value(w);
+      const Eigen::VectorXd cop_now = preview.current_cop().value(w);
+      for (int axis = 0; axis < 2; ++axis) {
+        Eigen::Vector3d x(com[axis], com_velocity[axis], w[preview.com_acc_index() + axis]);
+        double z_previous = cop_of(x, omega);
+        EXPECT_NEAR(cop_now[axis], z_previous, 1e-12);
+        for (int k = 0; k < n; ++k) {
+          const double duration = preview.interval_duration(k);
+          const double z_end = z[2 * k + axis];
+          const double rate = (z_end - z_previous) / duration;
+          x = simulate(x, rate, duration, omega);
+          for (int order = 0; order < 3; ++order) {
+            EXPECT_NEAR(states[Preview::state_row(k, axis, order)], x[order],
+                        1e-9 * std::max(1.0, std::abs(x[order])))
+                << "k " << k << " axis " << axis << " order " << order;
+          }
+          EXPECT_NEAR(cop_of(x, omega), z_end, 1e-9);  // the CoP input lands where it should
+          EXPECT_NEAR(rates[2 * k + axis], rate, 1e-9 * std::max(1.0, std::abs(rate)));
+          EXPECT_NEAR(rate_rows[2 * k + axis], (z_end - z_previous) / 0.1, 1e-9);
+          z_previous = z_end;
+        }
+        EXPECT_NEAR(capture[axis], x[1] + x[2] / omega, 1e-8);
+      }
+    }
+  }
+}
+
+Eigen::Matrix2d rot(double yaw) {
+  Eigen::Matrix2d R;
+  R << std::cos(yaw), -std::sin(yaw), std::sin(yaw), std::cos(yaw);
+  return R;
+}
+
+// World CoPs rebuilt by hand from the schedule (t = 0.537: single support on the right foot, step
+// 0 (left) lands at 1.0, step 1 (right) at 1.8, horizon up to 2.1).
+TEST(Preview, CopFramesFollowTheFootstepChain) {
+  std::mt19937 rng(3);
+  Scenario s = rotated_scenario();
+  Preview preview(s.config, GaitTimeline(s.gait));
+  const SwingState swing = some_swing(rng);
+  preview.update(0.537, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), s.feet, &swing);
+  ASSERT_EQ(preview.steps_in_horizon(), 2);
+  ASSERT_EQ(preview.first_variable_step(), 0);
+  EXPECT_NEAR(preview.interval_end_time(preview.intervals() - 1), 2.1, 1e-12);
+  const Eigen::VectorXd w = random_w(preview, rng);
+  const double yaw0 = s.feet.right.yaw;
+  const Eigen::Vector2d p_right = s.feet.right.p_world;
+  const Eigen::Vector2d p0 = p_right + rot(yaw0) * w.segment<2>(preview.step_index(0));
+  const Eigen::Vector2d p1 = p0 + rot(yaw0 + 0.05) * w.segment<2>(preview.step_index(1));
+  const Eigen::VectorXd z = preview.cop_positions().value(w);
+  for (int k = 0; k < preview.intervals(); ++k) {
+    const double t_end = 0.6 + 0.1 * k;
+    Eigen::Vector2d origin;
+    double yaw;
+    if (t_end < 1.0 + 1e-9) {
+      origin = p_right, yaw = yaw0;  // SS of step 0 on the right foot
+    } else if (t_end < 1.8 + 1e-9) {
+      origin = p0, yaw = yaw0 + 0.05;  // TDS and SS on the left foot of step 0
+    } else {
+      origin = p1, yaw = yaw0 + 0.1;  // right foot of step 1
+    }
+    const Eigen::Vector2d expected = origin + rot(yaw) * w.segment<2>(preview.cop_index(k));
+    EXPECT_LT((z.segment<2>(2 * k) - expected).norm(), 1e-12) << "k " << k;
+    EXPECT_TRUE(preview.lower().segment<2>(preview.cop_index(k)).isApprox(-s.config.cop_half_size));
+    EXPECT_TRUE(preview.upper().segment<2>(preview.cop_index(k)).isApprox(s.config.cop_half_size));
+  }
+  const std::vector<Footstep> steps = preview.footsteps(w);
+  ASSERT_EQ(steps.size(), 2u);
+  EXPECT_LT((steps[0].p_world - p0).norm(), 1e-12);
+  EXPECT_LT((steps[1].p_world - p1).norm(), 1e-12);
+  EXPECT_EQ(steps[0].foot, Foot::kLeft);
+  EXPECT_EQ(steps[1].foot, Foot::kRight);
+  // Footstep bounds: the left foot lands to the left of the right one, and vice versa.
+  const Eigen::VectorXd& lo = preview.lower();
+  const Eigen::VectorXd& hi = preview.upper();
+  EXPECT_DOUBLE_EQ(lo[preview.step_index(0)], -0.2);
+  EXPECT_DOUBLE_EQ(hi[preview.step_index(0)], 0.2);
+  EXPECT_DOUBLE_EQ(lo[preview.step_index(0) + 1], 0.19);
+  EXPECT_DOUBLE_EQ(hi[preview.step_index(0) + 1], 0.30);
+  EXPECT_DOUBLE_EQ(lo[preview.step_index(1) + 1], -0.30);
+  EXPECT_DOUBLE_EQ(hi[preview.step_index(1) + 1], -0.19);
+  EXPECT_TRUE(std::isinf(lo[preview.com_acc_index()]) && lo[preview.com_acc_index()] < 0);
+  EXPECT_TRUE(std::isinf(hi[preview.com_acc_index() + 1]) && hi[preview.com_acc_index()] > 0);
+  // Eq. 21 rows are ẑ itself.
+  EXPECT_TRUE(preview.cop_centering().value(w).isApprox(
+      w.segment(preview.cop_index(0), 2 * preview.intervals())));
+}
+
+// Initial DS: aligned feet give the box spanning both, centred between them; a slot without a step
+// in the horizon is fixed at zero and has no column anywhere.
+TEST(Preview, InitialDoubleSupportBoxAndUnusedStepSlot) {
+  PreviewConfig config;
+  Footholds feet;  // (0, ±0.095), yaw 0
+  Preview preview(config, GaitTimeline(GaitConfig{}));
+  preview.update(0.1, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet);
+  ASSERT_EQ(preview.steps_in_horizon(), 1);  // step 0 lands at 1.0, step 1 at 1.8 > 1.7
+  for (int k = 0; k < 2; ++k) {  // intervals ending at 0.2 and 0.3 are in the initial DS
+    const CopSupport& support = preview.cop_support(k);
+    EXPECT_EQ(support.phase, Phase::Kind::kInitialDouble);
+    EXPECT_TRUE(support.origin_world.isZero());
+    EXPECT_NEAR(preview.lower()[preview.cop_index(k)], -0.0686, 1e-12);
+    EXPECT_NEAR(preview.upper()[preview.cop_index(k) + 1], 0.095 + 0.029, 1e-12);
+    EXPECT_NEAR(preview.lower()[preview.cop_index(k) + 1], -0.095 - 0.029, 1e-12);
+  }
+  EXPECT_EQ(preview.cop_support(2).phase, Phase::Kind::kSingle);
+  EXPECT_TRUE(preview.cop_support(2).origin_world.isApprox(feet.right.p_world));
+  const int slot = preview.step_index(1);
+  EXPECT_EQ(preview.lower().segment<2>(slot), Eigen::Vector2d::Zero());
+  EXPECT_EQ(preview.upper().segment<2>(slot), Eigen::Vector2d::Zero());
+  for (const AffineRows* rows :
+       {&preview.com_states(), &preview.cop_positions(), &preview.cop_velocities(),
+        &preview.capturability(), &preview.cop_velocity_rows(), &preview.swing_acceleration()}) {
+    EXPECT_TRUE(rows->A.middleCols(slot, 2).isZero(0.0));
+    EXPECT_EQ(rows->A.cols(), preview.num_variables());
+  }
+  EXPECT_FALSE(preview.swing_active());
+  EXPECT_TRUE(preview.swing_acceleration().A.isZero(0.0));
+
+  // Feet shifted along x by more than the CoP box: fall back to the next stance foot's box.
+  feet.left.p_world.x() = 0.2;
+  preview.update(0.1, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet);
+  EXPECT_TRUE(preview.cop_support(0).origin_world.isApprox(feet.right.p_world));
+  EXPECT_NEAR(preview.upper()[preview.cop_index(0) + 1], 0.029, 1e-12);
+}
+
+// Eq. 14 and its consequence: with ż = 0 after the horizon the CoM comes to rest over z_N.
+TEST(Preview, CapturabilityBringsTheCoMToRestOverTheLastCop) {
+  std::mt19937 rng(11);
+  Scenario s = rotated_scenario();
+  Preview preview(s.config, GaitTimeline(s.gait));
+  const double omega = preview.omega();
+  const Eigen::Vector2d com(0.27, 0.0), com_velocity(0.4, 0.3);
+  const SwingState swing = some_swing(rng);
+  preview.update(0.537, com, com_velocity, s.feet, &swing);
+  for (int trial = 0; trial < 4; ++trial) {
+    Eigen::VectorXd w = random_w(preview, rng);
+    const bool capturable = trial % 2 == 0;
+    if (capturable) {  // least-norm correction onto capturability = 0
+      const AffineRows& cap = preview.capturability();
+      const Eigen::Matrix2d G = cap.A * cap.A.transpose();
+      w -= cap.A.transpose() * G.ldlt().solve(cap.value(w));
+      ASSERT_LT(cap.value(w).norm(), 1e-12);
+    }
+    const Eigen::VectorXd z = preview.cop_positions().value(w);
+    const long double w_l = omega;
+    for (int axis = 0; axis < 2; ++axis) {
+      Vector3l x(com[axis], com_velocity[axis], w[axis]);
+      long double z_previous = x[0] - x[2] / (w_l * w_l);
+      for (int k = 0; k < preview.intervals(); ++k) {
+        const long double z_end = z[2 * k + axis];
+        const long double duration = preview.interval_duration(k);
+        x = simulate_exact(x, (z_end - z_previous) / duration, duration, w_l);
+        z_previous = z_end;
+      }
+      // Then the CoP stays at z_N for 5 s: e^{-5ω} ≈ 3e-8 of the stable mode is left. (Longer runs
+      // only show the double rounding of the cancelled unstable mode, amplified by e^{ωt}.)
+      Vector3l x_end = x;
+      for (int i = 0; i < 50; ++i) {
+        x_end = simulate_exact(x_end, 0.0L, 0.1L, w_l);
+      }
+      if (capturable) {
+        EXPECT_NEAR(static_cast<double>(x[0] + x[1] / w_l - z_previous), 0.0, 1e-12);  // ξ = z_N
+        EXPECT_NEAR(static_cast<double>(x_end[0] - z_previous), 0.0, 1e-6);
+        EXPECT_NEAR(static_cast<double>(x_end[1]), 0.0, 1e-6);
+        EXPECT_NEAR(static_cast<double>(x_end[2]), 0.0, 1e-5);
+      } else {
+        EXPECT_GT(std::abs(static_cast<double>(x_end[0] - z_previous)), 1.0);  // it falls
+      }
+    }
+  }
+}
+
+TEST(Preview, ShiftGuessFollowsTheGridAndTheLandings) {
+  std::mt19937 rng(5);
+  Scenario s;
+  Preview preview(s.config, GaitTimeline(s.gait));
+  const SwingState swing = some_swing(rng);
+  preview.update(0.537, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), s.feet, &swing);
+  EXPECT_EQ(preview.cop_shift(), 0);
+  Eigen::VectorXd w = preview.lower() + 0.3 * (preview.upper() - preview.lower());
+  w.head<2>() = Eigen::Vector2d(1.0, 2.0);
+  for (int k = 0; k < preview.intervals(); ++k) {
+    w[preview.cop_index(k)] = 0.001 * k;  // tags inside every box
+  }
+  const Eigen::VectorXd before = w;
+  preview.update(0.64, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), s.feet, &swing);
+  EXPECT_EQ(preview.cop_shift(), 1);
+  EXPECT_EQ(preview.step_shift(), 0);
+  preview.shift_guess(w);
+  const int n = preview.intervals();
+  for (int k = 0; k < n; ++k) {
+    EXPECT_DOUBLE_EQ(w[preview.cop_index(k)], 0.001 * std::min(k + 1, n - 1));
+  }
+  EXPECT_EQ(w.tail<4>(), before.tail<4>());
+  EXPECT_EQ(w.head<2>(), before.head<2>());
+
+  // Moving inside an interval changes nothing; a landing shifts the footsteps.
+  preview.update(0.66, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), s.feet, &swing);
+  EXPECT_EQ(preview.cop_shift(), 0);
+  const Eigen::VectorXd at_066 = w;
+  preview.shift_guess(w);
+  EXPECT_EQ(w, at_066);
+  preview.update(1.0, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), s.feet);
+  EXPECT_EQ(preview.step_shift(), 1);
+  EXPECT_EQ(preview.cop_shift(), 4);
+  EXPECT_EQ(preview.steps_in_horizon(), 1);  // step 1; step 2 lands at 2.6 = the horizon end
+  preview.shift_guess(w);
+  EXPECT_DOUBLE_EQ(w[preview.step_index(0)], at_066[preview.step_index(1)]);
+  EXPECT_EQ(w.segment<2>(preview.step_index(1)), Eigen::Vector2d::Zero());
+  // Step 2 (left foot) enters the horizon: its slot starts at the centre of its bounds.
+  preview.update(1.1, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), s.feet, &swing);
+  EXPECT_EQ(preview.steps_in_horizon(), 2);
+  const Eigen::VectorXd at_1 = w;
+  preview.shift_guess(w);
+  EXPECT_EQ(w.segment<2>(preview.step_index(0)), at_1.segment<2>(preview.step_index(0)));
+  EXPECT_NEAR(w[preview.step_index(1)], 0.0, 1e-12);
+  EXPECT_NEAR(w[preview.step_index(1) + 1], 0.245, 1e-12);
+}
+
+TEST(Preview, RejectsBadConfigurationAndInput) {
+  GaitConfig gait;
+  PreviewConfig config;
+  config.intervals = 0;
+  EXPECT_THROW(Preview(config, GaitTimeline(gait)), std::invalid_argument);
+  config = PreviewConfig{};
+  config.interval = 0.15;  // 0.3 and 0.1 are not multiples
+  EXPECT_THROW(Preview(config, GaitTimeline(gait)), std::invalid_argument);
+  config = PreviewConfig{};
+  config.intervals = 7;  // 0.7 s of single support would leave a 0.7 s horizon
+  EXPECT_THROW(Preview(config, GaitTimeline(gait)), std::invalid_argument);
+  config = PreviewConfig{};
+  config.intervals = 20;  // 2.0 s > two step periods
+  EXPECT_THROW(Preview(config, GaitTimeline(gait)), std::invalid_argument);
+  config = PreviewConfig{};
+  config.step_lateral_range = Eigen::Vector2d(0.3, 0.2);
+  try {
+    Preview bad(config, GaitTimeline(gait));
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("PreviewConfig.step_lateral_range"), std::string::npos);
+  }
+  config = PreviewConfig{};
+  config.intervals = 8;  // N = 8 is also used by the authors
+  Preview preview(config, GaitTimeline(gait));
+  const Footholds feet;
+  EXPECT_THROW(preview.update(0.5, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet),
+               std::invalid_argument);  // single support without a swing state
+  EXPECT_THROW(preview.update(-1.0, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet),
+               std::invalid_argument);
+  EXPECT_THROW(preview.update(0.1, Eigen::Vector2d(NAN, 0.0), Eigen::Vector2d::Zero(), feet),
+               std::invalid_argument);
+  preview.update(0.1, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet);
+  EXPECT_THROW(preview.footstep(1, Eigen::VectorXd::Zero(preview.num_variables())),
+               std::invalid_argument);
+  Eigen::VectorXd wrong(3);
+  EXPECT_THROW(preview.shift_guess(wrong), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace poise::walk
