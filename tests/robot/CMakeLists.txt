@@ -1,0 +1,13 @@
+add_executable(poise_robot_tests robot_test.cpp)
+target_link_libraries(poise_robot_tests PRIVATE poise_robot poise_warnings GTest::gtest_main)
+# GCC 12 + Eigen's AVX-512 reductions (-march=native): false "may be used uninitialized" inside
+# Eigen's packet code; not our code.
+target_compile_options(poise_robot_tests PRIVATE -Wno-maybe-uninitialized)
+gtest_discover_tests(poise_robot_tests PROPERTIES LABELS robot)
+
+if(TARGET poise)
+  add_test(NAME poise_info_hrp2like
+           COMMAND poise info ${CMAKE_SOURCE_DIR}/models/hrp2like/hrp2like.xml)
+  set_tests_properties(poise_info_hrp2like PROPERTIES LABELS robot
+                       PASS_REGULAR_EXPRESSION "\"height\"")
+endif()
