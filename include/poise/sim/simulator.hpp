@@ -5,6 +5,7 @@
 
 #include <mujoco/mujoco.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <array>
 #include <string>
@@ -98,7 +99,7 @@ class Simulator {
   void refresh_positions();  // kinematics + CoM at the current q
   void update_contacts_and_fall();
   void check_pelvis_height();
-  void project_held_contacts(const ContactSet& contacts, const Eigen::VectorXd* J_impulse);
+  void impulse_response(const ContactSet& contacts, const Eigen::VectorXd* g);
   void record_fall(const std::string& reason);
 
   robot::Model model_;
@@ -114,8 +115,13 @@ class Simulator {
   FallState fall_;
   std::array<SoleContact, 2> soles_;
   // Scratch for the KKT solve of pushes / projections (sized once).
-  Eigen::MatrixXd H_, kkt_, Jc_;
-  Eigen::VectorXd rhs_, sol_;
+  using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 12, 12>;
+  Eigen::MatrixXd H_, Jc_, X_;
+  Eigen::LLT<Eigen::MatrixXd> llt_;
+  Small schur_;
+  Eigen::LLT<Small> schur_llt_;
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 12, 1> contact_rhs_;
+  Eigen::VectorXd dv_, gen_impulse_;
   Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor> jacp_, jacr_;
 };
 
