@@ -1,0 +1,129 @@
+// Tuning probe (not a test): runs the controller in the ideal closed loop and prints a trace.
+//   wbc_probe [duration=10] [target=x,y,z|none] [push=t,x,y,z] [capture=1] [hand=1]
+//             [w_hand=..] [w_posture=..] [w_cop=..] [w_copvel=..] [w_jerk=..] [hand_kp=..]
+//             [hand_max=..] [every=0.1]
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "closed_loop.hpp"
+#include "poise/robot/data.hpp"
+#include "poise/wbc/controller.hpp"
+
+using namespace poise;
+
+int main(int argc, char** argv) {
+  double duration = 10.0, every = 0.1;
+  bool has_target = true;
+  Eigen::Vector3d target(1.0, -0.3, 0.8);
+  std::vector<std::pair<double, Eigen::Vector3d>> pushes;
+  wbc::ControllerConfig config;
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    const auto eq = a.find('=');
+    const std::string key = a.substr(0, eq), val = eq == std::string::npos ? "" : a.substr(eq + 1);
+    auto num = [&] { return std::stod(val); };
+    if (key == "duration")
+      duration = num();
+    else if (key == "every")
+      every = num();
+    else if (key == "target") {
+      if (val == "none")
+        has_target = false;
+      else
+        std::sscanf(val.c_str(), "%lf,%lf,%lf", &target.x(), &target.y(), &target.z());
+    } else if (key == "push") {
+      double t, x, y, z;
+      std::sscanf(val.c_str(), "%lf,%lf,%lf,%lf", &t, &x, &y, &z);
+      pushes.push_back({t, Eigen::Vector3d(x, y, z)});
+    } else if (key == "capture")
+      config.capturability = num() != 0;
+    else if (key == "hand")
+      config.hand_objective = num() != 0;
+    else if (key == "w_hand")
+      config.levels.hand.weight = num();
+    else if (key == "w_posture")
+      config.levels.posture.weight = num();
+    else if (key == "w_cop")
+      config.levels.cop_centering.weight = num();
+    else if (key == "w_copvel")
+      config.levels.cop_velocity.weight = num();
+    else if (key == "w_jerk")
+      config.levels.swing_jerk.weight = num();
+    else if (key == "w_force")
+      config.levels.contact_forces.weight = num();
+    else if (key == "hand_kp")
+      config.gains.hand_kp = num();
+    else if (key == "hand_max")
+      config.gains.hand_max_error = num();
+    else if (key == "iters")
+      config.solver.max_iterations = static_cast<int>(num());
+    else {
+      std::cerr << "unknown option " << key << "\n";
+      return 2;
+    }
+  }
+  const robot::Model model = robot::Model::load(POISE_HRP2LIKE_MODEL);
+  wbc::Controller controller(model, config);
+  const double dt = 0.005;
+  wbc::testing::IdealLoop loop(model, dt);
+  controller.reset(0.0, loop.q(), loop.v());
+  wbc::HandTarget hand;
+  hand.p_world = target;
+  const int ticks = static_cast<int>(duration / dt + 0.5);
+  const int print_every = std::max(1, static_cast<int>(every / dt + 0.5));
+  double total_ms = 0, max_ms = 0;
+  int total_iters = 0, fails = 0, limits = 0;
+  std::size_t next_push = 0;
+  for (int i = 0; i < ticks; ++i) {
+    const double t = i * dt;
+    if (next_push < pushes.size() && t >= pushes[next_push].first - 1e-9) {
+      loop.push(robot::Site::kTorso, pushes[next_push].second, controller.contacts());
+      ++next_push;
+    }
+    const wbc::TickReport& r = controller.tick(t, loop.q(), loop.v(), has_target ? &hand : nullptr);
+    total_ms += r.solve_ms;
+    max_ms = std::max(max_ms, r.solve_ms);
+    total_iters += r.iterations;
+    if (!r.ok)
+      ++fails;
+    if (r.iteration_limit)
+      ++limits;
+    const auto& d = controller.robot_data();
+    if (i % print_every == 0 || !r.ok) {
+      std::printf(
+          "t=%5.2f %s ph=%d sup=%d it=%3d %6.2fms com=(%6.3f %6.3f %5.3f) cp=(%6.3f %6.3f) "
+          "err=%5.3f viol=",
+          t, std::string(r.status).c_str(), static_cast<int>(r.phase.kind),
+          static_cast<int>(r.phase.support), r.iterations, r.solve_ms, d.com().x(), d.com().y(),
+          d.com().z(), r.capture_point.x(), r.capture_point.y(), r.hand_error_world.norm());
+      for (int k = 0; k < r.level_violation.size(); ++k)
+        std::printf("%.1e ", r.level_violation[k]);
+      std::printf("steps=");
+      for (const auto& f : r.planned_footsteps)
+        std::printf("(%.3f %.3f) ", f.p_world.x(), f.p_world.y());
+      std::printf("n=%d eq=%d in=%d\n", r.variables, r.equalities, r.inequalities);
+    }
+    const double pelvis_z = loop.q()[2];
+    if (!std::isfinite(pelvis_z) || pelvis_z < 0.4) {
+      std::printf("FELL at t=%.3f (pelvis z %.3f)\n", t, pelvis_z);
+      break;
+    }
+    loop.step(controller.qdd(), controller.contacts());
+  }
+  std::printf(
+      "mean solve %.3f ms, max %.2f ms, mean iters %.2f, failures %d, iteration limits %d\n",
+      total_ms / ticks, max_ms, static_cast<double>(total_iters) / ticks, fails, limits);
+  std::printf("landed:");
+  for (const auto& f : controller.footstep_record())
+    std::printf(" %c(%.3f %.3f)", f.foot == walk::Foot::kLeft ? 'L' : 'R', f.p_world.x(),
+                f.p_world.y());
+  std::printf("\nhand: (%.3f %.3f %.3f)\n",
+              controller.robot_data().frame(robot::Site::kRightHand).p_world.x(),
+              controller.robot_data().frame(robot::Site::kRightHand).p_world.y(),
+              controller.robot_data().frame(robot::Site::kRightHand).p_world.z());
+  return 0;
+}
