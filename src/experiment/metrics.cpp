@@ -114,14 +114,16 @@ std::vector<TargetResult> target_results(const std::vector<TickSample>& ticks,
   return results;
 }
 
-bool inside_support(const Eigen::Vector2d& point_world, const TickSample& tick,
-                    const Eigen::Vector2d& sole_half_size) {
+namespace {
+
+bool inside_soles_hull(const Eigen::Vector2d& point_world, const TickSample& tick,
+                       const Eigen::Vector2d& sole_half_size, bool use_left, bool use_right) {
   std::array<Eigen::Vector2d, 8> corners;
   int count = 0;
-  if (tick.left_held) {
+  if (use_left) {
     append_corners(tick.left_sole_world, tick.left_sole_yaw, sole_half_size, corners, count);
   }
-  if (tick.right_held) {
+  if (use_right) {
     append_corners(tick.right_sole_world, tick.right_sole_yaw, sole_half_size, corners, count);
   }
   if (count == 0)
@@ -157,6 +159,18 @@ bool inside_support(const Eigen::Vector2d& point_world, const TickSample& tick,
       return false;
   }
   return true;
+}
+
+}  // namespace
+
+bool inside_support(const Eigen::Vector2d& point_world, const TickSample& tick,
+                    const Eigen::Vector2d& sole_half_size) {
+  return inside_soles_hull(point_world, tick, sole_half_size, tick.left_held, tick.right_held);
+}
+
+bool inside_feet(const Eigen::Vector2d& point_world, const TickSample& tick,
+                 const Eigen::Vector2d& sole_half_size) {
+  return inside_soles_hull(point_world, tick, sole_half_size, true, true);
 }
 
 Summary summarize(const std::vector<TickSample>& ticks, const scenario::Scenario& scenario,
@@ -216,6 +230,9 @@ Summary summarize(const std::vector<TickSample>& ticks, const scenario::Scenario
         std::max(s.com_max_displacement, (com_xy - s.com_initial_world.head<2>()).norm());
     if (!s.com_outside_support_time && !inside_support(com_xy, tick, sole_half_size)) {
       s.com_outside_support_time = tick.t;
+    }
+    if (!s.com_outside_feet_time && !inside_feet(com_xy, tick, sole_half_size)) {
+      s.com_outside_feet_time = tick.t;
     }
   }
   s.solver = time_stats(solve_ms);
@@ -279,7 +296,8 @@ nlohmann::json to_json(const Summary& s) {
                 {"final", vec(s.com_final_world)},
                 {"displacement", s.com_displacement},
                 {"max_displacement", s.com_max_displacement},
-                {"outside_support_time", optional_json(s.com_outside_support_time)}};
+                {"outside_support_time", optional_json(s.com_outside_support_time)},
+                {"outside_feet_time", optional_json(s.com_outside_feet_time)}};
   json pushes = json::array();
   for (const PushRecord& p : s.pushes) {
     pushes.push_back({{"t", p.t},

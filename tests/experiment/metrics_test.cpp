@@ -165,6 +165,10 @@ TEST(Support, ConvexHullOfTheHeldSoles) {
   EXPECT_TRUE(inside_support({0.06, 0.095 + 0.1}, tick, half));
   tick.left_held = false;
   EXPECT_FALSE(inside_support({0.0, 0.095}, tick, half));
+  // Both feet count for inside_feet whether held or not.
+  tick.left_sole_yaw = 0.0;
+  EXPECT_TRUE(inside_feet({0.0, 0.0}, tick, half));
+  EXPECT_FALSE(inside_feet({0.0, 0.17}, tick, half));
 }
 
 TEST(Summary, CombinesTimingProblemSizeAndCom) {
@@ -206,6 +210,7 @@ TEST(Summary, CombinesTimingProblemSizeAndCom) {
   // support (one foot lifted) it is outside.
   ASSERT_TRUE(summary.com_outside_support_time.has_value());
   EXPECT_NEAR(*summary.com_outside_support_time, 0.3, kDt + 1e-9);
+  EXPECT_FALSE(summary.com_outside_feet_time.has_value());
   EXPECT_FALSE(summary.final_hand_error.has_value());
 
   const nlohmann::json json = to_json(summary);
@@ -239,6 +244,25 @@ TEST(Summary, FinalHandErrorIsAgainstTheLastActiveWaypoint) {
   EXPECT_FALSE(summary.fall_time.has_value());
   EXPECT_TRUE(to_json(summary)["fall_time"].is_null());
   EXPECT_EQ(to_json(summary)["simulation"], "ideal");
+}
+
+}  // namespace
+}  // namespace poise::experiment
+
+namespace poise::experiment {
+namespace {
+
+TEST(Summary, ComLeavingTheFeetIsTimed) {
+  auto ticks = walking_log(2);
+  for (auto& tick : ticks) {
+    if (tick.t >= 1.2)
+      tick.com_world.y() = 0.5 * (tick.t - 1.2);  // drifts to the left
+  }
+  // y = 0.5 (t - 1.2) leaves the left foot's outer edge y = 0.164 at t = 1.2 + 0.328.
+  const Summary summary = summarize(ticks, scenario::Scenario{}, scenario::SimulationMode::kIdeal,
+                                    {}, {}, {0.1086, 0.069});
+  ASSERT_TRUE(summary.com_outside_feet_time.has_value());
+  EXPECT_NEAR(*summary.com_outside_feet_time, 1.2 + 0.164 / 0.5, kDt + 1e-9);
 }
 
 }  // namespace

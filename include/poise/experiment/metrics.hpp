@@ -127,8 +127,12 @@ struct Summary {
   Eigen::Vector3d com_final_world = Eigen::Vector3d::Zero();
   double com_displacement = 0.0;      // m, horizontal distance initial -> final
   double com_max_displacement = 0.0;  // m, largest horizontal distance from the initial CoM
-  // First time the CoM's ground projection is outside the convex hull of the held soles.
+  // First time the CoM's ground projection is outside the convex hull of the held soles (in
+  // single support of a dynamic walk this happens routinely: a diagnostic, not a failure).
   std::optional<double> com_outside_support_time;
+  // First time it is outside the convex hull of both soles wherever they are (held or swinging):
+  // the CoM has left the region the feet span, the sign of a loss of balance.
+  std::optional<double> com_outside_feet_time;
 
   std::vector<PushRecord> pushes;
 };
@@ -148,6 +152,9 @@ std::vector<TargetResult> target_results(const std::vector<TickSample>& ticks,
 // `sole_half_size` in the sole frame)? Points on the boundary count as inside.
 bool inside_support(const Eigen::Vector2d& point_world, const TickSample& tick,
                     const Eigen::Vector2d& sole_half_size);
+// Same for the convex hull of both soles, held or not.
+bool inside_feet(const Eigen::Vector2d& point_world, const TickSample& tick,
+                 const Eigen::Vector2d& sole_half_size);
 
 // Everything above, for one run. `sole_half_size`: the sole rectangle's half extents (x, y).
 Summary summarize(const std::vector<TickSample>& ticks, const scenario::Scenario& scenario,
