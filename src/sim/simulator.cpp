@@ -49,8 +49,6 @@ Simulator::Simulator(const robot::Model& model, const SimConfig& config)
     throw std::runtime_error("sim: mj_makeData failed");
   const int nv = m->nv;
   tau_applied_ = Eigen::VectorXd::Zero(model_.num_actuated());
-  H_ = Eigen::MatrixXd::Zero(nv, nv);
-  llt_ = Eigen::LLT<Eigen::MatrixXd>(nv);
   Jc_ = Eigen::MatrixXd::Zero(12, nv);
   X_ = Eigen::MatrixXd::Zero(nv, 12);
   dv_ = Eigen::VectorXd::Zero(nv);
@@ -241,14 +239,11 @@ void Simulator::impulse_response(const ContactSet& contacts, const Eigen::Vector
   const mjModel* m = model_.mj();
   sync_to_mj();
   refresh_positions();
+  // MuJoCo's sparse L'DL of M (tree structure, no heap): H⁻¹ y by mj_solveM.
   mj_crb(m, d_);
-  mj_fullM(m, H_.data(), d_->qM);
-  llt_.compute(H_);
-  if (llt_.info() != Eigen::Success)
-    throw std::runtime_error("sim: mass matrix not SPD");
+  mj_factorM(m, d_);
   if (g != nullptr) {
-    dv_ = *g;
-    llt_.solveInPlace(dv_);
+    mj_solveM(m, d_, dv_.data(), g->data(), 1);
   } else {
     dv_.setZero();
   }
@@ -267,12 +262,15 @@ void Simulator::impulse_response(const ContactSet& contacts, const Eigen::Vector
   auto Jc = Jc_.topRows(rows);
   auto X = X_.leftCols(rows);
   X = Jc.transpose();
-  llt_.solveInPlace(X);  // X = H⁻¹ Jcᵀ
+  // X = H⁻¹ Jcᵀ (columns are contiguous nv-vectors) and a coefficient-wise product: Eigen's
+  // blocked matrix kernels would allocate their workspace on the heap at every tick.
+  mj_solveM(m, d_, X.data(), X.data(), rows);
   schur_.resize(rows, rows);
-  schur_.noalias() = Jc * X;
+  schur_.noalias() = Jc.lazyProduct(X);
   contact_rhs_.resize(rows);
-  contact_rhs_.noalias() = -(Jc * v_);
-  contact_rhs_.noalias() -= Jc * dv_;
+  contact_rhs_.noalias() = Jc * v_;  // (a negated product would need a heap temporary)
+  contact_rhs_.noalias() += Jc * dv_;
+  contact_rhs_ = -contact_rhs_;
   schur_llt_.compute(schur_);
   if (schur_llt_.info() != Eigen::Success) {
     throw std::runtime_error("sim: contact Jacobian is rank deficient");

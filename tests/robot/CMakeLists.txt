@@ -11,3 +11,18 @@ if(TARGET poise)
   set_tests_properties(poise_info_hrp2like PROPERTIES LABELS robot
                        PASS_REGULAR_EXPRESSION "\"height\"")
 endif()
+
+# Hot paths allocate nothing: robot and sim sources rebuilt with Eigen's runtime malloc guard.
+if(TARGET poise_sim)
+  add_executable(poise_robot_nomalloc_tests no_malloc_test.cpp
+                 ${CMAKE_SOURCE_DIR}/src/robot/model.cpp ${CMAKE_SOURCE_DIR}/src/robot/data.cpp
+                 ${CMAKE_SOURCE_DIR}/src/sim/simulator.cpp)
+  target_include_directories(poise_robot_nomalloc_tests PRIVATE ${CMAKE_SOURCE_DIR}/include)
+  target_compile_definitions(poise_robot_nomalloc_tests PRIVATE
+    POISE_HRP2LIKE_MODEL="${CMAKE_SOURCE_DIR}/models/hrp2like/hrp2like.xml")
+  target_compile_options(poise_robot_nomalloc_tests PRIVATE
+    -include ${CMAKE_CURRENT_SOURCE_DIR}/no_malloc_guard.hpp -Wno-maybe-uninitialized)
+  target_link_libraries(poise_robot_nomalloc_tests PRIVATE Eigen3::Eigen mujoco::mujoco
+                        poise_warnings GTest::gtest_main)
+  gtest_discover_tests(poise_robot_nomalloc_tests PROPERTIES LABELS robot)
+endif()

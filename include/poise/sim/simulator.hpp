@@ -116,8 +116,7 @@ class Simulator {
   std::array<SoleContact, 2> soles_;
   // Scratch for the KKT solve of pushes / projections (sized once).
   using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 12, 12>;
-  Eigen::MatrixXd H_, Jc_, X_;
-  Eigen::LLT<Eigen::MatrixXd> llt_;
+  Eigen::MatrixXd Jc_, X_;
   Small schur_;
   Eigen::LLT<Small> schur_llt_;
   Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 12, 1> contact_rhs_;
