@@ -5,3 +5,4 @@ target_link_libraries(poise_hls PUBLIC Eigen3::Eigen PRIVATE poise_warnings)
 # GCC 12 reports false "maybe-uninitialized" inside its own AVX-512 intrinsics when Eigen
 # vectorises with -march=native; keep it a warning, not an error.
 target_compile_options(poise_hls PRIVATE -Wno-error=maybe-uninitialized -Wno-maybe-uninitialized)
+add_subdirectory(io)

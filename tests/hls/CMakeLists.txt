@@ -1,0 +1,15 @@
+# --- hls_io: problem files and `poise solve` (owner: hls_io helper; keep this block) ---
+add_executable(poise_hls_io_tests test_io_json.cpp test_io_lexls.cpp test_io_common.cpp)
+target_link_libraries(poise_hls_io_tests PRIVATE poise_hls_io poise_warnings GTest::gtest_main)
+# Same GCC 12 false positive inside Eigen's AVX-512 code as poise_hls_tests.
+target_compile_options(poise_hls_io_tests PRIVATE -Wno-error=maybe-uninitialized
+                                                  -Wno-maybe-uninitialized)
+target_compile_definitions(poise_hls_io_tests
+                           PRIVATE POISE_EXAMPLES_DIR="${CMAKE_SOURCE_DIR}/examples")
+gtest_discover_tests(poise_hls_io_tests PROPERTIES LABELS hls)
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME poise_solve_cli
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_io_cli.py
+                 $<TARGET_FILE:poise> ${CMAKE_SOURCE_DIR}/examples)
+set_tests_properties(poise_solve_cli PROPERTIES LABELS hls)
+# --- end hls_io ---
