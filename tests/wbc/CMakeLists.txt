@@ -1,7 +1,20 @@
 # GCC 12 reports false -Wmaybe-uninitialized inside Eigen's AVX-512 kernels under -march=native.
-set(POISE_WBC_TEST_OPTIONS -Wno-maybe-uninitialized)
+set(POISE_WBC_TEST_OPTIONS -Wno-maybe-uninitialized -Wno-array-bounds)
 
 # Tuning probe: the ideal closed loop with a printed trace (not a test).
 add_executable(wbc_probe probe.cpp)
-target_link_libraries(wbc_probe PRIVATE poise_wbc poise_warnings)
+target_link_libraries(wbc_probe PRIVATE poise_wbc poise_sim poise_warnings)
 target_compile_options(wbc_probe PRIVATE ${POISE_WBC_TEST_OPTIONS})
+
+add_executable(poise_wbc_tests test_units.cpp test_controller.cpp)
+target_link_libraries(poise_wbc_tests PRIVATE poise_wbc poise_warnings GTest::gtest_main)
+target_compile_options(poise_wbc_tests PRIVATE ${POISE_WBC_TEST_OPTIONS})
+gtest_discover_tests(poise_wbc_tests PROPERTIES LABELS wbc DISCOVERY_TIMEOUT 60)
+
+# Counts heap allocations (replaces the global operator new): its own executable.
+add_executable(poise_wbc_alloc_tests test_alloc.cpp)
+target_link_libraries(poise_wbc_alloc_tests PRIVATE poise_wbc poise_warnings GTest::gtest_main)
+target_compile_options(poise_wbc_alloc_tests PRIVATE ${POISE_WBC_TEST_OPTIONS})
+# Symbol names in backtraces: attribute each allocation to its caller.
+target_link_options(poise_wbc_alloc_tests PRIVATE -rdynamic)
+gtest_discover_tests(poise_wbc_alloc_tests PROPERTIES LABELS wbc DISCOVERY_TIMEOUT 60)

@@ -11,6 +11,7 @@
 
 #include "closed_loop.hpp"
 #include "poise/robot/data.hpp"
+#include "poise/sim/simulator.hpp"
 #include "poise/wbc/controller.hpp"
 
 using namespace poise;
@@ -21,6 +22,7 @@ int main(int argc, char** argv) {
   Eigen::Vector3d target(1.0, -0.3, 0.8);
   std::vector<std::pair<double, Eigen::Vector3d>> pushes;
   wbc::ControllerConfig config;
+  bool physics = false;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     const auto eq = a.find('=');
@@ -39,7 +41,9 @@ int main(int argc, char** argv) {
       double t, x, y, z;
       std::sscanf(val.c_str(), "%lf,%lf,%lf,%lf", &t, &x, &y, &z);
       pushes.push_back({t, Eigen::Vector3d(x, y, z)});
-    } else if (key == "capture")
+    } else if (key == "mode")
+      physics = val == "physics";
+    else if (key == "capture")
       config.capturability = num() != 0;
     else if (key == "hand")
       config.hand_objective = num() != 0;
@@ -70,6 +74,9 @@ int main(int argc, char** argv) {
   wbc::Controller controller(model, config);
   const double dt = 0.005;
   wbc::testing::IdealLoop loop(model, dt);
+  sim::SimConfig sim_config;
+  sim_config.mode = sim::Mode::kPhysics;
+  sim::Simulator simulator(model, sim_config);
   controller.reset(0.0, loop.q(), loop.v());
   wbc::HandTarget hand;
   hand.p_world = target;
@@ -81,7 +88,12 @@ int main(int argc, char** argv) {
   for (int i = 0; i < ticks; ++i) {
     const double t = i * dt;
     if (next_push < pushes.size() && t >= pushes[next_push].first - 1e-9) {
-      loop.push(robot::Site::kTorso, pushes[next_push].second, controller.contacts());
+      if (physics) {
+        simulator.apply_impulse(robot::Site::kTorso, pushes[next_push].second,
+                                {controller.contacts().left, controller.contacts().right});
+      } else {
+        loop.push(robot::Site::kTorso, pushes[next_push].second, controller.contacts());
+      }
       ++next_push;
     }
     const wbc::TickReport& r = controller.tick(t, loop.q(), loop.v(), has_target ? &hand : nullptr);
@@ -107,12 +119,21 @@ int main(int argc, char** argv) {
         std::printf("(%.3f %.3f) ", f.p_world.x(), f.p_world.y());
       std::printf("n=%d eq=%d in=%d\n", r.variables, r.equalities, r.inequalities);
     }
-    const double pelvis_z = loop.q()[2];
+    const double pelvis_z = physics ? simulator.q()[2] : loop.q()[2];
+    if (physics && simulator.fall().fell) {
+      std::printf("FELL at t=%.3f: %s\n", t, simulator.fall().reason.c_str());
+      break;
+    }
     if (!std::isfinite(pelvis_z) || pelvis_z < 0.4) {
       std::printf("FELL at t=%.3f (pelvis z %.3f)\n", t, pelvis_z);
       break;
     }
-    loop.step(controller.qdd(), controller.contacts());
+    if (physics) {
+      simulator.step(controller.tau(), controller.qdd(),
+                     {controller.contacts().left, controller.contacts().right});
+    } else {
+      loop.step(controller.qdd(), controller.contacts());
+    }
   }
   std::printf(
       "mean solve %.3f ms, max %.2f ms, mean iters %.2f, failures %d, iteration limits %d\n",

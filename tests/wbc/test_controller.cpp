@@ -1,0 +1,200 @@
+// Controller-level tests: the level map from configuration, torques against MuJoCo's inverse
+// dynamics at a solved tick, fallbacks, and short closed loops in ideal integration.
+#include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
+
+#include <Eigen/Dense>
+
+#include <set>
+#include <string>
+
+#include "closed_loop.hpp"
+#include "poise/wbc/controller.hpp"
+
+namespace poise::wbc {
+namespace {
+
+const robot::Model& hrp2() {
+  static const robot::Model model = robot::Model::load(POISE_HRP2LIKE_MODEL);
+  return model;
+}
+
+std::set<std::string> owners_of_level(const Controller& c, int level) {
+  std::set<std::string> names;
+  for (int r = 0; r < c.problem().levels[level].rows(); ++r) {
+    names.insert(std::string(c.row_owner(level, r)));
+  }
+  return names;
+}
+
+TEST(Levels, DefaultHierarchyFollowsTheThesisSplit) {
+  Controller c(hrp2(), ControllerConfig{});
+  const hls::Problem& p = c.problem();
+  ASSERT_EQ(p.num_levels(), 5);
+  EXPECT_EQ(p.levels[0].rows(), 0);  // simple bounds only
+  EXPECT_EQ(p.levels[0].bounds.size(), (hrp2().nv() - 6) +
+                                           2 * (kGeneratorsPerFoot + kMomentsPerFoot) +
+                                           2 * c.preview().intervals() + 2 * walk::kMaxSteps);
+  EXPECT_EQ(owners_of_level(c, 1),
+            (std::set<std::string>{"dynamics", "torque_limits", "contacts_held", "cop_in_sole",
+                                   "torsional_friction", "com_height", "com_coupling",
+                                   "swing_coupling"}));
+  EXPECT_EQ(owners_of_level(c, 2), (std::set<std::string>{"capturability"}));
+  EXPECT_EQ(owners_of_level(c, 3),
+            (std::set<std::string>{"torso_orientation", "swing_orientation"}));
+  EXPECT_EQ(owners_of_level(c, 4),
+            (std::set<std::string>{"hand", "posture", "swing_jerk", "cop_centering", "cop_velocity",
+                                   "contact_forces"}));
+  EXPECT_EQ(c.layout().num_variables, p.num_variables);
+}
+
+TEST(Levels, PlacementIsConfiguration) {
+  ControllerConfig config;
+  config.capturability = false;               // ablation: level 2 disappears
+  config.levels.torso_orientation.level = 4;  // moved among the weighted objectives
+  config.levels.swing_orientation.enabled = false;
+  Controller c(hrp2(), config);
+  ASSERT_EQ(c.problem().num_levels(), 3);
+  EXPECT_TRUE(owners_of_level(c, 2).count("torso_orientation"));
+  EXPECT_FALSE(owners_of_level(c, 2).count("swing_orientation"));
+  for (int k = 0; k < 3; ++k)
+    EXPECT_FALSE(owners_of_level(c, k).count("capturability"));
+}
+
+TEST(Tick, TorquesAgreeWithMujocoInverseDynamics) {
+  const robot::Model& model = hrp2();
+  Controller c(model, ControllerConfig{});
+  const Eigen::VectorXd q = model.keyframe("half_sitting");
+  const Eigen::VectorXd v = Eigen::VectorXd::Zero(model.nv());
+  c.reset(0.0, q, v);
+  HandTarget target;
+  target.p_world = Eigen::Vector3d(1.0, -0.3, 0.8);
+  const TickReport& r = c.tick(0.0, q, v, &target);
+  ASSERT_TRUE(r.ok) << r.status;
+  ASSERT_TRUE(c.tau().allFinite());
+  // Independent: MuJoCo's inverse dynamics at q̈ minus the reported contact wrenches applied at
+  // the soles (mj_applyFT). Lift the robot so mj_inverse sees no floor contact; only z changes.
+  mjData* d = mj_makeData(model.mj());
+  Eigen::VectorXd q_lift = q;
+  q_lift[2] += 1.0;
+  Eigen::Map<Eigen::VectorXd>(d->qpos, model.nq()) = q_lift;
+  Eigen::Map<Eigen::VectorXd>(d->qvel, model.nv()) = v;
+  Eigen::Map<Eigen::VectorXd>(d->qacc, model.nv()) = c.qdd();
+  mj_inverse(model.mj(), d);
+  Eigen::VectorXd expected = Eigen::Map<Eigen::VectorXd>(d->qfrc_inverse, model.nv());
+  for (int f = 0; f < 2; ++f) {
+    const robot::Site site = f == 0 ? robot::Site::kLeftSole : robot::Site::kRightSole;
+    Eigen::Vector3d force = r.wrenches[f].force_world, torque = r.wrenches[f].moment_world;
+    Eigen::Vector3d point = c.robot_data().frame(site).p_world + Eigen::Vector3d(0, 0, 1.0);
+    Eigen::VectorXd qfrc = Eigen::VectorXd::Zero(model.nv());
+    mj_applyFT(model.mj(), d, force.data(), torque.data(), point.data(),
+               model.mj()->site_bodyid[model.site_id(site)], qfrc.data());
+    expected -= qfrc;
+  }
+  mj_deleteData(d);
+  // The floating base needs no actuator: the dynamics rows (level 1) hold.
+  EXPECT_LT(expected.head(6).norm(), 1e-6 * model.mass() * 9.81);
+  EXPECT_LT((c.tau() - expected.tail(model.num_actuated())).norm(), 1e-6 * (1 + c.tau().norm()));
+  // Gravity is carried by the feet.
+  const double fz = r.wrenches[0].force_world.z() + r.wrenches[1].force_world.z();
+  EXPECT_NEAR(fz, model.mass() * 9.81, 0.2 * model.mass() * 9.81);
+  EXPECT_GT(r.variables, 0);
+  EXPECT_GT(r.equalities, 0);
+  EXPECT_GT(r.inequalities, 0);
+}
+
+TEST(Tick, NonFiniteStateFallsBackWithoutNan) {
+  const robot::Model& model = hrp2();
+  Controller c(model, ControllerConfig{});
+  Eigen::VectorXd q = model.keyframe("half_sitting");
+  const Eigen::VectorXd v = Eigen::VectorXd::Zero(model.nv());
+  c.reset(0.0, q, v);
+  ASSERT_TRUE(c.tick(0.0, q, v, nullptr).ok);
+  const Eigen::VectorXd tau_before = c.tau();
+  q[10] = std::nan("");
+  const TickReport& r = c.tick(0.005, q, v, nullptr);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(std::string(r.status).find("non-finite"), std::string::npos);
+  EXPECT_TRUE(c.tau().allFinite());
+  EXPECT_EQ(c.tau(), tau_before);
+  EXPECT_THROW(c.reset(0.0, q, v), std::invalid_argument);
+}
+
+// The closed loop used by the smoke tests below.
+struct RunResult {
+  testing::LoopStats stats;
+  std::vector<walk::Footstep> landed;
+  Eigen::Vector3d hand = Eigen::Vector3d::Zero();
+};
+
+RunResult run_ideal(const ControllerConfig& config, double duration, const HandTarget* target) {
+  const robot::Model& model = hrp2();
+  const double dt = 0.005;
+  Controller c(model, config);
+  testing::IdealLoop loop(model, dt);
+  c.reset(0.0, loop.q(), loop.v());
+  RunResult out;
+  out.stats.com_start = c.robot_data().com();
+  const int ticks = static_cast<int>(duration / dt + 0.5);
+  for (int i = 0; i < ticks; ++i) {
+    const TickReport& r = c.tick(i * dt, loop.q(), loop.v(), target);
+    out.stats.all_ok = out.stats.all_ok && r.ok;
+    out.stats.finite = out.stats.finite && c.tau().allFinite() && c.qdd().allFinite();
+    if (r.level_violation.size() >= 2) {
+      out.stats.max_violation_l01 =
+          std::max(out.stats.max_violation_l01, r.level_violation.head(2).maxCoeff());
+    }
+    const Eigen::Vector3d com = c.robot_data().com();
+    out.stats.max_com_deviation_xy =
+        std::max(out.stats.max_com_deviation_xy, (com - out.stats.com_start).head<2>().norm());
+    if (loop.q()[2] < 0.4 || !loop.q().allFinite()) {
+      out.stats.fell = true;
+      break;
+    }
+    loop.step(c.qdd(), c.contacts());
+    out.stats.t_end = (i + 1) * dt;
+  }
+  out.stats.com_end = c.robot_data().com();
+  out.landed = c.footstep_record();
+  out.hand = c.robot_data().frame(robot::Site::kRightHand).p_world;
+  return out;
+}
+
+TEST(ClosedLoop, StandsStillInDoubleSupport) {
+  ControllerConfig config;
+  config.gait.num_steps = 0;  // initial DS, then the final DS forever
+  const RunResult r = run_ideal(config, 1.5, nullptr);
+  EXPECT_FALSE(r.stats.fell);
+  EXPECT_TRUE(r.stats.all_ok);
+  EXPECT_TRUE(r.stats.finite);
+  EXPECT_LT(r.stats.max_com_deviation_xy, 0.03);
+  EXPECT_LT(r.stats.max_violation_l01, 1e-6);
+}
+
+TEST(ClosedLoop, WalksTowardsAnOutOfReachTarget) {
+  HandTarget target;
+  target.p_world = Eigen::Vector3d(1.0, -0.3, 0.8);
+  const RunResult r = run_ideal(ControllerConfig{}, 3.5, &target);
+  EXPECT_FALSE(r.stats.fell);
+  EXPECT_TRUE(r.stats.finite);
+  EXPECT_LT(r.stats.max_violation_l01, 1e-6);
+  // Steps were taken and they went forward: the last landed foot is ahead of the start.
+  ASSERT_GE(r.landed.size(), 5u);
+  EXPECT_GT(r.landed.back().p_world.x(), 0.1);
+  EXPECT_GT(r.stats.com_end.x() - r.stats.com_start.x(), 0.1);
+}
+
+TEST(ClosedLoop, WithoutTheHandObjectiveItStepsInPlace) {
+  ControllerConfig config;
+  config.hand_objective = false;
+  HandTarget target;
+  target.p_world = Eigen::Vector3d(1.0, -0.3, 0.8);
+  const RunResult r = run_ideal(config, 3.5, &target);
+  EXPECT_FALSE(r.stats.fell);
+  ASSERT_GE(r.landed.size(), 5u);
+  for (const walk::Footstep& f : r.landed)
+    EXPECT_LT(std::abs(f.p_world.x()), 0.08);
+}
+
+}  // namespace
+}  // namespace poise::wbc
