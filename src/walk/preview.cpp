@@ -296,9 +296,17 @@ void Preview::compute_supports(const Footholds& feet) {
   for (int k = 0; k < n; ++k) {
     // Intervals never straddle a phase boundary: classify by the nominal interval's midpoint.
     const double mid_time = interval_end_time(k) - 0.5 * config_.interval;
-    const Phase phase = timeline_.at(std::max(0.0, mid_time));
+    Phase phase = timeline_.at(std::max(0.0, mid_time));
     CopSupport& support = supports_[k];
     support.phase = phase.kind;
+    // The CoP at the end of a double support that ends with a lift-off must already be in the
+    // stance foot: it stays in that foot during the whole following single support.
+    if (phase.kind == Phase::Kind::kInitialDouble) {
+      const Phase next = timeline_.at(mid_time + config_.interval);
+      if (next.kind == Phase::Kind::kSingle) {
+        phase = next;
+      }
+    }
     switch (phase.kind) {
       case Phase::Kind::kInitialDouble:
         both_feet(support, phase.support);

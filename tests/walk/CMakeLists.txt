@@ -6,3 +6,16 @@ add_executable(poise_walk_tests test_gait.cpp test_preview.cpp test_swing.cpp)
 target_link_libraries(poise_walk_tests PRIVATE poise_walk poise_warnings GTest::gtest_main)
 target_compile_options(poise_walk_tests PRIVATE ${POISE_WALK_TEST_OPTIONS})
 gtest_discover_tests(poise_walk_tests PROPERTIES LABELS walk)
+
+# The closed walking loop needs the hls solver (another module): walking test and demo.
+if(TARGET poise_hls)
+  add_library(poise_walk_loop STATIC walking_loop.cpp)
+  target_link_libraries(poise_walk_loop PUBLIC poise_walk poise_hls PRIVATE poise_warnings)
+  target_compile_options(poise_walk_loop PRIVATE ${POISE_WALK_TEST_OPTIONS})
+  target_sources(poise_walk_tests PRIVATE test_walking.cpp)
+  target_link_libraries(poise_walk_tests PRIVATE poise_walk_loop)
+
+  add_executable(poise_walk_demo walk_demo.cpp)
+  target_link_libraries(poise_walk_demo PRIVATE poise_walk_loop poise_warnings)
+  target_compile_options(poise_walk_demo PRIVATE ${POISE_WALK_TEST_OPTIONS})
+endif()

@@ -224,7 +224,8 @@ TEST(Preview, InitialDoubleSupportBoxAndUnusedStepSlot) {
   Preview preview(config, GaitTimeline(GaitConfig{}));
   preview.update(0.1, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet);
   ASSERT_EQ(preview.steps_in_horizon(), 1);  // step 0 lands at 1.0, step 1 at 1.8 > 1.7
-  for (int k = 0; k < 2; ++k) {  // intervals ending at 0.2 and 0.3 are in the initial DS
+  {                                          // the interval ending at 0.2 is in the initial DS
+    const int k = 0;
     const CopSupport& support = preview.cop_support(k);
     EXPECT_EQ(support.phase, Phase::Kind::kInitialDouble);
     EXPECT_TRUE(support.origin_world.isZero());
@@ -232,6 +233,10 @@ TEST(Preview, InitialDoubleSupportBoxAndUnusedStepSlot) {
     EXPECT_NEAR(preview.upper()[preview.cop_index(k) + 1], 0.095 + 0.029, 1e-12);
     EXPECT_NEAR(preview.lower()[preview.cop_index(k) + 1], -0.095 - 0.029, 1e-12);
   }
+  // The DS interval ending at lift-off (0.3) already bounds the CoP by the stance foot.
+  EXPECT_EQ(preview.cop_support(1).phase, Phase::Kind::kInitialDouble);
+  EXPECT_TRUE(preview.cop_support(1).origin_world.isApprox(feet.right.p_world));
+  EXPECT_NEAR(preview.upper()[preview.cop_index(1) + 1], 0.029, 1e-12);
   EXPECT_EQ(preview.cop_support(2).phase, Phase::Kind::kSingle);
   EXPECT_TRUE(preview.cop_support(2).origin_world.isApprox(feet.right.p_world));
   const int slot = preview.step_index(1);

@@ -1,0 +1,61 @@
+// A closed walking loop on the point-mass model alone: the preview, the hls solver and an exact
+// integration of the model with the first interval's CoP. Shared by the walking test and the
+// `poise_walk_demo` program behind `make walk-plot`.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <functional>
+#include <vector>
+
+#include "poise/walk/preview.hpp"
+
+namespace poise::walk::testing {
+
+struct WalkingOptions {
+  GaitConfig gait;
+  PreviewConfig preview;
+  double dt = 0.01;       // control period, s; must divide PreviewConfig::interval
+  double duration = 8.3;  // s
+  // CoM velocity reference (Herdt et al. 2010), world frame, as a function of time.
+  std::function<Eigen::Vector2d(double)> velocity_reference = [](double) {
+    return Eigen::Vector2d(0.2, 0.0);
+  };
+  double push_time = -1.0;  // s; < 0: no push. At this time the CoM velocity jumps by push.
+  Eigen::Vector2d push = Eigen::Vector2d::Zero();
+  // Objective gains (rows multiplied by the gain), REFERENCE §3, except the CoM velocity gain:
+  // with 0.707 the CoP centring and velocity terms win and the model walks at about half the
+  // reference (0.11 m/s for 0.2 m/s); 3.0 gives 0.18 m/s.
+  double centering_gain = 12.25;
+  double cop_velocity_gain = 0.224;
+  double com_velocity_gain = 3.0;
+  double swing_jerk_gain = 1e-3;
+  double swing_ground_height = 0.0;
+};
+
+struct WalkingSample {
+  double t = 0.0;
+  Eigen::Vector2d com, com_velocity, cop;
+  Phase phase;
+  Eigen::Vector3d swing = Eigen::Vector3d::Zero();  // swing foot position (single support)
+  double cop_outside = 0.0;        // distance of the CoP outside its support region (0 inside)
+  double capture_violation = 0.0;  // |capturability rows| after the solve
+  bool solved = true;              // solver status optimal
+  int iterations = 0;
+};
+
+struct WalkingResult {
+  std::vector<WalkingSample> samples;
+  std::vector<Footstep> footholds;     // the initial two, then every landing in order
+  std::vector<double> landing_errors;  // |swing foot position - planned footstep| at touchdown
+  double max_cop_outside = 0.0;
+  int failed_solves = 0;
+};
+
+WalkingResult run_walking(const WalkingOptions& options);
+
+// Distance of p outside the convex hull of the CoP boxes of the given feet (0 inside).
+double distance_outside(const Eigen::Vector2d& p, const std::vector<Footstep>& feet,
+                        const Eigen::Vector2d& half_size);
+
+}  // namespace poise::walk::testing
