@@ -23,8 +23,11 @@ test-sanitize: deps
 	@cmake --build $(ASAN_BUILD) -j$(JOBS) --target poise_hls_tests
 	@ctest --test-dir $(ASAN_BUILD) --output-on-failure -j$(JOBS) -L sanitize
 
+# Test 2 of the paper: reach a hand target while being pushed twice (scenarios/reach_push.yaml).
 demo: build
-	@$(BUILD)/bin/poise solve examples/hierarchy.json
+	@$(BUILD)/bin/poise run scenarios/reach_push.yaml --out runs/reach_push
+	@echo "demo: summary in runs/reach_push/summary.json, log in runs/reach_push/log.csv,"
+	@echo "      plots in runs/reach_push/top_view.png, x_y_time.png, solver.png"
 
 bench: build
 	@for b in $(BUILD)/bin/bench_*; do echo "== $$b"; $$b --benchmark_min_time=0.2; done

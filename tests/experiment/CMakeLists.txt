@@ -7,3 +7,22 @@ add_executable(poise_experiment_tests metrics_test.cpp)
 target_link_libraries(poise_experiment_tests PRIVATE poise_experiment poise_warnings GTest::gtest_main)
 target_compile_options(poise_experiment_tests PRIVATE ${_poise_experiment_no_false_warnings})
 gtest_discover_tests(poise_experiment_tests PROPERTIES LABELS experiment)
+
+# Closed-loop acceptance tests on the real scenarios (label closedloop). One ctest entry per
+# simulation mode, so each scenario runs once per mode and its result is shared by the tests.
+if(TARGET poise_sim AND TARGET poise_wbc AND TARGET poise_hls_io)
+  add_executable(poise_experiment_closedloop_tests closedloop_test.cpp)
+  target_link_libraries(poise_experiment_closedloop_tests
+                        PRIVATE poise_experiment poise_warnings GTest::gtest_main)
+  target_compile_options(poise_experiment_closedloop_tests
+                         PRIVATE ${_poise_experiment_no_false_warnings})
+  target_compile_definitions(poise_experiment_closedloop_tests
+                             PRIVATE POISE_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
+  foreach(mode IN ITEMS Physics Ideal)
+    string(TOLOWER ${mode} mode_lower)
+    add_test(NAME closedloop_${mode_lower}
+             COMMAND poise_experiment_closedloop_tests --gtest_filter=${mode}/*)
+    set_tests_properties(closedloop_${mode_lower} PROPERTIES LABELS "experiment;closedloop"
+                                                             TIMEOUT 600)
+  endforeach()
+endif()

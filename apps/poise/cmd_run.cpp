@@ -1,0 +1,111 @@
+// `poise run SCENARIO [--out DIR] [--simulation physics|ideal] [--record-problems DIR]
+// [--no-plots]`: runs one scenario in closed loop and writes summary.json, log.csv and the plots
+// into DIR (default runs/<scenario name>/). docs/experiment.md.
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <string>
+
+#include "command.hpp"
+#include "poise/experiment/plots.hpp"
+#include "poise/experiment/runner.hpp"
+#include "poise/scenario/scenario.hpp"
+
+namespace poise::app {
+
+namespace {
+
+struct RunArgs {
+  std::string scenario;
+  std::string out;
+  std::string simulation;  // empty: the scenario's
+  std::string record_problems;
+  bool no_plots = false;
+};
+
+std::string format_optional(const std::optional<double>& value, const char* unit) {
+  if (!value)
+    return "never";
+  char text[64];
+  std::snprintf(text, sizeof(text), "%.3f %s", *value, unit);
+  return text;
+}
+
+void print_summary(const experiment::Summary& s, std::ostream& out) {
+  out << "scenario " << s.scenario << " (" << s.simulation << "), " << s.simulated << " s of "
+      << s.duration << " s simulated\n";
+  out << "  fell: " << (s.fell ? "yes at " + format_optional(s.fall_time, "s") : "no");
+  if (s.fell && !s.fall_reason.empty())
+    out << " (" << s.fall_reason << ")";
+  out << "\n  steps: " << s.steps << ", CoM moved " << s.com_displacement << " m\n";
+  for (std::size_t i = 0; i < s.targets.size(); ++i) {
+    const auto& t = s.targets[i];
+    out << "  target " << i << " (t = " << t.t << " s): reached "
+        << format_optional(t.reached_time, "s") << ", min error " << t.min_error << " m\n";
+  }
+  if (s.final_hand_error)
+    out << "  final hand error: " << *s.final_hand_error << " m\n";
+  char line[256];
+  std::snprintf(line, sizeof(line),
+                "  solver: mean %.3f ms, median %.3f ms, p99 %.3f ms, max %.3f ms; iterations "
+                "mean %.2f, max %d\n  tick: mean %.3f ms, max %.3f ms\n",
+                s.solver.mean_ms, s.solver.median_ms, s.solver.p99_ms, s.solver.max_ms,
+                s.mean_iterations, s.max_iterations, s.tick.mean_ms, s.tick.max_ms);
+  out << line;
+  out << "  problem: " << s.problem.variables_min << "-" << s.problem.variables_max
+      << " variables, " << s.problem.equalities_max << " equalities, " << s.problem.inequalities_max
+      << " inequalities\n";
+  if (s.fallback_ticks > 0)
+    out << "  controller fallbacks: " << s.fallback_ticks << " ticks\n";
+}
+
+int run_command(const RunArgs& args) {
+  const scenario::Scenario scenario = scenario::load(args.scenario);
+  experiment::RunOptions options;
+  options.out_dir = args.out.empty() ? std::filesystem::path("runs") / scenario.name
+                                     : std::filesystem::path(args.out);
+  if (!args.simulation.empty()) {
+    options.simulation = scenario::parse_simulation_mode(args.simulation);
+  }
+  options.record_problems_dir = args.record_problems;
+  options.progress = true;
+
+  const experiment::RunResult result = experiment::run(scenario, options);
+  print_summary(result.summary, std::cout);
+  std::cout << "summary: " << result.summary_path.string()
+            << "\nlog:     " << result.log_path.string() << "\n";
+  if (!args.record_problems.empty()) {
+    std::cout << "problems: " << args.record_problems << "/tick_*.json\n";
+  }
+  if (!args.no_plots) {
+    const experiment::PlotOutcome plots = experiment::make_plots(options.out_dir);
+    if (plots.ok) {
+      std::cout << "plots:   " << (options.out_dir / "top_view.png").string() << ", "
+                << (options.out_dir / "x_y_time.png").string() << ", "
+                << (options.out_dir / "solver.png").string() << "\n";
+    } else {
+      std::cerr << "poise run: no plots: " << plots.message << "\n";
+    }
+  }
+  return 0;
+}
+
+const bool registered = register_command(
+    {"run", "Run a scenario in closed loop; write summary.json, log.csv and plots",
+     [](CLI::App& sub) -> std::function<int()> {
+       auto args = std::make_shared<RunArgs>();
+       sub.add_option("scenario", args->scenario, "Scenario YAML file (docs/scenarios.md)")
+           ->required();
+       sub.add_option("--out", args->out, "Output folder (default runs/<scenario name>/)");
+       sub.add_option("--simulation", args->simulation, "Override the scenario's simulation mode")
+           ->check(CLI::IsMember({"physics", "ideal"}));
+       sub.add_option("--record-problems", args->record_problems,
+                      "Write each tick's hierarchy as DIR/tick_NNNNNN.json (hls JSON format)");
+       sub.add_flag("--no-plots", args->no_plots, "Do not call tools/plot_run.py");
+       return [args] { return run_command(*args); };
+     }});
+
+}  // namespace
+
+}  // namespace poise::app
