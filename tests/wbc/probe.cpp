@@ -96,7 +96,9 @@ int main(int argc, char** argv) {
       }
       ++next_push;
     }
-    const wbc::TickReport& r = controller.tick(t, loop.q(), loop.v(), has_target ? &hand : nullptr);
+    const Eigen::VectorXd& q_now = physics ? simulator.q() : loop.q();
+    const Eigen::VectorXd& v_now = physics ? simulator.v() : loop.v();
+    const wbc::TickReport& r = controller.tick(t, q_now, v_now, has_target ? &hand : nullptr);
     total_ms += r.solve_ms;
     max_ms = std::max(max_ms, r.solve_ms);
     total_iters += r.iterations;
