@@ -8,5 +8,5 @@ robot: ../models/hrp2like/hrp2like.xml
 hand_target:
   site: right_hand
   waypoints:
-    - {t: 0.0, position: [1.00, -0.30, 0.80]}
+    - {t: 0.0, position: [0.80, -0.30, 0.80]}
 controller: {capturability: false}

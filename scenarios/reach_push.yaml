@@ -9,10 +9,10 @@ robot: ../models/hrp2like/hrp2like.xml
 hand_target:
   site: right_hand
   waypoints:
-    - {t: 0.0,  position: [1.00, -0.30, 0.80]}
-    - {t: 4.6,  position: [1.15, -0.30, 0.80]}
-    - {t: 6.25, position: [1.15, -0.15, 0.80]}
-    - {t: 8.0,  position: [1.40,  0.00, 0.80]}
+    - {t: 0.0,  position: [0.80, -0.30, 0.80]}
+    - {t: 4.6,  position: [0.95, -0.30, 0.80]}
+    - {t: 6.25, position: [0.95, -0.15, 0.80]}
+    - {t: 8.0,  position: [1.20,  0.00, 0.80]}
 pushes:
   - {t: 2.5, impulse: [0.0, 15.0, 0.0], site: torso}    # from the right
   - {t: 7.0, impulse: [-15.0, 0.0, 0.0], site: torso}   # from the front
