@@ -37,3 +37,12 @@ format:
 
 clean:
 	@rm -rf $(BUILD) $(ASAN_BUILD)
+
+# Point-mass walk of the walk module alone (hls solver): CSV + top-view PNG under $(BUILD)/.
+# Debian's python3 (with python3-matplotlib) even when another python3 comes first in PATH.
+WALK_PYTHON ?= $(firstword $(wildcard /usr/bin/python3) python3)
+.PHONY: walk-plot
+walk-plot: configure
+	@cmake --build $(BUILD) -j$(JOBS) --target poise_walk_demo
+	@$(BUILD)/bin/poise_walk_demo $(BUILD)/walk_demo
+	@$(WALK_PYTHON) tools/plot_walk.py $(BUILD)/walk_demo $(BUILD)/walk_top.png
