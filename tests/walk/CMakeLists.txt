@@ -7,6 +7,13 @@ target_link_libraries(poise_walk_tests PRIVATE poise_walk poise_warnings GTest::
 target_compile_options(poise_walk_tests PRIVATE ${POISE_WALK_TEST_OPTIONS})
 gtest_discover_tests(poise_walk_tests PROPERTIES LABELS walk)
 
+# Its own executable: it replaces malloc to count allocations.
+add_executable(poise_walk_allocation_tests test_allocation.cpp)
+target_link_libraries(poise_walk_allocation_tests PRIVATE poise_walk poise_warnings
+                                                          GTest::gtest_main)
+target_compile_options(poise_walk_allocation_tests PRIVATE ${POISE_WALK_TEST_OPTIONS})
+gtest_discover_tests(poise_walk_allocation_tests PROPERTIES LABELS walk)
+
 # The closed walking loop needs the hls solver (another module): walking test and demo.
 if(TARGET poise_hls)
   add_library(poise_walk_loop STATIC walking_loop.cpp)
