@@ -141,6 +141,8 @@ struct ViewArgs {
   double impulse = 15.0;
   int width = 1280;
   int height = 800;
+  double quit_after = 0.0;
+  std::string screenshot;
 };
 
 int run_view(const ViewArgs& args) {
@@ -168,6 +170,8 @@ int run_view(const ViewArgs& args) {
   options.title = "poise view " + scenario.name;
   options.input.push_impulse_Ns = args.impulse;
   options.input.fovy_deg = model.mj()->vis.global.fovy;
+  options.quit_after_s = args.quit_after;
+  options.screenshot = args.screenshot;
   try {
     render::Viewer viewer(model.mj(), options);
     const long ticks = viewer.run(client);
@@ -198,6 +202,11 @@ const bool registered = poise::app::register_command({
       sub.add_option("--height", args->height, "Window height, px")
           ->default_val(800)
           ->check(CLI::Range(64, 8192));
+      sub.add_option("--quit-after", args->quit_after,
+                     "Close the window after this many wall seconds (0: never)")
+          ->check(CLI::NonNegativeNumber);
+      sub.add_option("--screenshot", args->screenshot,
+                     "Save the last frame shown as PNG when closing");
       return [args] { return run_view(*args); };
     },
 });

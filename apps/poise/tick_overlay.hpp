@@ -25,15 +25,19 @@ inline render::Overlay tick_overlay(const robot::Model& model, const wbc::Contro
                                     double t) {
   const wbc::TickReport& report = controller.report();
   const Eigen::Vector2d half_size = model.sole_half_size();
+  // The support rectangles are drawn a little larger than the sole so they show around the foot
+  // standing on them.
+  constexpr double kSupportMargin = 0.015;  // m
+  const Eigen::Vector2d support_half_size = half_size.array() + kSupportMargin;
   render::Overlay overlay;
   const wbc::ContactState& held = controller.contacts();
   if (held.left) {
-    overlay.footsteps.push_back(
-        footstep_rect(controller.footholds().left, half_size, render::palette::kCurrentSupport));
+    overlay.footsteps.push_back(footstep_rect(controller.footholds().left, support_half_size,
+                                              render::palette::kCurrentSupport));
   }
   if (held.right) {
-    overlay.footsteps.push_back(
-        footstep_rect(controller.footholds().right, half_size, render::palette::kCurrentSupport));
+    overlay.footsteps.push_back(footstep_rect(controller.footholds().right, support_half_size,
+                                              render::palette::kCurrentSupport));
   }
   for (const walk::Footstep& step : report.planned_footsteps) {
     overlay.footsteps.push_back(footstep_rect(step, half_size, render::palette::kPlannedFootstep));

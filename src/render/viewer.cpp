@@ -2,8 +2,10 @@
 
 #include <GLFW/glfw3.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -11,6 +13,7 @@
 
 #include "poise/render/camera.hpp"
 #include "poise/render/offscreen.hpp"
+#include "poise/render/png.hpp"
 
 namespace poise::render {
 namespace {
@@ -164,10 +167,14 @@ long Viewer::run(ViewerClient& client) {
   using Kind = ViewerCommand::Kind;
   Impl& self = *impl_;
   long ticks = 0;
-  auto last_wall = Clock::now();
+  const auto start_wall = Clock::now();
+  auto last_wall = start_wall;
   double real_time_factor = 1.0;
-  while (glfwWindowShouldClose(self.window) == 0) {
+  double t_before = client.time();
+  bool last_frame = false;  // the frame drawn after a quit request: screenshot, then close
+  while (!last_frame) {
     glfwPollEvents();
+    last_frame = glfwWindowShouldClose(self.window) != 0;
     int window_w = 0;
     int window_h = 0;
     glfwGetWindowSize(self.window, &window_w, &window_h);
@@ -189,7 +196,7 @@ long Viewer::run(ViewerClient& client) {
           client.set_target(command.vector_world);
           break;
         case Kind::kQuit:
-          glfwSetWindowShouldClose(self.window, GLFW_TRUE);
+          last_frame = true;
           break;
         case Kind::kTogglePause:
         case Kind::kNone:
@@ -201,24 +208,27 @@ long Viewer::run(ViewerClient& client) {
     // Real time: advance the simulation by the wall time since the last frame, but at most
     // max_sim_per_frame_s so a slow controller falls behind instead of freezing the window.
     const auto now = Clock::now();
+    if (self.options.quit_after_s > 0.0 &&
+        std::chrono::duration<double>(now - start_wall).count() >= self.options.quit_after_s) {
+      last_frame = true;
+    }
     const double wall_dt = std::chrono::duration<double>(now - last_wall).count();
     last_wall = now;
     if (!self.input.paused() && !client.finished()) {
       const double budget = std::min(wall_dt, self.options.max_sim_per_frame_s);
-      const double t_start = client.time();
-      const double t_goal = t_start + budget;
-      const auto step_start = Clock::now();
+      const double t_goal = client.time() + budget;
       while (client.time() + 0.5 * client.tick_period() < t_goal && !client.finished()) {
         client.step();
         ++ticks;
       }
-      const double spent = std::chrono::duration<double>(Clock::now() - step_start).count();
-      if (spent > 0.0 && client.time() > t_start) {
-        // Smoothed ratio of simulated to wall time while stepping, for the status line.
-        const double factor = std::min(1.0, (client.time() - t_start) / std::max(spent, wall_dt));
-        real_time_factor += 0.1 * (factor - real_time_factor);
-      }
     }
+    if (wall_dt > 0.0) {
+      // Simulated time per wall time over the last frames (stepping and drawing), smoothed.
+      const double advanced = std::max(0.0, client.time() - t_before);  // a reset goes back
+      const double factor = self.input.paused() ? 1.0 : advanced / wall_dt;
+      real_time_factor += 0.1 * (factor - real_time_factor);
+    }
+    t_before = client.time();
     self.input.set_target(client.target());
 
     Camera camera = self.input.camera();
@@ -243,9 +253,25 @@ long Viewer::run(ViewerClient& client) {
     self.scene.update(client.data(), overlay, camera);
     draw_scene(self.scene, self.context, viewport, overlay.status_line);
     mjr_overlay(mjFONT_NORMAL, mjGRID_BOTTOMLEFT, viewport, kHelp, nullptr, &self.context);
+    if (last_frame && !self.options.screenshot.empty())
+      save_window(viewport, self.options.screenshot);
     glfwSwapBuffers(self.window);
   }
+  glfwSetWindowShouldClose(self.window, GLFW_TRUE);
   return ticks;
+}
+
+void Viewer::save_window(mjrRect viewport, const std::filesystem::path& path) const {
+  const auto width = static_cast<std::size_t>(viewport.width);
+  const auto height = static_cast<std::size_t>(viewport.height);
+  std::vector<std::uint8_t> bottom_up(width * height * 3);
+  mjr_readPixels(bottom_up.data(), nullptr, viewport, &impl_->context);
+  std::vector<std::uint8_t> top_down(bottom_up.size());
+  for (std::size_t row = 0; row < height; ++row) {
+    std::copy_n(bottom_up.begin() + static_cast<std::ptrdiff_t>((height - 1 - row) * width * 3),
+                width * 3, top_down.begin() + static_cast<std::ptrdiff_t>(row * width * 3));
+  }
+  write_png(path, top_down, viewport.width, viewport.height);
 }
 
 }  // namespace poise::render

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -48,6 +49,8 @@ struct ViewerOptions {
   ViewerInputConfig input{};
   SceneOptions scene{.shadows = true};
   double max_sim_per_frame_s = 0.1;  // if the loop is slower than real time, fall behind
+  double quit_after_s = 0.0;         // wall time after which the window closes; 0 = never
+  std::filesystem::path screenshot;  // PNG of the last frame drawn before closing; empty = none
 };
 
 class Viewer {
@@ -66,6 +69,7 @@ class Viewer {
 
  private:
   struct Impl;
+  void save_window(mjrRect viewport, const std::filesystem::path& path) const;
   std::unique_ptr<Impl> impl_;
 };
 
