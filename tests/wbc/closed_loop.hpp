@@ -38,6 +38,10 @@ class IdealLoop {
   }
   ~IdealLoop() { mj_deleteData(d_); }
 
+  void reset() {
+    q_ = model_.keyframe("half_sitting");
+    v_.setZero();
+  }
   Eigen::VectorXd& q() { return q_; }
   Eigen::VectorXd& v() { return v_; }
 

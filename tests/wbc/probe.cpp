@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   std::vector<std::pair<double, Eigen::Vector3d>> pushes;
   wbc::ControllerConfig config;
   bool physics = false;
+  double diagnose = -1.0;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     const auto eq = a.find('=');
@@ -41,7 +42,9 @@ int main(int argc, char** argv) {
       double t, x, y, z;
       std::sscanf(val.c_str(), "%lf,%lf,%lf,%lf", &t, &x, &y, &z);
       pushes.push_back({t, Eigen::Vector3d(x, y, z)});
-    } else if (key == "mode")
+    } else if (key == "diagnose")
+      diagnose = num();
+    else if (key == "mode")
       physics = val == "physics";
     else if (key == "capture")
       config.capturability = num() != 0;
@@ -120,6 +123,30 @@ int main(int argc, char** argv) {
       for (const auto& f : r.planned_footsteps)
         std::printf("(%.3f %.3f) ", f.p_world.x(), f.p_world.y());
       std::printf("n=%d eq=%d in=%d\n", r.variables, r.equalities, r.inequalities);
+    }
+    if (diagnose > 0 && t >= diagnose && t < diagnose + 0.2) {
+      const hls::Problem& pb = controller.problem();
+      const Eigen::VectorXd& x = controller.solution().x;
+      for (int k = 0; k < pb.num_levels(); ++k) {
+        const hls::Level& lv = pb.levels[k];
+        for (int row = 0; row < lv.rows(); ++row) {
+          const double val = lv.A.row(row).dot(x);
+          const double viol = std::max({0.0, lv.lower[row] - val, val - lv.upper[row]});
+          if (viol > 0.05) {
+            std::printf("   L%d row %d %s viol %.3f\n", k, row,
+                        std::string(controller.row_owner(k, row)).c_str(), viol);
+          }
+        }
+        for (int row = 0; row < lv.bounds.size(); ++row) {
+          const double val = x[lv.bounds.index[row]];
+          if (lv.bounds.lower[row] < lv.bounds.upper[row] &&
+              (std::abs(val - lv.bounds.lower[row]) < 1e-9 ||
+               std::abs(val - lv.bounds.upper[row]) < 1e-9)) {
+            std::printf("   L%d bound var %d at %s (%.3f)\n", k, lv.bounds.index[row],
+                        std::abs(val - lv.bounds.lower[row]) < 1e-9 ? "lower" : "upper", val);
+          }
+        }
+      }
     }
     const double pelvis_z = physics ? simulator.q()[2] : loop.q()[2];
     if (physics && simulator.fall().fell) {

@@ -1,0 +1,70 @@
+// One control tick (robot update + fill + warm-started solve + torques) over the ticks of a
+// walking run towards the paper's hand target, in ideal integration. The loop advances the state
+// between ticks outside the timed region, so every tick sees a new state as in closed loop.
+// Counters: median_ms / p90_ms / max_ms of one tick, solve_ms (solver only, mean), iterations.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <vector>
+
+#include "closed_loop.hpp"
+#include "poise/wbc/controller.hpp"
+
+namespace {
+
+using namespace poise;
+
+void run_ticks(benchmark::State& state, bool with_target) {
+  const robot::Model model = robot::Model::load(POISE_HRP2LIKE_MODEL);
+  wbc::Controller controller(model, wbc::ControllerConfig{});
+  const double dt = 0.005;
+  wbc::testing::IdealLoop loop(model, dt);
+  wbc::HandTarget target;
+  target.p_world = Eigen::Vector3d(1.0, -0.3, 0.8);
+  const wbc::HandTarget* t = with_target ? &target : nullptr;
+  controller.reset(0.0, loop.q(), loop.v());
+  int tick = 0;
+  std::vector<double> tick_ms;
+  tick_ms.reserve(1 << 16);
+  double solve_ms = 0.0;
+  long iterations = 0;
+  for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
+    const wbc::TickReport& r = controller.tick(tick * dt, loop.q(), loop.v(), t);
+    benchmark::DoNotOptimize(controller.tau().data());
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    state.SetIterationTime(ms * 1e-3);
+    tick_ms.push_back(ms);
+    solve_ms += r.solve_ms;
+    iterations += r.iterations;
+    loop.step(controller.qdd(), controller.contacts());
+    if (++tick * dt > 8.0) {  // restart: keep the state within a realistic walk
+      loop.reset();
+      controller.reset(0.0, loop.q(), loop.v());
+      tick = 0;
+    }
+  }
+  const auto n = static_cast<double>(tick_ms.size());
+  std::sort(tick_ms.begin(), tick_ms.end());
+  state.counters["median_ms"] = tick_ms[tick_ms.size() / 2];
+  state.counters["p90_ms"] = tick_ms[tick_ms.size() * 9 / 10];
+  state.counters["max_ms"] = tick_ms.back();
+  state.counters["solve_ms"] = solve_ms / n;
+  state.counters["iterations"] = static_cast<double>(iterations) / n;
+}
+
+void BM_TickWalking(benchmark::State& state) {
+  run_ticks(state, true);
+}
+void BM_TickStepInPlace(benchmark::State& state) {
+  run_ticks(state, false);
+}
+
+BENCHMARK(BM_TickWalking)->Unit(benchmark::kMillisecond)->Iterations(1600)->UseManualTime();
+BENCHMARK(BM_TickStepInPlace)->Unit(benchmark::kMillisecond)->Iterations(1600)->UseManualTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
