@@ -81,7 +81,7 @@ void Simulator::reset(const Eigen::VectorXd& q, const Eigen::VectorXd& v, double
   sync_to_mj();
   d_->time = time;
   mj_forward(m, d_);  // positions, contacts and forces of the initial state
-  update_contacts_and_fall();
+  update_contacts_and_fall(true);
   check_pelvis_height();
 }
 
@@ -113,7 +113,7 @@ void Simulator::check_pelvis_height() {
 
 // Classifies d_->contact: sole-floor contacts feed the per-sole wrench summary; any other
 // robot geom touching a world geom is a fall.
-void Simulator::update_contacts_and_fall() {
+void Simulator::update_contacts_and_fall(bool with_forces) {
   const mjModel* m = model_.mj();
   const int sole_bodies[2] = {model_.sole_body_id(robot::Site::kLeftSole),
                               model_.sole_body_id(robot::Site::kRightSole)};
@@ -137,6 +137,11 @@ void Simulator::update_contacts_and_fall() {
                   " touched the floor");
       continue;
     }
+    SoleContact& s = soles_[sole];
+    s.in_contact = true;
+    ++s.num_points;
+    if (!with_forces)
+      continue;  // ideal mode: collision only, no constraint forces exist
     mjtNum f_contact[6];
     mj_contactForce(m, d_, i, f_contact);
     // Contact frame rows: normal (from geom1 to geom2), tangent 1, tangent 2. The force is the
@@ -147,9 +152,6 @@ void Simulator::update_contacts_and_fall() {
     }
     if (robot_body == body1)
       f_world = -f_world;
-    SoleContact& s = soles_[sole];
-    s.in_contact = true;
-    ++s.num_points;
     s.force_world += f_world;
     // CoP on the floor plane z = 0: moments of the point forces about the CoP vanish.
     cop_num[sole][0] += c.pos[0] * f_world.z() - c.pos[2] * f_world.x();
@@ -195,7 +197,7 @@ void Simulator::step(const Eigen::VectorXd& tau, const Eigen::VectorXd& qdd,
     const int resets_before = d_->warning[mjWARN_BADQACC].number;
     for (int k = 0; k < substeps_; ++k) {
       mj_step(m, d_);
-      update_contacts_and_fall();
+      update_contacts_and_fall(true);
     }
     q_ = Eigen::Map<const Eigen::VectorXd>(d_->qpos, m->nq);
     v_ = Eigen::Map<const Eigen::VectorXd>(d_->qvel, m->nv);
@@ -223,9 +225,7 @@ void Simulator::step(const Eigen::VectorXd& tau, const Eigen::VectorXd& qdd,
     // Collision only (no forces): a link other than a foot on the floor is a fall.
     refresh_positions();
     mj_collision(m, d_);
-    update_contacts_and_fall();
-    for (SoleContact& s : soles_)
-      s.force_world.setZero();  // no contact forces in ideal mode
+    update_contacts_and_fall(false);
   }
   refresh_positions();
   check_pelvis_height();

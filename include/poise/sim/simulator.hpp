@@ -38,7 +38,8 @@ struct FallState {
   std::string reason;  // "pelvis below 0.4 m", "link <body name> touched the floor"
 };
 
-// Contact wrench summary of one sole against the floor (physics mode; zero in ideal mode).
+// Contact summary of one sole against the floor. Physics mode: points, force and CoP; ideal
+// mode: only in_contact / num_points from collision (forces and CoP stay zero).
 struct SoleContact {
   bool in_contact = false;
   int num_points = 0;
@@ -97,7 +98,7 @@ class Simulator {
  private:
   void sync_to_mj();
   void refresh_positions();  // kinematics + CoM at the current q
-  void update_contacts_and_fall();
+  void update_contacts_and_fall(bool with_forces);
   void check_pelvis_height();
   void impulse_response(const ContactSet& contacts, const Eigen::VectorXd* g);
   void record_fall(const std::string& reason);
