@@ -94,6 +94,34 @@ TEST(Simulator, ImpulseInFreeFlightChangesMomentumByTheImpulse) {
   }
 }
 
+// Angular momentum about the CoM (world frame), from MuJoCo's subtree momenta.
+Eigen::Vector3d angular_momentum(const robot::Model& m, const Eigen::VectorXd& q,
+                                 const Eigen::VectorXd& v) {
+  mjData* d = mj_makeData(m.mj());
+  Eigen::Map<Eigen::VectorXd>(d->qpos, m.nq()) = q;
+  Eigen::Map<Eigen::VectorXd>(d->qvel, m.nv()) = v;
+  mj_forward(m.mj(), d);
+  mj_subtreeVel(m.mj(), d);
+  const Eigen::Vector3d L = Eigen::Map<const Eigen::Vector3d>(d->subtree_angmom);
+  mj_deleteData(d);
+  return L;
+}
+
+TEST(Simulator, ImpulseInFreeFlightChangesAngularMomentumByItsMoment) {
+  const robot::Model& m = hrp2();
+  Simulator sim(m);
+  std::mt19937 rng(12);
+  Eigen::VectorXd q = m.keyframe("half_sitting");
+  q[2] = 3.0;
+  sim.reset(q, random_velocity(m.nv(), rng));
+  const Eigen::Vector3d impulse(-3.0, 15.0, 1.0);
+  const Eigen::Vector3d L_before = angular_momentum(m, sim.q(), sim.v());
+  const Eigen::Vector3d moment_arm = sim.site_position(Site::kRightHand) - sim.com();
+  sim.apply_impulse(Site::kRightHand, impulse, ContactSet{false, false});
+  const Eigen::Vector3d L_after = angular_momentum(m, sim.q(), sim.v());
+  EXPECT_LE((L_after - L_before - moment_arm.cross(impulse)).norm(), 1e-9);
+}
+
 TEST(Simulator, PushWithBothSolesHeldKeepsSoleVelocitiesZero) {
   const robot::Model& m = hrp2();
   Simulator sim(m);
