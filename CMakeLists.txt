@@ -23,6 +23,10 @@ option(POISE_BUILD_BENCH "Build the benchmarks" ON)
 add_library(poise_warnings INTERFACE)
 target_compile_options(poise_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror
                                                 -Wno-error=deprecated-declarations)
+# GCC 12 with -march=native (AVX-512) reports false "may be used uninitialized" inside Eigen.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(poise_warnings INTERFACE -Wno-maybe-uninitialized)
+endif()
 if(POISE_NATIVE AND NOT POISE_SANITIZE)
   add_compile_options(-march=native)
 endif()
