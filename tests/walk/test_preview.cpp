@@ -258,6 +258,38 @@ TEST(Preview, InitialDoubleSupportBoxAndUnusedStepSlot) {
   EXPECT_NEAR(preview.upper()[preview.cop_index(0) + 1], 0.029, 1e-12);
 }
 
+// A finite walk: while the last foot is still a variable footstep the final DS is bounded by that
+// foot's box; once both feet are down, by the box spanning both.
+TEST(Preview, FinalDoubleSupportBounds) {
+  GaitConfig gait;
+  gait.num_steps = 2;  // step 1 (right) lands at 1.8; final DS from 1.9
+  Preview preview(PreviewConfig{}, GaitTimeline(gait));
+  Footholds feet;
+  SwingState swing;
+  preview.update(1.5, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet, &swing);
+  EXPECT_EQ(preview.steps_in_horizon(), 1);
+  const int last = preview.intervals() - 1;
+  EXPECT_EQ(preview.cop_support(last).phase, Phase::Kind::kFinalDouble);
+  EXPECT_EQ(preview.cop_support(last).footstep, 0);
+  EXPECT_NEAR(preview.upper()[preview.cop_index(last) + 1], 0.029, 1e-12);
+
+  feet.left.p_world = Eigen::Vector2d(0.2, 0.1);
+  feet.right.p_world = Eigen::Vector2d(0.25, -0.1);
+  preview.update(2.0, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet);
+  EXPECT_EQ(preview.steps_in_horizon(), 0);
+  for (int k = 0; k < preview.intervals(); ++k) {
+    const CopSupport& support = preview.cop_support(k);
+    EXPECT_EQ(support.footstep, -1);
+    EXPECT_TRUE(support.origin_world.isApprox(Eigen::Vector2d(0.225, 0.0)));
+    EXPECT_NEAR(support.lower.x(), 0.025 - 0.0686, 1e-12);
+    EXPECT_NEAR(support.upper.x(), 0.0686 - 0.025, 1e-12);
+    EXPECT_NEAR(support.upper.y(), 0.1 + 0.029, 1e-12);
+  }
+  // No variable footstep: every step slot is fixed at zero.
+  EXPECT_TRUE(preview.upper().tail<2 * kMaxSteps>().isZero(0.0));
+  EXPECT_TRUE(preview.lower().tail<2 * kMaxSteps>().isZero(0.0));
+}
+
 // Eq. 14 and its consequence: with ż = 0 after the horizon the CoM comes to rest over z_N.
 TEST(Preview, CapturabilityBringsTheCoMToRestOverTheLastCop) {
   std::mt19937 rng(11);

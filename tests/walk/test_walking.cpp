@@ -109,3 +109,25 @@ TEST(Walking, ZeroReferenceStepsInPlace) {
 
 }  // namespace
 }  // namespace poise::walk::testing
+
+namespace poise::walk::testing {
+namespace {
+
+TEST(Walking, FiniteWalkStopsInFinalDoubleSupport) {
+  WalkingOptions options;
+  options.gait.num_steps = 4;
+  options.duration = 0.3 + 4 * 0.8 + 2.0;
+  const WalkingResult result = run_walking(options);
+  ASSERT_EQ(landed_steps(result), 4);
+  EXPECT_EQ(result.failed_solves, 0);
+  EXPECT_LT(result.max_cop_outside, 1e-9);
+  const WalkingSample& end = result.samples.back();
+  EXPECT_EQ(end.phase.kind, Phase::Kind::kFinalDouble);
+  EXPECT_LT(end.com_velocity.norm(), 0.02);
+  // At rest between the last two feet.
+  const std::vector<Footstep> last_two(result.footholds.end() - 2, result.footholds.end());
+  EXPECT_EQ(distance_outside(end.com, last_two, options.preview.cop_half_size), 0.0);
+}
+
+}  // namespace
+}  // namespace poise::walk::testing
