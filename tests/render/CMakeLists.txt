@@ -4,7 +4,8 @@ set(POISE_RENDER_TEST_MODEL ${CMAKE_CURRENT_SOURCE_DIR}/box_on_plane.xml)
 add_executable(poise_render_tests
   test_png.cpp
   test_viewer_input.cpp
-  test_offscreen.cpp)
+  test_offscreen.cpp
+  test_video.cpp)
 target_link_libraries(poise_render_tests PRIVATE poise_render poise_warnings GTest::gtest_main)
 target_compile_definitions(poise_render_tests PRIVATE
   POISE_RENDER_TEST_MODEL="${POISE_RENDER_TEST_MODEL}")
