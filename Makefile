@@ -46,3 +46,8 @@ walk-plot: configure
 	@cmake --build $(BUILD) -j$(JOBS) --target poise_walk_demo
 	@$(BUILD)/bin/poise_walk_demo $(BUILD)/walk_demo
 	@$(WALK_PYTHON) tools/plot_walk.py $(BUILD)/walk_demo $(BUILD)/walk_top.png
+
+# README figures from Test 2: docs/img/test2_frame.png (rendered, headless) and test2_topview.png.
+.PHONY: readme-figures
+readme-figures: build
+	@BUILD=$(BUILD) tools/readme-figures
