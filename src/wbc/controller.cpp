@@ -102,6 +102,7 @@ void ControllerConfig::validate() const {
   check_placement(m.com_height, "com_height");
   check_placement(m.com_coupling, "com_coupling");
   check_placement(m.swing_coupling, "swing_coupling");
+  check_placement(m.current_cop, "current_cop");
   check_placement(m.capturability, "capturability");
   check_placement(m.torso_orientation, "torso_orientation");
   check_placement(m.swing_orientation, "swing_orientation");
@@ -196,6 +197,7 @@ Controller::Controller(const robot::Model& model, const ControllerConfig& config
   impl_->in.config = &config_;
   impl_->in.robot = data_.get();
   impl_->in.preview = preview_.get();
+  impl_->in.footholds = &footholds_;
 
   // Reference posture and per-joint PD gains: kp = 0 for the legs and the hand's arm.
   const int na = model_.num_actuated();

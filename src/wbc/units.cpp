@@ -275,6 +275,38 @@ void SwingCoupling::fill(const TickInputs& in, Rows rows) const {
   }
 }
 
+void CurrentCop::fill(const TickInputs& in, Rows rows) const {
+  // The support NOW (not the preview's support at the end of interval 0, which may already be
+  // the next single support): the stance foot's CoP box in single support, the box around both
+  // feet's CoP boxes (in the stance foot's yaw frame) in double support.
+  const walk::Preview& p = *in.preview;
+  const walk::Phase& phase = p.phase();
+  const walk::Footstep& stance = in.footholds->of(phase.support);
+  const Eigen::Matrix2d R = stance.R_world_foot();
+  const Eigen::Vector2d half = p.config().cop_half_size;
+  Eigen::Vector2d lower = -half, upper = half;
+  if (phase.double_support) {
+    const walk::Footstep& other = in.footholds->of(walk::other(phase.support));
+    const Eigen::Matrix2d R_other_in_stance = R.transpose() * other.R_world_foot();
+    const Eigen::Vector2d o = R.transpose() * (other.p_world - stance.p_world);
+    for (double sx : {-1.0, 1.0}) {
+      for (double sy : {-1.0, 1.0}) {
+        const Eigen::Vector2d corner =
+            o + R_other_in_stance * Eigen::Vector2d(sx, sy).cwiseProduct(half);
+        lower = lower.cwiseMin(corner);
+        upper = upper.cwiseMax(corner);
+      }
+    }
+  }
+  const walk::AffineRows& z0 = p.current_cop();
+  const Eigen::Matrix2d Rt = R.transpose();
+  const Eigen::Vector2d offset = Rt * (z0.b - stance.p_world);
+  const Block& pb = in.layout->preview;
+  rows.A.middleCols(pb.offset, pb.size) = Rt * z0.A;
+  rows.lower = lower - offset;
+  rows.upper = upper - offset;
+}
+
 // ---- long-term balance --------------------------------------------------------------------
 
 void Capturability::fill(const TickInputs& in, Rows rows) const {
@@ -388,6 +420,7 @@ std::vector<PlacedUnit> make_units(const ControllerConfig& config) {
   add(std::make_unique<ComHeight>(), m.com_height);
   add(std::make_unique<ComCoupling>(), m.com_coupling);
   add(std::make_unique<SwingCoupling>(), m.swing_coupling);
+  add(std::make_unique<CurrentCop>(), m.current_cop);
   Placement capture = m.capturability;
   capture.enabled = capture.enabled && config.capturability;
   add(std::make_unique<Capturability>(), capture);

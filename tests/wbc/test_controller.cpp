@@ -53,10 +53,12 @@ TEST(Levels, PlacementIsConfiguration) {
   config.capturability = false;               // ablation: level 2 disappears
   config.levels.torso_orientation.level = 4;  // moved among the weighted objectives
   config.levels.swing_orientation.enabled = false;
+  config.levels.current_cop.enabled = true;
   Controller c(hrp2(), config);
   ASSERT_EQ(c.problem().num_levels(), 3);
   EXPECT_TRUE(owners_of_level(c, 2).count("torso_orientation"));
   EXPECT_FALSE(owners_of_level(c, 2).count("swing_orientation"));
+  EXPECT_TRUE(owners_of_level(c, 1).count("current_cop"));
   for (int k = 0; k < 3; ++k)
     EXPECT_FALSE(owners_of_level(c, k).count("capturability"));
 }

@@ -60,10 +60,10 @@ struct Bench {
   VariableLayout layout = VariableLayout::make(hrp2().nv(), preview.num_variables());
   robot::Data data{hrp2()};
   TickInputs in;
+  walk::Footholds feet;
 
   explicit Bench(const State& s, double t = 0.5) {
     data.update(s.q, s.v);
-    walk::Footholds feet;
     walk::SwingState swing;
     swing.position_world = data.frame(robot::Site::kLeftSole).p_world;
     swing.velocity_world = data.frame(robot::Site::kLeftSole).velocity.head<3>();
@@ -72,6 +72,7 @@ struct Bench {
     in.preview = &preview;
     in.layout = &layout;
     in.config = &config;
+    in.footholds = &feet;
     in.contact = ContactGeometry::make(0.7, 0.03, Eigen::Vector2d(0.09, 0.05));
     in.resize(hrp2().nv());
     in.q_ref = hrp2().keyframe("half_sitting").segment(7, hrp2().num_actuated());

@@ -41,11 +41,12 @@ struct TickInputs {
   const VariableLayout* layout = nullptr;
   const ControllerConfig* config = nullptr;
   ContactGeometry contact;
-  ContactState contacts;                   // soles held this tick
-  const HandTarget* target = nullptr;      // nullptr: the hand objective is inert
-  Eigen::VectorXd q_ref;                   // reference posture, actuated joints
-  Eigen::VectorXd posture_kp, posture_kd;  // per actuated joint
-  double com_height_ref = 0.0;             // world z of the CoM to hold
+  ContactState contacts;                       // soles held this tick
+  const HandTarget* target = nullptr;          // nullptr: the hand objective is inert
+  const walk::Footholds* footholds = nullptr;  // the feet on the ground (the preview input)
+  Eigen::VectorXd q_ref;                       // reference posture, actuated joints
+  Eigen::VectorXd posture_kp, posture_kd;      // per actuated joint
+  double com_height_ref = 0.0;                 // world z of the CoM to hold
   Eigen::Matrix3d R_torso_ref = Eigen::Matrix3d::Identity();
   Eigen::Matrix3d R_swing_ref = Eigen::Matrix3d::Identity();
   // Generalised force of each foot's contact variables: Jᵀ-map S_foot (nv x 7) such that the
@@ -174,6 +175,13 @@ class SwingCoupling : public Unit {  // eq. 16 (translation): J q̈ + J̇q̇ = s
  public:
   std::string_view name() const override { return "swing_coupling"; }
   int rows(const VariableLayout&, const walk::Preview&) const override { return 3; }
+  void fill(const TickInputs& in, Rows rows) const override;
+};
+
+class CurrentCop : public Unit {  // z₀ = c − c̈₀/ω² in the support of interval 0
+ public:
+  std::string_view name() const override { return "current_cop"; }
+  int rows(const VariableLayout&, const walk::Preview&) const override { return 2; }
   void fill(const TickInputs& in, Rows rows) const override;
 };
 
