@@ -15,7 +15,8 @@
 // - c̈₀: the CoM acceleration now (the coupling to the whole body, eq. 15).
 // - ẑ_k: the CoP at the end of interval k, in the frame of its support (z_world = o_k + R_k ẑ_k):
 //   SS: the stance foot; TDS: the foot that just landed; DS with both feet known and aligned: the
-//   midpoint of the feet with the box spanning both; otherwise the support foot (docs/walk.md).
+//   midpoint of the feet with the box spanning both; otherwise the support foot. The DS interval
+//   that ends at a lift-off is bounded by the stance foot (docs/walk.md).
 // - Δp̂_j: the j-th variable footstep (the next landings, in order) in the frame of the foot it
 //   follows (p_{j} = p_{j-1} + R_{j-1} Δp̂_j, p_{-1} = the current stance foot or, in double
 //   support, the stance foot of the next step). A slot whose step is not in the horizon is fixed
