@@ -178,6 +178,7 @@ struct Controller::Impl {
   double ground_height = 0.0;
   int cop_bound_unit = -1, step_bound_unit = -1;
   bool has_tau = false;
+  const HandTarget* reported_target = nullptr;  // this tick's target, even if the objective is off
 };
 
 Controller::Controller(const robot::Model& model, const ControllerConfig& config)
@@ -371,6 +372,7 @@ void Controller::fill_problem(const HandTarget* target) {
   TickInputs& in = impl_->in;
   in.contacts = contacts_;
   in.target = config_.hand_objective ? target : nullptr;
+  impl_->reported_target = target;
   const int arm = in.target == nullptr ? 0 : in.target->site == robot::Site::kLeftHand ? 2 : 1;
   in.posture_kp = impl_->posture_kp[arm];
   in.posture_kd = impl_->posture_kd[arm];

@@ -142,7 +142,8 @@ struct TickReport {
   std::vector<Eigen::Vector2d> previewed_cop;               // N entries, world, z_1..z_N
   std::array<ContactWrench, 2> wrenches;                    // [left, right]
   Eigen::VectorXd level_violation;                          // ||v_k|| per level
-  Eigen::Vector3d hand_error_world = Eigen::Vector3d::Zero();  // target − hand (0 w/o target)
+  Eigen::Vector3d hand_error_world = Eigen::Vector3d::Zero();  // target − hand (0 w/o target),
+                                                               // also with the objective off
 };
 
 class Controller {
