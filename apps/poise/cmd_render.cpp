@@ -27,6 +27,7 @@ struct RenderArgs {
   bool shadows = false;
   double at = -1.0;
   std::string png;
+  render::Camera camera{};
 };
 
 int run_render(const RenderArgs& args) {
@@ -50,6 +51,7 @@ int run_render(const RenderArgs& args) {
   options.height = args.height;
   options.fps = args.fps;
   options.scene.shadows = args.shadows;
+  options.camera = args.camera;
   if (!args.png.empty()) {
     app::render_log_frame(log, model, args.at, args.png, options);
     std::cout << "poise render: t = " << args.at << " s -> " << args.png << "\n";
@@ -88,6 +90,16 @@ const bool registered = poise::app::register_command({
           ->check(CLI::PositiveNumber);
       sub.add_option("--png", args->png, "Draw one frame (the tick at --at) into this PNG");
       sub.add_option("--at", args->at, "Time of the --png frame, s")->check(CLI::NonNegativeNumber);
+      sub.add_option("--distance", args->camera.distance, "Camera distance to the robot, m")
+          ->capture_default_str()
+          ->check(CLI::PositiveNumber);
+      sub.add_option("--azimuth", args->camera.azimuth_deg,
+                     "Camera azimuth, deg (0: looking along +x)")
+          ->capture_default_str();
+      sub.add_option("--elevation", args->camera.elevation_deg,
+                     "Camera elevation, deg (< 0: from above)")
+          ->capture_default_str()
+          ->check(CLI::Range(-89.0, 89.0));
       sub.add_flag("--shadows", args->shadows, "Draw shadows (3-4x slower)");
       return [args] { return run_render(*args); };
     },
