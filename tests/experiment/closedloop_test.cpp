@@ -133,14 +133,22 @@ TEST_P(ClosedLoop, Test2ReachWithPushesStepsAwayAndStillReaches) {
     EXPECT_LT(push.applied_t, push.t + 0.0051);
   }
   // Steps landing within two step periods after each push differ from Test 1's at the same
-  // instants, in the direction of the push: +y after the push from the right, -x after the
-  // push from the front.
+  // instants, in the direction of the push (+y after the push from the right, -x after the push
+  // from the front). Each push is judged by the change it makes: the displacement relative to
+  // Test 1 minus the displacement already there at the last landing before the push (the first
+  // push's lateral offset persists and would otherwise be credited to the second).
   struct Expectation {
     double t_push;
     int axis;
     double sign;
   };
   for (const Expectation e : {Expectation{2.5, 1, +1.0}, Expectation{7.0, 0, -1.0}}) {
+    Eigen::Vector3d offset_before = Eigen::Vector3d::Zero();
+    for (const Footstep& f : s.footsteps) {
+      const Footstep* reference = step_at(calm, f.t);
+      if (f.t <= e.t_push && reference)
+        offset_before = f.position_world - reference->position_world;
+    }
     double largest_shift = 0.0;  // along the push direction
     int compared = 0;
     for (const Footstep& f : s.footsteps) {
@@ -150,8 +158,8 @@ TEST_P(ClosedLoop, Test2ReachWithPushesStepsAwayAndStillReaches) {
       if (!reference)
         continue;
       ++compared;
-      largest_shift = std::max(
-          largest_shift, e.sign * (f.position_world[e.axis] - reference->position_world[e.axis]));
+      const Eigen::Vector3d shift = f.position_world - reference->position_world - offset_before;
+      largest_shift = std::max(largest_shift, e.sign * shift[e.axis]);
     }
     EXPECT_GT(compared, 0) << "no footsteps to compare after the push at " << e.t_push << " s; "
                            << describe(s);
