@@ -1,5 +1,6 @@
 // Headless rendering (skips when EGL is unavailable) and the scene's overlay markers (CPU only).
 #include <gtest/gtest.h>
+#include <mujoco/mjxmacro.h>
 #include <mujoco/mujoco.h>
 
 #include <cmath>
@@ -99,8 +100,20 @@ TEST(OffscreenRenderer, RenderingDoesNotWriteTheSimulationData) {
   Overlay overlay;
   overlay.hand_target = Eigen::Vector3d(0.3, 0.0, 1.0);
   renderer->render(m.data, overlay, looking_at_origin());
-  EXPECT_EQ(std::memcmp(before->buffer, m.data->buffer, static_cast<std::size_t>(m.model->nbuffer)),
-            0);
+  // Every array of mjData, field by field (the buffer's alignment padding is not data).
+  const mjModel* model = m.model;
+#undef MJ_M  // mjxmacro.h spells it for the library; here the sizes come from `model`
+#define MJ_M(n) model->n
+#define X(type, name, nr, nc)                                                       \
+  EXPECT_EQ(std::memcmp(before->name, m.data->name,                                 \
+                        sizeof(type) * static_cast<std::size_t>(model->nr) * (nc)), \
+            0)                                                                      \
+      << "mjData::" #name " changed";
+  MJDATA_POINTERS
+#undef X
+#undef MJ_M
+#define MJ_M(n) n
+  EXPECT_EQ(before->ncon, m.data->ncon);
   EXPECT_EQ(before->time, m.data->time);
   mj_deleteData(before);
 }
