@@ -302,7 +302,7 @@ void CurrentCop::fill(const TickInputs& in, Rows rows) const {
   const Eigen::Matrix2d Rt = R.transpose();
   const Eigen::Vector2d offset = Rt * (z0.b - stance.p_world);
   const Block& pb = in.layout->preview;
-  rows.A.middleCols(pb.offset, pb.size) = Rt * z0.A;
+  rows.A.middleCols(pb.offset, pb.size).noalias() = Rt.lazyProduct(z0.A);  // no temporary
   rows.lower = lower - offset;
   rows.upper = upper - offset;
 }

@@ -42,7 +42,9 @@ int main(int argc, char** argv) {
       double t, x, y, z;
       std::sscanf(val.c_str(), "%lf,%lf,%lf,%lf", &t, &x, &y, &z);
       pushes.push_back({t, Eigen::Vector3d(x, y, z)});
-    } else if (key == "current_cop")
+    } else if (key == "current_cop_level")
+      config.levels.current_cop.level = static_cast<int>(num());
+    else if (key == "current_cop")
       config.levels.current_cop.enabled = num() != 0;
     else if (key == "diagnose")
       diagnose = num();
