@@ -127,9 +127,16 @@ struct RunResult {
   testing::LoopStats stats;
   std::vector<walk::Footstep> landed;
   Eigen::Vector3d hand = Eigen::Vector3d::Zero();
+  double last_capture_violation = 0.0;
 };
 
-RunResult run_ideal(const ControllerConfig& config, double duration, const HandTarget* target) {
+struct Push {
+  double t = -1.0;
+  Eigen::Vector3d impulse_world = Eigen::Vector3d::Zero();
+};
+
+RunResult run_ideal(const ControllerConfig& config, double duration, const HandTarget* target,
+                    const Push& push = {}) {
   const robot::Model& model = hrp2();
   const double dt = 0.005;
   Controller c(model, config);
@@ -139,7 +146,12 @@ RunResult run_ideal(const ControllerConfig& config, double duration, const HandT
   out.stats.com_start = c.robot_data().com();
   const int ticks = static_cast<int>(duration / dt + 0.5);
   for (int i = 0; i < ticks; ++i) {
+    if (push.t >= 0.0 && std::abs(i * dt - push.t) < 0.5 * dt) {
+      loop.push(robot::Site::kTorso, push.impulse_world, c.contacts());
+    }
     const TickReport& r = c.tick(i * dt, loop.q(), loop.v(), target);
+    if (r.level_violation.size() >= 3)
+      out.last_capture_violation = r.level_violation[2];
     out.stats.all_ok = out.stats.all_ok && r.ok;
     out.stats.finite = out.stats.finite && c.tau().allFinite() && c.qdd().allFinite();
     if (r.level_violation.size() >= 2) {
@@ -184,6 +196,20 @@ TEST(ClosedLoop, WalksTowardsAnOutOfReachTarget) {
   ASSERT_GE(r.landed.size(), 5u);
   EXPECT_GT(r.landed.back().p_world.x(), 0.1);
   EXPECT_GT(r.stats.com_end.x() - r.stats.com_start.x(), 0.1);
+}
+
+TEST(ClosedLoop, RecoversFromThePapersSidePush) {
+  // Paper, test 2: 15 N·s from the right at 2.5 s while walking to the target.
+  HandTarget target;
+  target.p_world = Eigen::Vector3d(1.0, -0.3, 0.8);
+  Push push;
+  push.t = 2.5;
+  push.impulse_world = Eigen::Vector3d(0.0, 15.0, 0.0);
+  const RunResult r = run_ideal(ControllerConfig{}, 4.5, &target, push);
+  EXPECT_FALSE(r.stats.fell);
+  EXPECT_TRUE(r.stats.finite);
+  EXPECT_LT(r.stats.max_violation_l01, 1e-6);
+  EXPECT_LT(r.last_capture_violation, 1e-6);  // capturable again two steps later
 }
 
 TEST(ClosedLoop, WithoutTheHandObjectiveItStepsInPlace) {
