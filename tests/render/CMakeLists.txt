@@ -33,3 +33,14 @@ add_test(NAME render.video_2s_standing
                  ${CMAKE_CURRENT_BINARY_DIR}/video_check)
 # Exit code 77 = skipped (no EGL or no ffmpeg on this machine).
 set_tests_properties(render.video_2s_standing PROPERTIES LABELS "render;video" SKIP_RETURN_CODE 77)
+
+# `poise render`'s log replay (apps/poise/log_video.hpp) needs the robot module and the humanoid.
+if(TARGET poise_robot AND EXISTS ${CMAKE_SOURCE_DIR}/models/hrp2like/hrp2like.xml)
+  add_executable(poise_render_replay_tests test_log_replay.cpp)
+  target_include_directories(poise_render_replay_tests PRIVATE ${CMAKE_SOURCE_DIR}/apps/poise)
+  target_link_libraries(poise_render_replay_tests PRIVATE poise_render poise_robot poise_warnings
+                                                          GTest::gtest_main)
+  target_compile_definitions(poise_render_replay_tests PRIVATE
+    POISE_RENDER_HUMANOID_MODEL="${CMAKE_SOURCE_DIR}/models/hrp2like/hrp2like.xml")
+  gtest_discover_tests(poise_render_replay_tests PROPERTIES LABELS render)
+endif()
