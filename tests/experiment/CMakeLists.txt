@@ -18,12 +18,12 @@ if(TARGET poise_sim AND TARGET poise_wbc AND TARGET poise_hls_io)
                          PRIVATE ${_poise_experiment_no_false_warnings})
   target_compile_definitions(poise_experiment_closedloop_tests
                              PRIVATE POISE_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
-  # Fast: scenario controller keys onto the controller's configuration.
-  add_executable(poise_experiment_config_tests config_test.cpp)
-  target_link_libraries(poise_experiment_config_tests
+  # Fast: controller keys onto the configuration; a 0.1 s run writing its folder and problems.
+  add_executable(poise_experiment_runner_tests runner_test.cpp)
+  target_link_libraries(poise_experiment_runner_tests
                         PRIVATE poise_experiment poise_warnings GTest::gtest_main)
-  target_compile_options(poise_experiment_config_tests PRIVATE ${_poise_experiment_no_false_warnings})
-  gtest_discover_tests(poise_experiment_config_tests PROPERTIES LABELS experiment)
+  target_compile_options(poise_experiment_runner_tests PRIVATE ${_poise_experiment_no_false_warnings})
+  gtest_discover_tests(poise_experiment_runner_tests PROPERTIES LABELS experiment)
 
   foreach(mode IN ITEMS Physics Ideal)
     string(TOLOWER ${mode} mode_lower)

@@ -1,9 +1,18 @@
-// The scenario's `controller:` keys land on the intended wbc::ControllerConfig fields.
+// The runner's plumbing: the scenario's `controller:` keys land on the intended
+// wbc::ControllerConfig fields; a short run writes its folder and its problems, which read back.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
+#include <unistd.h>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <map>
+#include <sstream>
 #include <string>
+
+#include "poise/hls/io.hpp"
 
 #include "poise/experiment/runner.hpp"
 #include "poise/scenario/scenario.hpp"
@@ -88,6 +97,93 @@ TEST(ControllerOverrides, StepNotLongerThanItsDoubleSupportIsRejected) {
     FAIL() << "no error";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("controller.step_duration"), std::string::npos);
+  }
+}
+
+class ShortRun : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("poise_runner_test_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::filesystem::path dir_;
+};
+
+TEST_F(ShortRun, WritesSummaryLogAndReplayableProblems) {
+  const scenario::Scenario s = scenario::parse(R"(
+duration: 0.1
+simulation: ideal
+hand_target: {waypoints: [{t: 0.0, position: [0.8, -0.3, 0.8]}, {t: 0.05, position: [0.8, -0.2, 0.8]}]}
+pushes: [{t: 0.052, impulse: [0, 5, 0]}]
+)",
+                                               "short.yaml");
+  RunOptions options;
+  options.out_dir = dir_ / "run";
+  options.record_problems_dir = dir_ / "problems";
+  const RunResult result = run(s, options);
+
+  const int ticks = 20;  // 0.1 s at the 5 ms control period
+  ASSERT_EQ(static_cast<int>(result.ticks.size()), ticks);
+  EXPECT_EQ(result.summary.ticks, ticks);
+  EXPECT_FALSE(result.summary.fell);
+  EXPECT_EQ(result.ticks[9].waypoint, 0);
+  EXPECT_EQ(result.ticks[10].waypoint, 1);  // t = 0.05: the waypoint's own tick
+  ASSERT_EQ(result.summary.pushes.size(), 1u);
+  EXPECT_NEAR(result.summary.pushes[0].applied_t, 0.055, 1e-9);  // first tick >= 0.052
+  for (const auto& tick : result.ticks) {
+    EXPECT_GT(tick.solve_ms, 0.0);
+    EXPECT_GE(tick.tick_ms, tick.solve_ms);
+    EXPECT_GT(tick.variables, 0);
+  }
+
+  // summary.json is the summary.
+  std::ifstream summary_file(result.summary_path);
+  const nlohmann::json summary = nlohmann::json::parse(summary_file);
+  EXPECT_EQ(summary["ticks"], ticks);
+  EXPECT_EQ(summary["simulation"], "ideal");
+  EXPECT_EQ(summary["targets"].size(), 2u);
+
+  // log.csv: a header and one row per tick, the documented columns among them.
+  std::ifstream log_file(result.log_path);
+  std::string header, line;
+  std::getline(log_file, header);
+  int rows = 0;
+  while (std::getline(log_file, line))
+    ++rows;
+  EXPECT_EQ(rows, ticks);
+  std::string wrapped_header = ",";  // so that every column name is found between commas
+  wrapped_header += header;
+  wrapped_header += ",";
+  for (const char* column : {"t", "q_0", "v_0", "com_x", "right_hand_x", "target_x", "waypoint",
+                             "left_held", "support_x", "cop_x", "capture_x", "step0_x", "solve_ms",
+                             "iterations", "tick_ms", "variables", "controller_ok"}) {
+    std::string wanted = ",";
+    wanted += column;
+    wanted += ",";
+    EXPECT_NE(wrapped_header.find(wanted), std::string::npos) << column;
+  }
+
+  // One problem file per tick; each reads back with the controller's solution as reference.
+  for (int k = 0; k < ticks; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "tick_%06d.json", k);
+    const auto file = hls::io::read_problem_file((options.record_problems_dir / name).string());
+    ASSERT_TRUE(file.solution.has_value()) << name;
+    EXPECT_EQ(file.solution->size(), file.problem.num_variables) << name;
+  }
+  EXPECT_FALSE(std::filesystem::exists(options.record_problems_dir / "tick_000020.json"));
+}
+
+TEST(Runner, MissingModelIsNamed) {
+  scenario::Scenario s = scenario::parse("duration: 0.01\n", "m.yaml");
+  s.robot = "/nonexistent/robot.xml";
+  try {
+    run(s);
+    FAIL() << "no error";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/robot.xml"), std::string::npos) << e.what();
   }
 }
 
