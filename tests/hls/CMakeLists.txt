@@ -20,3 +20,7 @@ add_test(NAME poise_solve_cli
                  $<TARGET_FILE:poise> ${CMAKE_SOURCE_DIR}/examples)
 set_tests_properties(poise_solve_cli PROPERTIES LABELS hls)
 # --- end hls_io ---
+add_executable(poise_hls_alloc_tests test_allocations.cpp)
+target_link_libraries(poise_hls_alloc_tests PRIVATE poise_hls poise_warnings GTest::gtest_main)
+target_compile_options(poise_hls_alloc_tests PRIVATE -Wno-error=maybe-uninitialized -Wno-maybe-uninitialized)
+gtest_discover_tests(poise_hls_alloc_tests PROPERTIES LABELS hls)
