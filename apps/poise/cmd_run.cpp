@@ -33,8 +33,8 @@ std::string format_optional(const std::optional<double>& value, const char* unit
 }
 
 void print_summary(const experiment::Summary& s, std::ostream& out) {
-  out << "scenario " << s.scenario << " (" << s.simulation << "), " << s.simulated << " s of "
-      << s.duration << " s simulated\n";
+  out << "scenario " << s.scenario << " (" << s.simulation << "), " << s.ticks
+      << " ticks, the last at t = " << s.simulated << " s of " << s.duration << " s\n";
   out << "  fell: " << (s.fell ? "yes at " + format_optional(s.fall_time, "s") : "no");
   if (s.fell && !s.fall_reason.empty())
     out << " (" << s.fall_reason << ")";

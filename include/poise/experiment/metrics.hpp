@@ -99,7 +99,7 @@ struct Summary {
   std::string simulation;  // "physics" | "ideal"
   std::string hand_site;   // "right_hand" | "left_hand" | "" without a target
   double duration = 0.0;   // s, scenario duration
-  double simulated = 0.0;  // s, time actually simulated (shorter after a fall)
+  double simulated = 0.0;  // s, time of the last tick (earlier after a fall)
   int ticks = 0;
   Eigen::Vector2d sole_half_size = Eigen::Vector2d::Zero();  // m, for drawing footsteps
 
