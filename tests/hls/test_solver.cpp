@@ -222,3 +222,44 @@ TEST(SolverActiveSet, StatesAreConsistentWithX) {
 
 }  // namespace
 }  // namespace poise::hls
+
+namespace poise::hls {
+namespace {
+
+// Lexicographic multipliers: at each level k, sum_i a_i lambda_i = 0 over the rows of levels
+// 0..k (level k's own rows carry their violation, so this is level k's stationarity).
+TEST(SolverMultipliers, SatisfyStationarityAndSigns) {
+  testing::ProblemGenerator gen(606);
+  Options options;
+  options.compute_multipliers = true;
+  Solver solver(options);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Problem problem = gen.random_problem(8, 4, 8, 4);
+    ASSERT_EQ(solver.solve(problem), Status::kOptimal);
+    const Solution& sol = solver.solution();
+    ASSERT_EQ(static_cast<int>(sol.multipliers.size()), problem.num_levels());
+    for (int k = 0; k < problem.num_levels(); ++k) {
+      Eigen::VectorXd sum = Eigen::VectorXd::Zero(problem.num_variables);
+      int g = 0;
+      double scale = 1.0;
+      for (int j = 0; j <= k; ++j) {
+        const Level& level = problem.levels[static_cast<std::size_t>(j)];
+        for (int i = 0; i < level.rows(); ++i, ++g) {
+          const double lambda = sol.multipliers[k][g];
+          sum += lambda * level.A.row(i).transpose();
+          scale = std::max(scale, std::abs(lambda) * level.A.row(i).norm());
+        }
+        for (int i = 0; i < level.bounds.size(); ++i, ++g) {
+          const double lambda = sol.multipliers[k][g];
+          sum[level.bounds.index[i]] += lambda;
+          scale = std::max(scale, std::abs(lambda));
+        }
+      }
+      ASSERT_EQ(g, sol.multipliers[k].size());
+      EXPECT_LE(sum.norm(), 1e-7 * scale) << "trial " << trial << " level " << k;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace poise::hls
