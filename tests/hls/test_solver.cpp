@@ -44,6 +44,13 @@ Eigen::VectorXd violations_of(const Problem& problem, const Eigen::VectorXd& x) 
 
 int reference_failures = 0;
 
+// Under the sanitizers (CI label `sanitize`, often unoptimized) run a fifth of the random trials.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kTrialDivisor = 5;
+#else
+constexpr int kTrialDivisor = 1;
+#endif
+
 bool close(double a, double b, double tol = 1e-7) {
   return std::abs(a - b) <= tol * std::max(1.0, std::abs(b));
 }
@@ -89,7 +96,7 @@ std::string describe(const Problem& p) {
 TEST(SolverReference, ThousandsOfSmallRandomHierarchies) {
   ProblemGenerator gen(12345);
   Solver solver;
-  for (int trial = 0; trial < 3000; ++trial) {
+  for (int trial = 0; trial < 3000 / kTrialDivisor; ++trial) {
     const Problem problem = gen.random_problem(6, 4, 6, 3);
     ASSERT_TRUE(matches_reference(solver, problem, "small trial " + std::to_string(trial)));
   }
@@ -99,7 +106,7 @@ TEST(SolverReference, ThousandsOfSmallRandomHierarchies) {
 TEST(SolverReference, MediumRandomHierarchies) {
   ProblemGenerator gen(777);
   Solver solver;
-  for (int trial = 0; trial < 300; ++trial) {
+  for (int trial = 0; trial < 300 / kTrialDivisor; ++trial) {
     const Problem problem = gen.random_problem(16, 5, 14, 8);
     ASSERT_TRUE(matches_reference(solver, problem, "medium trial " + std::to_string(trial)));
   }
@@ -108,7 +115,7 @@ TEST(SolverReference, MediumRandomHierarchies) {
 TEST(SolverReference, ControllerShapedHierarchies) {
   ProblemGenerator gen(99);
   Solver solver;
-  for (int trial = 0; trial < 40; ++trial) {
+  for (int trial = 0; trial < 40 / kTrialDivisor; ++trial) {
     const Problem problem = gen.controller_like(24, 12, 16, 8, 2, 14, trial % 2 == 0 ? 0.3 : 2.0);
     ASSERT_TRUE(matches_reference(solver, problem, "controller trial " + std::to_string(trial)));
   }
@@ -116,7 +123,7 @@ TEST(SolverReference, ControllerShapedHierarchies) {
 
 TEST(SolverReference, DegenerateFamilies) {
   Solver solver;
-  for (unsigned seed = 1; seed <= 60; ++seed) {
+  for (unsigned seed = 1; seed <= 60 / kTrialDivisor; ++seed) {
     for (const auto& named : testing::degenerate_families(seed)) {
       ASSERT_TRUE(
           matches_reference(solver, named.problem, named.name + " seed " + std::to_string(seed)));
@@ -127,7 +134,7 @@ TEST(SolverReference, DegenerateFamilies) {
 TEST(SolverWarmStart, WarmAndColdAgree) {
   ProblemGenerator gen(4242);
   Solver cold, warm;
-  for (int trial = 0; trial < 400; ++trial) {
+  for (int trial = 0; trial < 400 / kTrialDivisor; ++trial) {
     Problem problem = gen.random_problem(10, 4, 10, 5);
     warm.solve(problem);
     for (int step = 0; step < 4; ++step) {
@@ -158,7 +165,7 @@ TEST(SolverWarmStart, WarmAndColdAgree) {
 TEST(SolverWarmStart, ResolvingTheSameProblemFromItsSolutionIsImmediate) {
   ProblemGenerator gen(5);
   Solver solver;
-  for (int trial = 0; trial < 100; ++trial) {
+  for (int trial = 0; trial < 100 / kTrialDivisor; ++trial) {
     const Problem problem = gen.controller_like(20, 8, 14, 6, 2, 12, 0.3);
     ASSERT_EQ(solver.solve(problem), Status::kOptimal);
     const Solution first = solver.solution();
@@ -192,7 +199,7 @@ TEST(SolverOptions, IterationCapReturnsIterationLimitWithFiniteX) {
 TEST(SolverActiveSet, StatesAreConsistentWithX) {
   ProblemGenerator gen(8);
   Solver solver;
-  for (int trial = 0; trial < 300; ++trial) {
+  for (int trial = 0; trial < 300 / kTrialDivisor; ++trial) {
     const Problem problem = gen.random_problem(8, 4, 8, 4);
     ASSERT_EQ(solver.solve(problem), Status::kOptimal);
     const Solution& sol = solver.solution();
@@ -233,7 +240,7 @@ TEST(SolverMultipliers, SatisfyStationarityAndSigns) {
   Options options;
   options.compute_multipliers = true;
   Solver solver(options);
-  for (int trial = 0; trial < 200; ++trial) {
+  for (int trial = 0; trial < 200 / kTrialDivisor; ++trial) {
     const Problem problem = gen.random_problem(8, 4, 8, 4);
     ASSERT_EQ(solver.solve(problem), Status::kOptimal);
     const Solution& sol = solver.solution();
