@@ -8,6 +8,7 @@
 #include <string>
 
 #include "command.hpp"
+#include "log_video.hpp"  // --video / --frames (render module)
 #include "poise/experiment/plots.hpp"
 #include "poise/experiment/runner.hpp"
 #include "poise/scenario/scenario.hpp"
@@ -22,6 +23,8 @@ struct RunArgs {
   std::string simulation;  // empty: the scenario's
   std::string record_problems;
   bool no_plots = false;
+  std::string video;   // render: --video FILE.mp4
+  std::string frames;  // render: --frames DIR
 };
 
 std::string format_optional(const std::optional<double>& value, const char* unit) {
@@ -78,6 +81,23 @@ int run_command(const RunArgs& args) {
   if (!args.record_problems.empty()) {
     std::cout << "problems: " << args.record_problems << "/tick_*.json\n";
   }
+  // --- render (docs/render.md): the video / frames are replayed from log.csv after the run, so
+  // rendering does not disturb the run's timings.
+  if (!args.video.empty() || !args.frames.empty()) {
+    const std::filesystem::path model_path =
+        scenario.robot.empty() ? experiment::default_robot_model() : scenario.robot;
+    render::VideoOptions video;
+    video.video_path = args.video;
+    video.frames_dir = args.frames;
+    const robot::Model model = robot::Model::load(model_path.string());
+    const int frames = record_from_log(result.log_path, model, video);
+    if (!args.video.empty())
+      std::cout << "video:   " << args.video << " (" << frames << " frames)\n";
+    if (!args.frames.empty())
+      std::cout << "frames:  " << args.frames << "/frame_NNNNN.png\n";
+  }
+  // --- end render
+
   if (!args.no_plots) {
     const experiment::PlotOutcome plots = experiment::make_plots(options.out_dir);
     if (plots.ok) {
@@ -103,6 +123,10 @@ const bool registered = register_command(
        sub.add_option("--record-problems", args->record_problems,
                       "Write each tick's hierarchy as DIR/tick_NNNNNN.json (hls JSON format)");
        sub.add_flag("--no-plots", args->no_plots, "Do not call tools/plot_run.py");
+       // render: video and frames of the run (docs/render.md)
+       sub.add_option("--video", args->video, "Also write a video of the run (.mp4, h264, 25 fps)");
+       sub.add_option("--frames", args->frames,
+                      "Also write the video's frames as DIR/frame_NNNNN.png");
        return [args] { return run_command(*args); };
      }});
 
