@@ -47,11 +47,13 @@ bool write_all(int fd, const std::uint8_t* bytes, std::size_t count) {
     bytes += written;
     count -= static_cast<std::size_t>(written);
   }
-  if (!ok && errno == EPIPE) {
+  const int write_errno = errno;
+  if (!ok && write_errno == EPIPE) {
     const timespec no_wait{0, 0};
     sigtimedwait(&pipe_only, nullptr, &no_wait);
   }
   pthread_sigmask(SIG_SETMASK, &previous, nullptr);
+  errno = write_errno;  // the caller reports why the write failed
   return ok;
 }
 
