@@ -2,6 +2,7 @@
 BUILD ?= build
 ASAN_BUILD ?= build-asan
 JOBS ?= 2
+MAKEFLAGS += --no-print-directory
 
 .PHONY: deps configure build test test-sanitize demo bench format clean
 

@@ -16,6 +16,12 @@ std::string shell_quote(const std::string& text) {
   return out + "'";
 }
 
+// Debian's interpreter carries python3-matplotlib; another python3 earlier in PATH (pyenv,
+// a virtualenv) usually does not, so prefer /usr/bin/python3 when it exists.
+std::string python_interpreter() {
+  return std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+}
+
 }  // namespace
 
 std::filesystem::path plot_script() {
@@ -28,7 +34,7 @@ PlotOutcome make_plots(const std::filesystem::path& run_dir) {
     return {false, "plot script '" + script.string() + "' not found"};
   }
   // Exit status 127: the shell found no python3; 3: plot_run.py found no matplotlib.
-  const std::string command = "python3 " + shell_quote(script.string()) + " " +
+  const std::string command = python_interpreter() + " " + shell_quote(script.string()) + " " +
                               shell_quote(run_dir.string()) + " >/dev/null";
   const int status = std::system(command.c_str());
   if (status == -1 || !WIFEXITED(status))

@@ -2,7 +2,7 @@
 //
 // Usage (control loop):
 //   poise::hls::Solver solver;           // or Solver(options)
-//   solver.reserve(problem);             // sizes every workspace once; solve() then never allocates
+//   solver.reserve(problem);             // sizes the workspace once: solve() never allocates
 //   solver.solve(problem);               // cold start
 //   ... refill problem numbers ...
 //   solver.solve(problem, solver.solution());   // warm start from the previous x and active set
@@ -23,7 +23,7 @@ enum class Status {
 const char* to_string(Status status);
 
 struct Options {
-  int max_iterations = 500;          // active-set changes, summed over all levels
+  int max_iterations = 500;  // active-set changes, summed over all levels
   double feasibility_tolerance = 1e-9;
   double multiplier_tolerance = 1e-9;
   double rank_tolerance = 1e-10;     // relative pivot threshold for rank decisions
