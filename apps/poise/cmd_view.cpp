@@ -19,26 +19,9 @@
 namespace {
 
 using namespace poise;
+using experiment::to_robot_site;
 
 constexpr double kTimeSlack = 1e-9;  // s; pushes/waypoints due at t apply at the first tick >= t
-
-robot::Site to_robot_site(scenario::SiteName site) {
-  switch (site) {
-    case scenario::SiteName::kLeftSole:
-      return robot::Site::kLeftSole;
-    case scenario::SiteName::kRightSole:
-      return robot::Site::kRightSole;
-    case scenario::SiteName::kRightHand:
-      return robot::Site::kRightHand;
-    case scenario::SiteName::kLeftHand:
-      return robot::Site::kLeftHand;
-    case scenario::SiteName::kTorso:
-      return robot::Site::kTorso;
-    case scenario::SiteName::kHead:
-      return robot::Site::kHead;
-  }
-  throw std::invalid_argument("unknown scenario site");
-}
 
 // The scenario's closed loop, one tick at a time, with the viewer's interventions: a dragged
 // target replaces the scenario's waypoints from then on; pushes from the keyboard act at once.

@@ -24,24 +24,6 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // clock accumulates rounding, so "at" allows this much.
 constexpr double kTimeSlack = 1e-9;  // s
 
-robot::Site to_robot_site(scenario::SiteName site) {
-  switch (site) {
-    case scenario::SiteName::kLeftSole:
-      return robot::Site::kLeftSole;
-    case scenario::SiteName::kRightSole:
-      return robot::Site::kRightSole;
-    case scenario::SiteName::kRightHand:
-      return robot::Site::kRightHand;
-    case scenario::SiteName::kLeftHand:
-      return robot::Site::kLeftHand;
-    case scenario::SiteName::kTorso:
-      return robot::Site::kTorso;
-    case scenario::SiteName::kHead:
-      return robot::Site::kHead;
-  }
-  throw std::invalid_argument("unknown scenario site");
-}
-
 double yaw_of(const Eigen::Matrix3d& R_world) {
   return std::atan2(R_world(1, 0), R_world(0, 0));
 }
@@ -348,6 +330,24 @@ RunResult run(const scenario::Scenario& scenario, const RunOptions& options) {
     write_summary(result.summary_path, result.summary);
   }
   return result;
+}
+
+robot::Site to_robot_site(scenario::SiteName site) {
+  switch (site) {
+    case scenario::SiteName::kLeftSole:
+      return robot::Site::kLeftSole;
+    case scenario::SiteName::kRightSole:
+      return robot::Site::kRightSole;
+    case scenario::SiteName::kRightHand:
+      return robot::Site::kRightHand;
+    case scenario::SiteName::kLeftHand:
+      return robot::Site::kLeftHand;
+    case scenario::SiteName::kTorso:
+      return robot::Site::kTorso;
+    case scenario::SiteName::kHead:
+      return robot::Site::kHead;
+  }
+  throw std::invalid_argument("unknown scenario site");
 }
 
 }  // namespace poise::experiment

@@ -52,4 +52,7 @@ RunResult run(const scenario::Scenario& scenario, const RunOptions& options = {}
 // Writes `summary` as pretty-printed JSON; throws std::runtime_error naming the path on failure.
 void write_summary(const std::filesystem::path& path, const Summary& summary);
 
+// The robot site a scenario names (scenarios do not depend on the robot module).
+robot::Site to_robot_site(scenario::SiteName site);
+
 }  // namespace poise::experiment
