@@ -121,12 +121,7 @@ TEST_P(ClosedLoop, Test1ReachWalksToEveryTarget) {
   EXPECT_FALSE(s.com_outside_feet_time.has_value()) << describe(s);
 }
 
-// DISABLED at the deadline (22:50): passed in both modes with the controller up to 4825901;
-// since e0f271b (current-CoP unit on level 3 by default) the first step lands at the lateral
-// bound (y = 0.205) and, after the 2.5 s push, waypoints are missed (ideal: waypoints 0-2 never
-// reached, CoM travels 1.29 m; physics: waypoint 2 missed by 0.038 m vs 0.03). Re-enable when
-// the controller passes again: ctest -L closedloop.
-TEST_P(ClosedLoop, DISABLED_Test2ReachWithPushesStepsAwayAndStillReaches) {
+TEST_P(ClosedLoop, Test2ReachWithPushesStepsAwayAndStillReaches) {
   const Summary& s = summary_of("reach_push", GetParam());
   const Summary& calm = summary_of("reach", GetParam());
   expect_no_fall(s);
@@ -176,7 +171,8 @@ TEST_P(ClosedLoop, DISABLED_Test2ReachWithPushesStepsAwayAndStillReaches) {
 
 // DISABLED at the deadline (22:50): the controller drifts while walking in place. Up to
 // 4825901 it stepped backwards ~1.4 cm per step (CoM 0.14 m in 10 s in both modes); since
-// e0f271b it walks off sideways (ideal 0.70 m, physics 0.17 m). The paper's claim (walking in
+// e0f271b it walked off sideways (ideal 0.70 m, physics 0.17 m; current-CoP unit, off again by
+// default). The sagittal drift remains (CoM 0.14 m in both modes). The paper's claim (walking in
 // place, VII-B) needs < 0.1 m. Re-enable when the controller passes: ctest -L closedloop.
 TEST_P(ClosedLoop, DISABLED_AblationNoHandWalksInPlace) {
   const Summary& s = summary_of("ablation_no_hand", GetParam());

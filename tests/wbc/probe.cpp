@@ -44,6 +44,8 @@ int main(int argc, char** argv) {
       pushes.push_back({t, Eigen::Vector3d(x, y, z)});
     } else if (key == "current_cop_level")
       config.levels.current_cop.level = static_cast<int>(num());
+    else if (key == "ids")
+      config.gait.initial_double_support = num();
     else if (key == "current_cop")
       config.levels.current_cop.enabled = num() != 0;
     else if (key == "diagnose")

@@ -41,7 +41,7 @@ TEST(Levels, DefaultHierarchyFollowsTheThesisSplit) {
                                    "swing_coupling"}));
   EXPECT_EQ(owners_of_level(c, 2), (std::set<std::string>{"capturability"}));
   EXPECT_EQ(owners_of_level(c, 3),
-            (std::set<std::string>{"torso_orientation", "swing_orientation", "current_cop"}));
+            (std::set<std::string>{"torso_orientation", "swing_orientation"}));
   EXPECT_EQ(owners_of_level(c, 4),
             (std::set<std::string>{"hand", "posture", "swing_jerk", "cop_centering", "cop_velocity",
                                    "contact_forces"}));
@@ -53,6 +53,7 @@ TEST(Levels, PlacementIsConfiguration) {
   config.capturability = false;               // ablation: level 2 disappears
   config.levels.torso_orientation.level = 4;  // moved among the weighted objectives
   config.levels.swing_orientation.enabled = false;
+  config.levels.current_cop.enabled = true;  // optional unit, off by default
   config.levels.current_cop.level = 1;
   Controller c(hrp2(), config);
   ASSERT_EQ(c.problem().num_levels(), 3);

@@ -56,10 +56,11 @@ struct LevelMap {
   Placement com_height{true, 1, 1.0};          // 1 row, PD to the reference height
   Placement com_coupling{true, 1, 1.0};        // eq. 15, 2 rows
   Placement swing_coupling{true, 1, 1.0};      // eq. 16 translation, 3 rows (inert in DS)
-  // Not in the paper: the point-mass CoP now, z₀ = c − c̈₀/ω², in the current support's CoP box
-  // (2 rows), by default on the orientations' level (3). It keeps c̈₀ physical when
-  // capturability is hard; on level 1 it made the hand-driven walk too fast (docs/wbc.md).
-  Placement current_cop{true, 3, 1.0};
+  // Not in the paper, off by default: the point-mass CoP now, z₀ = c − c̈₀/ω², in the current
+  // support's CoP box (2 rows), on the orientations' level (3) when enabled. It keeps c̈₀
+  // physical after hard pushes, but the weight shift before a lift-off then comes too late: the
+  // first step lands at the lateral bound and the robot walks sideways (docs/wbc.md).
+  Placement current_cop{false, 3, 1.0};
   // Long-term balance.
   Placement capturability{true, 2, 1.0};  // eq. 14, 2 rows
   // Orientations.
