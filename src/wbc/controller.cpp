@@ -83,7 +83,7 @@ ControllerConfig::ControllerConfig() {
   levels.posture.weight = 0.05;
   levels.swing_jerk.weight = 1e-5;
   levels.cop_centering.weight = 100.0;
-  levels.cop_velocity.weight = 0.1;
+  levels.cop_velocity.weight = 0.01;
   levels.contact_forces.weight = 1e-7;
   solver.max_iterations = 200;
 }

@@ -169,12 +169,7 @@ TEST_P(ClosedLoop, Test2ReachWithPushesStepsAwayAndStillReaches) {
   }
 }
 
-// DISABLED at the deadline (22:50): the controller drifts while walking in place. Up to
-// 4825901 it stepped backwards ~1.4 cm per step (CoM 0.14 m in 10 s in both modes); since
-// e0f271b it walked off sideways (ideal 0.70 m, physics 0.17 m; current-CoP unit, off again by
-// default). The sagittal drift remains (CoM 0.14 m in both modes). The paper's claim (walking in
-// place, VII-B) needs < 0.1 m. Re-enable when the controller passes: ctest -L closedloop.
-TEST_P(ClosedLoop, DISABLED_AblationNoHandWalksInPlace) {
+TEST_P(ClosedLoop, AblationNoHandWalksInPlace) {
   const Summary& s = summary_of("ablation_no_hand", GetParam());
   expect_no_fall(s);
   EXPECT_GT(s.steps, 0) << describe(s);
