@@ -10,16 +10,13 @@
 
 #include "poise/wbc/units.hpp"
 
+#include "poise/wbc/feet.hpp"
+
 namespace poise::wbc {
 
 namespace {
 
 constexpr double kInf = hls::kInfinity;
-constexpr walk::Foot kFeet[2] = {walk::Foot::kLeft, walk::Foot::kRight};
-
-robot::Site sole_site(walk::Foot foot) {
-  return foot == walk::Foot::kLeft ? robot::Site::kLeftSole : robot::Site::kRightSole;
-}
 
 double yaw_of(const Eigen::Matrix3d& R) {
   return std::atan2(R(1, 0), R(0, 0));

@@ -6,16 +6,13 @@
 #include <stdexcept>
 #include <string>
 
+#include "poise/wbc/feet.hpp"
+
 namespace poise::wbc {
 
 namespace {
 
 constexpr double kInf = hls::kInfinity;
-constexpr walk::Foot kFeet[2] = {walk::Foot::kLeft, walk::Foot::kRight};
-
-robot::Site sole_site(walk::Foot foot) {
-  return foot == walk::Foot::kLeft ? robot::Site::kLeftSole : robot::Site::kRightSole;
-}
 
 // Writes the rows value = A w + b (preview block) as the equality A w = -b, with an optional
 // whole-body part added by the caller.
