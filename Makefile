@@ -21,8 +21,9 @@ test: build
 # The solver's tests again under AddressSanitizer + UndefinedBehaviorSanitizer.
 test-sanitize: deps
 	@cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPOISE_SANITIZE=ON >/dev/null
-	@cmake --build $(ASAN_BUILD) -j$(JOBS) --target poise_hls_tests
-	@ctest --test-dir $(ASAN_BUILD) --output-on-failure -j$(JOBS) -L sanitize
+	@cmake --build $(ASAN_BUILD) -j$(JOBS) --target poise_hls_tests poise_hls_io_tests
+	@$(ASAN_BUILD)/bin/poise_hls_tests --gtest_brief=1
+	@$(ASAN_BUILD)/bin/poise_hls_io_tests --gtest_brief=1
 
 # Test 2 of the paper: reach a hand target while being pushed twice (scenarios/reach_push.yaml).
 demo: build

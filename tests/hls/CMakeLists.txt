@@ -1,9 +1,9 @@
-# Solver tests: the main executable poise_hls_tests (also run under ASan+UBSan with label
-# `sanitize`), and the allocation-counting test in its own binary (it replaces operator new).
+# Solver tests: the main executable poise_hls_tests (`make test-sanitize` also runs it under
+# ASan+UBSan), and the allocation-counting test in its own binary (it replaces operator new).
 add_executable(poise_hls_tests test_solver.cpp test_problem.cpp)
 target_link_libraries(poise_hls_tests PRIVATE poise_hls poise_warnings GTest::gtest_main)
 target_compile_options(poise_hls_tests PRIVATE -Wno-error=maybe-uninitialized -Wno-maybe-uninitialized)
-gtest_discover_tests(poise_hls_tests PROPERTIES LABELS "hls;sanitize")
+gtest_discover_tests(poise_hls_tests PROPERTIES LABELS hls)
 
 # --- hls_io: problem files and `poise solve` (owner: hls_io helper; keep this block) ---
 add_executable(poise_hls_io_tests test_io_json.cpp test_io_lexls.cpp test_io_common.cpp)
