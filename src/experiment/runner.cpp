@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -100,15 +101,22 @@ std::filesystem::path default_robot_model() {
   return POISE_HRP2LIKE_MODEL;
 }
 
+namespace {
+
+// An override that the scenario sets replaces the default; an absent one leaves it.
+template <class T, class U>
+void assign_if(const std::optional<T>& value, U& field) {
+  if (value)
+    field = *value;
+}
+
+}  // namespace
+
 void apply_overrides(const scenario::ControllerOverrides& o, wbc::ControllerConfig& c) {
-  if (o.capturability)
-    c.capturability = *o.capturability;
-  if (o.preview_intervals)
-    c.preview.intervals = *o.preview_intervals;
-  if (o.preview_interval)
-    c.preview.interval = *o.preview_interval;
-  if (o.tds_duration)
-    c.gait.transitional_double_support = *o.tds_duration;
+  assign_if(o.capturability, c.capturability);
+  assign_if(o.preview_intervals, c.preview.intervals);
+  assign_if(o.preview_interval, c.preview.interval);
+  assign_if(o.tds_duration, c.gait.transitional_double_support);
   if (o.step_duration) {
     const double single = *o.step_duration - c.gait.transitional_double_support;
     if (!(single > 0.0)) {
@@ -120,36 +128,23 @@ void apply_overrides(const scenario::ControllerOverrides& o, wbc::ControllerConf
     }
     c.gait.single_support = single;
   }
-  if (o.initial_double_support)
-    c.gait.initial_double_support = *o.initial_double_support;
-  if (o.step_height)
-    c.preview.step_height = *o.step_height;
+  assign_if(o.initial_double_support, c.gait.initial_double_support);
+  assign_if(o.step_height, c.preview.step_height);
   if (o.com_height) {
     c.preview.com_height = *o.com_height;
     c.com_height_from_state = false;
   }
-  if (o.hand_kp)
-    c.gains.hand_kp = *o.hand_kp;
-  if (o.posture_kp)
-    c.gains.posture_kp = *o.posture_kp;
-  if (o.torso_kp)
-    c.gains.torso_kp = *o.torso_kp;
-  if (o.swing_kp)
-    c.gains.swing_kp = *o.swing_kp;
-  if (o.com_height_kp)
-    c.gains.com_height_kp = *o.com_height_kp;
-  if (o.hand_weight)
-    c.levels.hand.weight = *o.hand_weight;
-  if (o.posture_weight)
-    c.levels.posture.weight = *o.posture_weight;
-  if (o.swing_jerk_weight)
-    c.levels.swing_jerk.weight = *o.swing_jerk_weight;
-  if (o.cop_centering_weight)
-    c.levels.cop_centering.weight = *o.cop_centering_weight;
-  if (o.cop_velocity_weight)
-    c.levels.cop_velocity.weight = *o.cop_velocity_weight;
-  if (o.max_iterations)
-    c.solver.max_iterations = *o.max_iterations;
+  assign_if(o.hand_kp, c.gains.hand_kp);
+  assign_if(o.posture_kp, c.gains.posture_kp);
+  assign_if(o.torso_kp, c.gains.torso_kp);
+  assign_if(o.swing_kp, c.gains.swing_kp);
+  assign_if(o.com_height_kp, c.gains.com_height_kp);
+  assign_if(o.hand_weight, c.levels.hand.weight);
+  assign_if(o.posture_weight, c.levels.posture.weight);
+  assign_if(o.swing_jerk_weight, c.levels.swing_jerk.weight);
+  assign_if(o.cop_centering_weight, c.levels.cop_centering.weight);
+  assign_if(o.cop_velocity_weight, c.levels.cop_velocity.weight);
+  assign_if(o.max_iterations, c.solver.max_iterations);
 }
 
 wbc::ControllerConfig controller_config(const scenario::Scenario& scenario) {

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "box_model.hpp"
 #include "poise/render/offscreen.hpp"
 #include "poise/render/scene.hpp"
 #include "poise/render/viewer_input.hpp"
@@ -17,28 +18,7 @@
 namespace poise::render {
 namespace {
 
-struct TestModel {
-  TestModel() {
-    char error[1000] = "";
-    model = mj_loadXML(POISE_RENDER_TEST_MODEL, nullptr, error, sizeof error);
-    if (model == nullptr)
-      throw std::runtime_error(std::string("test model: ") + error);
-    data = mj_makeData(model);
-    mj_forward(model, data);
-  }
-  ~TestModel() {
-    mj_deleteData(data);
-    mj_deleteModel(model);
-  }
-  // Moves the box (free joint: position first) and recomputes the kinematics.
-  void place_box(double x, double y) {
-    data->qpos[0] = x;
-    data->qpos[1] = y;
-    mj_forward(model, data);
-  }
-  mjModel* model = nullptr;
-  mjData* data = nullptr;
-};
+using TestModel = testing::BoxModel;
 
 constexpr int kWidth = 320;
 constexpr int kHeight = 240;

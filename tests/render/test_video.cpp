@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "box_model.hpp"
 #include "poise/render/video.hpp"
 
 namespace poise::render {
@@ -61,22 +62,7 @@ TEST(VideoWriter, WrongFrameSizeIsRejected) {
   EXPECT_GT(std::filesystem::file_size(dir / "out.mp4"), 0U);
 }
 
-struct BoxModel {
-  BoxModel() {
-    char error[1000] = "";
-    model = mj_loadXML(POISE_RENDER_TEST_MODEL, nullptr, error, sizeof error);
-    if (model == nullptr)
-      throw std::runtime_error(std::string("test model: ") + error);
-    data = mj_makeData(model);
-    mj_forward(model, data);
-  }
-  ~BoxModel() {
-    mj_deleteData(data);
-    mj_deleteModel(model);
-  }
-  mjModel* model = nullptr;
-  mjData* data = nullptr;
-};
+using testing::BoxModel;
 
 TEST(RunRecorder, EmitsOneFramePerPeriodOfSimulatedTimeAndRepeatsOverJumps) {
   BoxModel m;
