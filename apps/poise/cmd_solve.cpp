@@ -43,6 +43,8 @@ const char* status_word(hls::Status status) {
       return "iteration_limit";
     case hls::Status::kNumericalError:
       return "numerical_error";
+    case hls::Status::kCertificateFailed:
+      return "certificate_failed";
   }
   return "unknown";
 }
@@ -133,6 +135,7 @@ class Replay {
     report["x"] = to_json(solution.x);
     report["level_violation"] = to_json(solution.level_violation);
     report["iterations"] = solution.iterations;
+    report["certificate"] = solution.certificate.worst();
     report["solve_us"] = std::round(solve_us * 10.0) / 10.0;
     report["start"] = start;
     if (!note.empty())

@@ -1,23 +1,25 @@
 // The hierarchical least-squares active-set solver.
 //
 // Levels are solved in priority order. Every row the solver holds lives in one orthogonal frame
-// Q (n x n) as f = a^T Q, stored in F, whose rows are kept in three blocks:
+// Q (n x n) as f = a^T Q, stored in F (row-major), whose rows are kept in four blocks:
 //
 //   F rows [0, rh)            "hard" rows of the levels above (frozen equalities and active
 //                             inequalities), lower triangular in columns [0, rh): the hard
-//                             step constraint H p = 0 is simply "the first rh coordinates of
-//                             Q^T p are zero";
-//   F rows [rh, rh+rw)        working rows of the current level that are linearly independent
-//                             ("pivots"), lower triangular in columns [rh, rh+rw);
-//   F rows [rh+rw, rh+rw+md)  dependent working rows, dense in columns [rh, rh+rw);
-//   F rows [.., +hd)          frozen equalities of the levels above that depend on the hard
-//                             rows (kept so that they stay satisfied when a hard inequality
-//                             they depend on leaves), dense in columns [0, rh).
+//                             step constraint H p = 0 is "the first rh coordinates of Q^T p
+//                             are zero";
+//   F rows [rh, rh+rw)        working rows of the current level that are pivots of its
+//                             least-squares problem, lower triangular in columns [rh, rh+rw);
+//   F rows [rh+rw, +md)       the other working rows ("dependent"): their part in the free
+//                             columns [rh+rw, n) is below the rank tolerance;
+//   F rows [.., +hd)          frozen rows of the levels above that the hard rows imply to
+//                             within the dependence tolerance.
 //
-// Columns [rh+rw, n) of Q span the freedom left for the levels below. Every active-set change
-// updates Q and F with Householder reflections (a row enters) or chains of Givens rotations
-// (a row leaves, or a hard row is inserted before the current level's block); nothing is
-// refactorized from scratch. See docs/hls.md for the method and its conventions.
+// Exactness (docs/hls.md): a stored row is never truncated, so F = A Q to rounding at all
+// times; the structural zeros of the triangular blocks are the only entries set by hand. A row
+// of a level above is either a pivot of the hard block (it removes a direction from every later
+// step) or implied by the hard block to within Options::dependence_tolerance, and an implied
+// row that a step would still move is promoted to a pivot before the step is taken. After each
+// level a certificate re-checks its KKT conditions on the raw rows, not on the factorization.
 #include "poise/hls/solver.hpp"
 
 #include <Eigen/Dense>
@@ -25,6 +27,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
+#include <stdexcept>
 #include <vector>
 
 namespace poise::hls {
@@ -37,30 +41,40 @@ const char* to_string(Status status) {
       return "iteration_limit";
     case Status::kNumericalError:
       return "numerical_error";
+    case Status::kCertificateFailed:
+      return "certificate_failed";
   }
   return "unknown";
 }
 
+double Certificate::worst() const {
+  return std::max({primal, stationarity, sign});
+}
+
 namespace {
+
+using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 enum class Role : std::uint8_t {
   kNone,     // not held: must stay inside [lower, upper] (levels above and current level)
   kWork,     // working row of the current level (least-squares target at `side`)
-  kHard,     // hard row of a level above, held in the factorization
-  kImplied,  // frozen equality of a level above, implied by the hard rows (not stored)
-  kSkipped,  // hard row found dependent when blocking: ignored for the rest of the level
+  kHard,     // row of a level above held as a pivot of the hard block
+  kImplied,  // frozen row of a level above implied by the hard rows (stored, guarded)
+  kSkipped,  // blocking row found dependent on the hard rows: ignored until a hard row leaves
 };
 
 struct RowInfo {
   int level = 0;
-  int index = 0;      // row index within the level's general rows or bound rows
-  int variable = -1;  // >= 0 for a simple-bound row
+  int index = 0;                 // row index within the level's general rows or bound rows
+  int variable = -1;             // >= 0 for a simple-bound row
+  int nz_begin = 0, nz_end = 0;  // general rows: range in the sparse copy of the row
   double lower = 0.0;
   double upper = 0.0;
   double norm = 0.0;  // ||a||
   Role role = Role::kNone;
   ActiveState side = ActiveState::kInactive;
-  bool frozen = false;  // an equality for the levels below (l == u or optimal violation != 0)
+  bool frozen = false;        // held at frozen_value by the levels below (see freeze_level)
+  double frozen_value = 0.0;  // a x when the row's level was frozen
 };
 
 }  // namespace
@@ -76,67 +90,92 @@ struct Solver::Impl {
   // Per row, global numbering: level by level, general rows then bound rows.
   std::vector<RowInfo> rows;
   std::vector<int> level_begin;  // size levels + 1
+  // The general rows' nonzeros (rows are mostly sparse in controller problems).
+  std::vector<int> nz_col;
+  std::vector<double> nz_val;
+  Eigen::VectorXd value;  // a x per row
+  Eigen::VectorXd slope;  // a p per row
 
   Eigen::MatrixXd Q;       // n x n orthogonal frame
-  Eigen::MatrixXd F;       // capacity x n, rows in the frame (see the file comment)
+  RowMajorMatrix F;        // capacity x n, rows in the frame (see the file comment)
   std::vector<int> f_row;  // F row -> global row id
   std::vector<int> f_pos;  // global row id -> F row, -1 if not stored
   int rh = 0, rw = 0, md = 0, hd = 0;
 
-  Eigen::VectorXd x, p, x_level_start;
-  Eigen::VectorXd a_dense;  // one row's coefficients, contiguous
-  Eigen::VectorXd f_new;    // one row in the frame
+  Eigen::VectorXd x, p;
+  Eigen::VectorXd f_new;  // one row in the frame
+  Eigen::VectorXd reflector;
   Eigen::VectorXd householder_work;
-  Eigen::VectorXd rhs, y, residual, gradient_h;
-  Eigen::MatrixXd ls;                   // least-squares workspace
-  std::vector<Eigen::VectorXd> ax, ap;  // per level: A x and A p
+  Eigen::VectorXd rhs, y, gradient, frame_gradient, mu, residual_n;
+  Eigen::MatrixXd ls;         // least-squares workspace
+  std::vector<int> row_list;  // scratch list of row ids
 
   const Problem* problem = nullptr;
   int iterations = 0;
   int degenerate_streak = 0;
+  double gradient_scale = 0.0;  // of the last multiplier computation
 
   int stored() const { return rh + rw + md + hd; }
   int work_end() const { return rh + rw + md; }
 
   void reserve(const Problem& problem);
   bool same_shape(const Problem& problem) const;
+  void load_rows(const Problem& problem);
   Status solve(const Problem& problem, const WarmStart& guess);
 
   // Row access.
-  double row_dot(int g, const Eigen::VectorXd& v) const;
-  double row_ax(int g) const;
-  double row_ap(int g) const;
-  void load_frame_row(int g, Eigen::VectorXd& out);
+  double dot(int g, const Eigen::VectorXd& v) const;
+  void add_row_to(int g, double factor, Eigen::VectorXd& out) const;  // out += factor a
+  void load_frame_row(int g, Eigen::VectorXd& out) const;
+  double target_of(int g) const;
+  double rank_tolerance(int g) const { return options.rank_tolerance * rows[g].norm; }
+  double dependence_tolerance(int g) const { return options.dependence_tolerance * rows[g].norm; }
+  double feasibility_tolerance(double side) const {
+    return options.feasibility_tolerance * (1.0 + std::abs(side));
+  }
+  void refresh_values(int end_row);
 
-  // Factorization updates.
+  // Factorization primitives.
   void move_f_row(int from, int to);
+  void swap_f_rows(int s, int t);
   void erase_f_row(int t);
   void insert_f_row(int t, int g, const Eigen::VectorXd& frame_row);
-  void swap_f_rows(int s, int t);
-  void reflect_columns(int c0, int length, Eigen::VectorXd& v, int row_begin, int row_end);
-  void rotate_columns(int c1, int c2, const Eigen::JacobiRotation<double>& G, int row_begin,
-                      int row_end);
+  void reflect_segment(Eigen::Ref<Eigen::RowVectorXd> v, int c, int row_begin);
+  void reflect_row_tail(int t, int c);
+  void rotate(int c1, int c2, const Eigen::JacobiRotation<double>& G, int row_begin);
+  double tail_norm(int t, int c) const;
+
+  // Working and hard block updates.
   void add_work(int g);
   void remove_work(int g);
+  void append_dependent(int g);
+  void promote_dependent();
   bool add_hard(int g);
   void remove_hard(int g);
-  void close_work_block_gap();
-  void retriangularize_work(int first_pivot);
+  void close_hard_gap();
+  void store_implied(int g);
+  void refactorize(int k);
+  void check_invariants(const char* where);
 
   // Active-set pieces.
-  double tolerance_for(int g) const;
   void compute_step(int k);
-  void update_products(int k);
+  void compute_slopes(int k);
   bool ratio_test(int k, double& alpha, int& blocking, ActiveState& side);
+  void compute_hard_multipliers(int k);
+  bool switch_crossed_rows();
   bool pick_leaving(int k, int& leaving);
   void start_level(int k, const WarmStart& guess);
+  Status iterate(int k);
+  void restore_hard_rows();
+  bool certify_level(int k);
+  void add_violated_rows(int k);
   void freeze_level(int k);
   void record_multipliers(int k);
   void fill_solution(Status status);
 };
 
 // ---------------------------------------------------------------------------------------------
-// Sizing
+// Sizing and rows
 
 bool Solver::Impl::same_shape(const Problem& pr) const {
   if (pr.num_variables != n || static_cast<int>(shape_general.size()) != pr.num_levels()) {
@@ -156,15 +195,21 @@ void Solver::Impl::reserve(const Problem& pr) {
   shape_general.resize(levels);
   shape_bounds.resize(levels);
   level_begin.assign(levels + 1, 0);
-  int total = 0;
+  int total = 0, general = 0;
   for (int k = 0; k < levels; ++k) {
     shape_general[k] = pr.levels[k].rows();
     shape_bounds[k] = pr.levels[k].bounds.size();
     level_begin[k] = total;
     total += shape_general[k] + shape_bounds[k];
+    general += shape_general[k];
   }
   level_begin[levels] = total;
   rows.assign(total, RowInfo{});
+  nz_col.assign(static_cast<std::size_t>(general) * n, 0);
+  nz_val.assign(static_cast<std::size_t>(general) * n, 0.0);
+  value.setZero(total);
+  slope.setZero(total);
+  row_list.assign(total, 0);
   const int capacity = total + 1;
   Q.setIdentity(n, n);
   F.setZero(capacity, n);
@@ -172,21 +217,16 @@ void Solver::Impl::reserve(const Problem& pr) {
   f_pos.assign(total, -1);
   x.setZero(n);
   p.setZero(n);
-  x_level_start.setZero(n);
-  a_dense.setZero(n);
   f_new.setZero(n);
+  reflector.setZero(n);
   householder_work.setZero(std::max(capacity, n) + 1);
   rhs.setZero(capacity + n);
   y.setZero(n);
-  residual.setZero(capacity);
-  gradient_h.setZero(n);
+  gradient.setZero(n);
+  frame_gradient.setZero(n);
+  mu.setZero(n);
+  residual_n.setZero(n);
   ls.setZero(capacity + n, n);
-  ax.resize(levels);
-  ap.resize(levels);
-  for (int k = 0; k < levels; ++k) {
-    ax[k].setZero(shape_general[k]);
-    ap[k].setZero(shape_general[k]);
-  }
   solution.x.setZero(n);
   solution.level_violation.setZero(levels);
   solution.active.resize(levels);
@@ -200,40 +240,91 @@ void Solver::Impl::reserve(const Problem& pr) {
   }
 }
 
-// ---------------------------------------------------------------------------------------------
-// Row access
+// Row metadata and the sparse copy of every general row (exact zeros dropped).
+void Solver::Impl::load_rows(const Problem& pr) {
+  int nz = 0;
+  for (int k = 0; k < pr.num_levels(); ++k) {
+    const Level& level = pr.levels[k];
+    for (int i = 0; i < level.rows(); ++i) {
+      RowInfo& r = rows[level_begin[k] + i];
+      r = RowInfo{};
+      r.level = k;
+      r.index = i;
+      r.lower = level.lower[i];
+      r.upper = level.upper[i];
+      r.nz_begin = nz;
+      double sum = 0.0;
+      for (int j = 0; j < n; ++j) {
+        const double a = level.A(i, j);
+        if (a != 0.0) {
+          nz_col[nz] = j;
+          nz_val[nz] = a;
+          ++nz;
+          sum += a * a;
+        }
+      }
+      r.nz_end = nz;
+      r.norm = std::sqrt(sum);
+    }
+    for (int i = 0; i < level.bounds.size(); ++i) {
+      RowInfo& r = rows[level_begin[k] + level.rows() + i];
+      r = RowInfo{};
+      r.level = k;
+      r.index = i;
+      r.variable = level.bounds.index[i];
+      r.lower = level.bounds.lower[i];
+      r.upper = level.bounds.upper[i];
+      r.norm = 1.0;
+    }
+  }
+}
 
-double Solver::Impl::row_dot(int g, const Eigen::VectorXd& v) const {
+double Solver::Impl::dot(int g, const Eigen::VectorXd& v) const {
+  const RowInfo& r = rows[g];
+  if (r.variable >= 0)
+    return v[r.variable];
+  double sum = 0.0;
+  for (int e = r.nz_begin; e < r.nz_end; ++e)
+    sum += nz_val[e] * v[nz_col[e]];
+  return sum;
+}
+
+void Solver::Impl::add_row_to(int g, double factor, Eigen::VectorXd& out) const {
   const RowInfo& r = rows[g];
   if (r.variable >= 0) {
-    return v[r.variable];
+    out[r.variable] += factor;
+    return;
   }
-  return problem->levels[r.level].A.row(r.index).dot(v);
-}
-
-double Solver::Impl::row_ax(int g) const {
-  const RowInfo& r = rows[g];
-  return r.variable >= 0 ? x[r.variable] : ax[r.level][r.index];
-}
-
-double Solver::Impl::row_ap(int g) const {
-  const RowInfo& r = rows[g];
-  return r.variable >= 0 ? p[r.variable] : ap[r.level][r.index];
+  for (int e = r.nz_begin; e < r.nz_end; ++e)
+    out[nz_col[e]] += factor * nz_val[e];
 }
 
 // out = (a_g^T Q)^T.
-void Solver::Impl::load_frame_row(int g, Eigen::VectorXd& out) {
+void Solver::Impl::load_frame_row(int g, Eigen::VectorXd& out) const {
   const RowInfo& r = rows[g];
   if (r.variable >= 0) {
     out = Q.row(r.variable).transpose();
-  } else {
-    a_dense = problem->levels[r.level].A.row(r.index).transpose();
-    out.noalias() = Q.transpose() * a_dense;
+    return;
   }
+  out.setZero();
+  for (int e = r.nz_begin; e < r.nz_end; ++e)
+    out += nz_val[e] * Q.row(nz_col[e]).transpose();
+}
+
+double Solver::Impl::target_of(int g) const {
+  const RowInfo& r = rows[g];
+  if (r.frozen)
+    return r.frozen_value;
+  return r.side == ActiveState::kUpper ? r.upper : r.lower;
+}
+
+void Solver::Impl::refresh_values(int end_row) {
+  for (int g = 0; g < end_row; ++g)
+    value[g] = dot(g, x);
 }
 
 // ---------------------------------------------------------------------------------------------
-// Factorization updates
+// Factorization primitives
 
 void Solver::Impl::move_f_row(int from, int to) {
   F.row(to) = F.row(from);
@@ -250,34 +341,33 @@ void Solver::Impl::swap_f_rows(int s, int t) {
   f_pos[f_row[t]] = t;
 }
 
+// Removes F row t; the caller adjusts the block counts.
 void Solver::Impl::erase_f_row(int t) {
   f_pos[f_row[t]] = -1;
   const int end = stored();
-  for (int i = t; i + 1 < end; ++i) {
+  for (int i = t; i + 1 < end; ++i)
     move_f_row(i + 1, i);
-  }
   F.row(end - 1).setZero();
   f_row[end - 1] = -1;
 }
 
+// Inserts a row at F row t, shifting the rows from t on; the caller adjusts the block counts.
 void Solver::Impl::insert_f_row(int t, int g, const Eigen::VectorXd& frame_row) {
-  const int end = stored();
-  for (int i = end; i > t; --i) {
+  for (int i = stored(); i > t; --i)
     move_f_row(i - 1, i);
-  }
   F.row(t) = frame_row.transpose();
   f_row[t] = g;
   f_pos[g] = t;
 }
 
-// Householder reflection P with v[c0 : c0+length] P = (beta, 0, ..., 0): applied to the columns
-// [c0, c0+length) of Q and of F rows [row_begin, row_end), and to v itself.
-void Solver::Impl::reflect_columns(int c0, int length, Eigen::VectorXd& v, int row_begin,
-                                   int row_end) {
+// The Householder reflection P of columns [c, n) with v[c:] P = (beta, 0, ..., 0), applied to
+// Q, to F rows [row_begin, stored()) and to v. A lone nonzero is a column swap instead (a
+// simple bound in an untouched frame fixes its variable without arithmetic).
+void Solver::Impl::reflect_segment(Eigen::Ref<Eigen::RowVectorXd> v, int c, int row_begin) {
+  const int length = n - c;
   if (length <= 1)
     return;
-  auto segment = v.segment(c0, length);
-  // A lone nonzero (a simple bound in an untouched frame) is a column swap, not a reflection.
+  auto segment = v.segment(c, length);
   int nonzero = -1, count = 0;
   for (int i = 0; i < length; ++i) {
     if (segment[i] != 0.0) {
@@ -285,90 +375,103 @@ void Solver::Impl::reflect_columns(int c0, int length, Eigen::VectorXd& v, int r
       ++count;
     }
   }
+  if (count == 0)
+    return;
+  const int rows_affected = stored() - row_begin;
   if (count == 1) {
     if (nonzero != 0) {
-      Q.col(c0).swap(Q.col(c0 + nonzero));
-      if (row_end > row_begin) {
-        F.col(c0)
-            .segment(row_begin, row_end - row_begin)
-            .swap(F.col(c0 + nonzero).segment(row_begin, row_end - row_begin));
+      Q.col(c).swap(Q.col(c + nonzero));
+      if (rows_affected > 0) {
+        F.col(c)
+            .segment(row_begin, rows_affected)
+            .swap(F.col(c + nonzero).segment(row_begin, rows_affected));
       }
       std::swap(segment[0], segment[nonzero]);
     }
     return;
   }
-  if (count == 0)
-    return;
+  auto h = reflector.head(length);
+  h = segment.transpose();
   double tau = 0.0, beta = 0.0;
-  segment.makeHouseholderInPlace(tau, beta);
-  const auto essential = segment.tail(length - 1);
-  Q.middleCols(c0, length).applyHouseholderOnTheRight(essential, tau, householder_work.data());
-  if (row_end > row_begin) {
-    F.block(row_begin, c0, row_end - row_begin, length)
+  h.makeHouseholderInPlace(tau, beta);
+  const auto essential = h.tail(length - 1);
+  Q.middleCols(c, length).applyHouseholderOnTheRight(essential, tau, householder_work.data());
+  if (rows_affected > 0) {
+    F.block(row_begin, c, rows_affected, length)
         .applyHouseholderOnTheRight(essential, tau, householder_work.data());
   }
   segment[0] = beta;
   segment.tail(length - 1).setZero();
 }
 
-void Solver::Impl::rotate_columns(int c1, int c2, const Eigen::JacobiRotation<double>& G,
-                                  int row_begin, int row_end) {
+// Collapses F row t's columns [c, n) into column c (rows from c on take the reflection too).
+void Solver::Impl::reflect_row_tail(int t, int c) {
+  f_new = F.row(t).transpose();
+  reflect_segment(f_new.transpose(), c, c);
+  F.row(t) = f_new.transpose();
+}
+
+void Solver::Impl::rotate(int c1, int c2, const Eigen::JacobiRotation<double>& G, int row_begin) {
   Q.applyOnTheRight(c1, c2, G);
-  if (row_end > row_begin) {
-    F.middleRows(row_begin, row_end - row_begin).applyOnTheRight(c1, c2, G);
-  }
+  const int count = stored() - row_begin;
+  if (count > 0)
+    F.middleRows(row_begin, count).applyOnTheRight(c1, c2, G);
 }
 
-double Solver::Impl::tolerance_for(int g) const {
-  return options.rank_tolerance * std::max(rows[g].norm, 1e-300);
+double Solver::Impl::tail_norm(int t, int c) const {
+  return c < n ? F.row(t).segment(c, n - c).norm() : 0.0;
 }
 
-// A working row of the current level enters: a new pivot if it reaches into the free columns,
-// else a dependent row.
+// ---------------------------------------------------------------------------------------------
+// Working block
+
+// A working row of the current level enters: a pivot if it reaches far enough into the free
+// columns, else a dependent row (kept whole).
 void Solver::Impl::add_work(int g) {
   load_frame_row(g, f_new);
-  const int c0 = rh + rw;
-  const int length = n - c0;
-  const double free_norm = length > 0 ? f_new.segment(c0, length).norm() : 0.0;
   const int t = work_end();
-  if (length > 0 && free_norm > tolerance_for(g)) {
-    reflect_columns(c0, length, f_new, 0, 0);  // stored rows are zero in the free columns
-    insert_f_row(t, g, f_new);
-    ++md;
-    swap_f_rows(t, rh + rw);  // first dependent row moves to the end
-    --md;
+  insert_f_row(t, g, f_new);
+  ++md;
+  rows[g].role = Role::kWork;
+  const int c = rh + rw;
+  if (c < n && tail_norm(t, c) > rank_tolerance(g)) {
+    reflect_row_tail(t, c);
+    swap_f_rows(t, c);  // the first dependent row moves to t
     ++rw;
-  } else {
-    if (length > 0)
-      f_new.segment(c0, length).setZero();
-    insert_f_row(t, g, f_new);
-    ++md;
+    --md;
   }
+}
+
+// A working row joins the dependent block unreduced; promote_dependent() then picks the pivots
+// (used when many rows enter at once: a row-pivoted triangularization is rank-revealing where
+// adding rows one by one in index order is not).
+void Solver::Impl::append_dependent(int g) {
+  load_frame_row(g, f_new);
+  insert_f_row(work_end(), g, f_new);
+  ++md;
   rows[g].role = Role::kWork;
 }
 
-// After the working pivots lost one column of rank at the block's end (column rh+rw, now
-// zero for every pivot), promotes the dependent row reaching furthest into it, or frees it.
-void Solver::Impl::close_work_block_gap() {
-  const int c = rh + rw;
-  if (c >= n)
-    return;
-  int best = -1;
-  double best_ratio = 1.0;
-  for (int t = rh + rw; t < work_end(); ++t) {
-    const double ratio = std::abs(F(t, c)) / tolerance_for(f_row[t]);
-    if (ratio > best_ratio) {
-      best_ratio = ratio;
-      best = t;
+// Dependent working rows that reach into the free columns beyond the rank tolerance become
+// pivots, the largest first (a row-pivoted Householder triangularization from column rh+rw).
+void Solver::Impl::promote_dependent() {
+  while (md > 0 && rh + rw < n) {
+    const int c = rh + rw;
+    int best = -1;
+    double best_ratio = 1.0;
+    for (int t = c; t < work_end(); ++t) {
+      const double ratio = tail_norm(t, c) / std::max(rank_tolerance(f_row[t]), 1e-300);
+      if (ratio > best_ratio) {
+        best_ratio = ratio;
+        best = t;
+      }
     }
-  }
-  if (best >= 0) {
-    swap_f_rows(best, rh + rw);
+    if (best < 0)
+      return;
+    swap_f_rows(best, c);
+    reflect_row_tail(c, c);
     ++rw;
     --md;
-  } else {
-    for (int t = rh + rw; t < work_end(); ++t)
-      F(t, c) = 0.0;  // below the rank tolerance
   }
 }
 
@@ -376,8 +479,7 @@ void Solver::Impl::remove_work(int g) {
   const int t = f_pos[g];
   rows[g].role = Role::kNone;
   if (t >= rh + rw) {  // dependent: no factorization change
-    swap_f_rows(t, work_end() - 1);
-    erase_f_row(work_end() - 1);
+    erase_f_row(t);
     --md;
     return;
   }
@@ -387,44 +489,57 @@ void Solver::Impl::remove_work(int g) {
   Eigen::JacobiRotation<double> G;
   for (int i = t; i < rh + rw; ++i) {
     G.makeGivens(F(i, i), F(i, i + 1));
-    rotate_columns(i, i + 1, G, rh, stored());
+    rotate(i, i + 1, G, i);
     F(i, i + 1) = 0.0;
   }
-  close_work_block_gap();
+  promote_dependent();
 }
 
-// A hard row (of a level above) enters, placed at the end of the hard block; the working block
-// shifts by one column and stays lower triangular. Returns false if the row depends on the
-// hard rows already held.
+// ---------------------------------------------------------------------------------------------
+// Hard block
+
+// A row of a level above enters the hard block (at its end); the working block shifts by one
+// column and is re-triangularized where it lost rank. Returns false, changing nothing, if the
+// row is implied by the hard rows already held (f_new then holds its frame row).
 bool Solver::Impl::add_hard(int g) {
   load_frame_row(g, f_new);
-  const double tail_norm = f_new.segment(rh, n - rh).norm();
-  if (tail_norm <= tolerance_for(g)) {
+  if (f_new.segment(rh, n - rh).norm() <= dependence_tolerance(g))
     return false;
-  }
   const int c_free = rh + rw;
-  reflect_columns(c_free, n - c_free, f_new, 0, 0);
+  if (c_free < n)
+    reflect_segment(f_new.transpose(), c_free, c_free);
+  // Bring the row's remaining part across the working pivot columns down to column rh.
   Eigen::JacobiRotation<double> G;
   for (int c = std::min(c_free, n - 1); c > rh; --c) {
     if (f_new[c] == 0.0)
       continue;
     G.makeGivens(f_new[c - 1], f_new[c]);
-    rotate_columns(c - 1, c, G, rh, stored());
+    rotate(c - 1, c, G, rh);
     f_new.applyOnTheLeft(c - 1, c, G.transpose());
     f_new[c] = 0.0;
   }
   insert_f_row(rh, g, f_new);
   ++rh;
   rows[g].role = Role::kHard;
-  // The new row may have taken rank from the working pivots.
+  // The new row may have taken rank from the working pivots: from the first pivot whose
+  // diagonal fell below the rank tolerance on, the working rows are triangularized afresh.
   for (int j = 0; j < rw; ++j) {
     const int i = rh + j;
-    if (i >= n || std::abs(F(i, i)) <= tolerance_for(f_row[i])) {
-      retriangularize_work(j);
+    if (i >= n || std::abs(F(i, i)) <= rank_tolerance(f_row[i])) {
+      md += rw - j;
+      rw = j;
+      promote_dependent();
       break;
     }
   }
   return true;
+}
+
+// Stores a frozen row that the hard block implies (its frame row is in f_new).
+void Solver::Impl::store_implied(int g) {
+  insert_f_row(stored(), g, f_new);
+  ++hd;
+  rows[g].role = Role::kImplied;
 }
 
 void Solver::Impl::remove_hard(int g) {
@@ -435,129 +550,191 @@ void Solver::Impl::remove_hard(int g) {
   Eigen::JacobiRotation<double> G;
   for (int i = t; i < rh; ++i) {
     G.makeGivens(F(i, i), F(i, i + 1));
-    rotate_columns(i, i + 1, G, t, stored());
+    rotate(i, i + 1, G, i);
     F(i, i + 1) = 0.0;
   }
-  // Column rh left the hard rows. A frozen equality that reaches into it takes its place.
-  int best = -1;
-  double best_ratio = 1.0;
-  for (int i = work_end(); i < stored(); ++i) {
-    const double ratio = std::abs(F(i, rh)) / tolerance_for(f_row[i]);
-    if (ratio > best_ratio) {
-      best_ratio = ratio;
-      best = i;
-    }
+  close_hard_gap();
+  // Rows skipped as dependent may depend on the row that left.
+  for (int k = 0; k < static_cast<int>(rows.size()); ++k) {
+    if (rows[k].role == Role::kSkipped)
+      rows[k].role = Role::kNone;
   }
-  if (best >= 0) {
-    const int promoted = f_row[best];
-    f_new = F.row(best).transpose();
-    erase_f_row(best);
-    --hd;
-    insert_f_row(rh, promoted, f_new);
-    ++rh;
-    rows[promoted].role = Role::kHard;
-    return;
-  }
-  for (int i = work_end(); i < stored(); ++i)
-    F(i, rh) = 0.0;
-  // Column rh left the hard block: the working pivots each reach one column too far.
+}
+
+// Column rh has just left the hard block: the working pivots move back by one column, a
+// dependent working row may take the freed column, and an implied row that now reaches beyond
+// the hard block becomes a hard pivot again (recomputed from its raw row).
+void Solver::Impl::close_hard_gap() {
+  Eigen::JacobiRotation<double> G;
   for (int j = 0; j < rw; ++j) {
     const int i = rh + j;
     G.makeGivens(F(i, i), F(i, i + 1));
-    rotate_columns(i, i + 1, G, rh, stored());
+    rotate(i, i + 1, G, i);
     F(i, i + 1) = 0.0;
   }
-  close_work_block_gap();
-}
-
-// Re-triangularizes the working block from pivot `first_pivot` on (pivots that lost rank become
-// dependent rows, dependent rows that gained rank become pivots).
-void Solver::Impl::retriangularize_work(int first_pivot) {
-  const int end = std::min(rh + rw, n);  // working rows are zero beyond
-  int c = rh + first_pivot;
-  int next_pivot = c;
-  const int total = work_end();
-  for (int t = rh + first_pivot; t < total; ++t) {
-    if (c < end) {
-      f_new = F.row(t).transpose();
-      reflect_columns(c, end - c, f_new, t + 1, total);
-      F.row(t) = f_new.transpose();
-    }
-    if (c < end && std::abs(F(t, c)) > tolerance_for(f_row[t])) {
-      swap_f_rows(t, next_pivot);
-      ++next_pivot;
-      ++c;
-    } else if (c < end) {
-      F.row(t).segment(c, end - c).setZero();
+  promote_dependent();
+  for (int t = work_end(); t < stored();) {
+    const int g = f_row[t];
+    if (tail_norm(t, rh) > dependence_tolerance(g)) {
+      erase_f_row(t);
+      --hd;
+      rows[g].role = Role::kNone;
+      if (!add_hard(g))
+        store_implied(g);
+      t = work_end();  // the blocks moved: start over
+    } else {
+      ++t;
     }
   }
-  rw = next_pivot - rh;
-  md = total - next_pivot;
-  for (int t = rh + rw; t < total; ++t) {
-    if (end > rh + rw)
-      F.row(t).segment(rh + rw, end - rh - rw).setZero();
+}
+
+// Rebuilds the frame from the raw rows for the current roles (after a failed certificate).
+void Solver::Impl::refactorize(int k) {
+  Q.setIdentity();
+  F.topRows(stored()).setZero();
+  int count = 0;
+  for (int t = 0; t < stored(); ++t) {
+    row_list[count++] = f_row[t];
+    f_pos[f_row[t]] = -1;
+    f_row[t] = -1;
+  }
+  rh = rw = md = hd = 0;
+  // Hard rows first (in their order), then the working rows.
+  for (int i = 0; i < count; ++i) {
+    const int g = row_list[i];
+    if (rows[g].role != Role::kHard && rows[g].role != Role::kImplied)
+      continue;
+    rows[g].role = Role::kNone;
+    if (!add_hard(g)) {
+      if (rows[g].frozen) {
+        store_implied(g);
+      } else {
+        rows[g].side = ActiveState::kInactive;
+      }
+    }
+  }
+  for (int i = 0; i < count; ++i) {
+    const int g = row_list[i];
+    if (rows[g].role == Role::kWork && rows[g].level == k)
+      add_work(g);
+  }
+  for (int g = 0; g < level_begin[k]; ++g) {
+    if (rows[g].role == Role::kSkipped)
+      rows[g].role = Role::kNone;
+  }
+  add_violated_rows(k);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Invariant check (Options::check_invariants)
+
+void Solver::Impl::check_invariants(const char* where) {
+  double worst_frame = 0.0, worst_shape = 0.0;
+  int worst_t = -1;
+  for (int t = 0; t < stored(); ++t) {
+    const int g = f_row[t];
+    if (g < 0 || f_pos[g] != t)
+      throw std::logic_error(std::string("hls invariant (") + where + "): row index mismatch");
+    load_frame_row(g, frame_gradient);
+    const double scale = std::max(1.0, rows[g].norm);
+    const double e = (frame_gradient - F.row(t).transpose()).norm() / scale;
+    if (e > worst_frame) {
+      worst_frame = e;
+      worst_t = t;
+    }
+    if (t < rh + rw) {  // pivots: exact zeros beyond the diagonal
+      const int c = t + 1;
+      if (c < n)
+        worst_shape = std::max(worst_shape, F.row(t).segment(c, n - c).norm() / scale);
+    }
+  }
+  const double orthogonality =
+      (Q.transpose() * Q - Eigen::MatrixXd::Identity(n, n)).lpNorm<Eigen::Infinity>();
+  if (worst_frame > 1e-10 || worst_shape > 0.0 || orthogonality > 1e-10) {
+    std::ostringstream message;
+    message << "hls invariant (" << where << ", iteration " << iterations
+            << "): |F - A Q| = " << worst_frame << " at F row " << worst_t << ", pivot structure "
+            << worst_shape << ", |Q^T Q - I| = " << orthogonality << " (rh " << rh << ", rw " << rw
+            << ", md " << md << ", hd " << hd << ")";
+    throw std::logic_error(message.str());
   }
 }
 
 // ---------------------------------------------------------------------------------------------
 // The active-set method of one level
 
-void Solver::Impl::update_products(int k) {
-  for (int j = 0; j <= k; ++j) {
-    const Level& level = problem->levels[j];
-    if (level.rows() > 0) {
-      ap[j].noalias() = level.A * p;
-    }
-  }
+void Solver::Impl::compute_slopes(int k) {
+  for (int g = 0; g < level_begin[k + 1]; ++g)
+    slope[g] = dot(g, p);
 }
 
-// p = the minimal-norm step (within the hard rows' nullspace) to the least-squares optimum of
-// the working rows (with the level's damping on the displacement from the level's start).
+// p = the least-squares step of the working rows within the hard rows' nullspace: the
+// minimal-norm one, or with damping mu the minimiser of ||A_W (x+p) - t||^2 + mu^2 ||x+p||^2.
 void Solver::Impl::compute_step(int k) {
   p.setZero();
-  if (rw == 0)
-    return;
-  const int m = rw + md;
-  for (int i = 0; i < m; ++i) {
-    const int g = f_row[rh + i];
-    const RowInfo& r = rows[g];
-    const double target = r.side == ActiveState::kUpper ? r.upper : r.lower;
-    rhs[i] = target - row_ax(g);
-  }
   const double damping = problem->levels[k].damping;
-  auto yw = y.head(rw);
-  if (md == 0 && damping == 0.0) {
-    yw = rhs.head(rw);
-    F.block(rh, rh, rw, rw).triangularView<Eigen::Lower>().solveInPlace(yw);
-  } else {
-    int rows_ls = m;
-    ls.topLeftCorner(m, rw) = F.block(rh, rh, m, rw);
-    if (damping > 0.0) {
-      ls.block(m, 0, rw, rw).setIdentity();
-      ls.block(m, 0, rw, rw) *= damping;
-      gradient_h.head(rw).noalias() = Q.middleCols(rh, rw).transpose() * (x - x_level_start);
-      rhs.segment(m, rw) = -damping * gradient_h.head(rw);
-      rows_ls += rw;
+  for (int attempt = 0; rw > 0; ++attempt) {
+    const int m = rw + md;
+    for (int i = 0; i < m; ++i) {
+      const int g = f_row[rh + i];
+      rhs[i] = target_of(g) - value[g];
     }
-    // Householder QR of the (rows_ls x rw) full-column-rank block, applied to rhs.
-    for (int j = 0; j < rw; ++j) {
-      auto column = ls.col(j).segment(j, rows_ls - j);
-      double tau = 0.0, beta = 0.0;
-      column.makeHouseholderInPlace(tau, beta);
-      const auto essential = column.tail(rows_ls - j - 1);
-      ls.block(j, j + 1, rows_ls - j, rw - j - 1)
-          .applyHouseholderOnTheLeft(essential, tau, householder_work.data());
-      rhs.segment(j, rows_ls - j)
-          .applyHouseholderOnTheLeft(essential, tau, householder_work.data());
-      ls(j, j) = beta;
+    const double r_norm = rhs.head(m).norm();
+    auto yw = y.head(rw);
+    if (md == 0 && damping == 0.0) {
+      yw = rhs.head(rw);
+      F.block(rh, rh, rw, rw).triangularView<Eigen::Lower>().solveInPlace(yw);
+    } else {
+      int rows_ls = m;
+      ls.topLeftCorner(m, rw) = F.block(rh, rh, m, rw);
+      if (damping > 0.0) {
+        ls.block(m, 0, rw, rw).setIdentity();
+        ls.block(m, 0, rw, rw) *= damping;
+        rhs.segment(m, rw).noalias() = -damping * (Q.middleCols(rh, rw).transpose() * x);
+        rows_ls += rw;
+      }
+      // Householder QR of the (rows_ls x rw) full-column-rank block, applied to rhs.
+      for (int j = 0; j < rw; ++j) {
+        auto column = ls.col(j).segment(j, rows_ls - j);
+        double tau = 0.0, beta = 0.0;
+        column.makeHouseholderInPlace(tau, beta);
+        const auto essential = column.tail(rows_ls - j - 1);
+        ls.block(j, j + 1, rows_ls - j, rw - j - 1)
+            .applyHouseholderOnTheLeft(essential, tau, householder_work.data());
+        rhs.segment(j, rows_ls - j)
+            .applyHouseholderOnTheLeft(essential, tau, householder_work.data());
+        ls(j, j) = beta;
+      }
+      yw = rhs.head(rw);
+      ls.topLeftCorner(rw, rw).triangularView<Eigen::Upper>().solveInPlace(yw);
     }
-    yw = rhs.head(rw);
-    ls.topLeftCorner(rw, rw).triangularView<Eigen::Upper>().solveInPlace(yw);
+    // ||B y|| <= ||r||, so ||r|| / ||y|| bounds the working block's smallest singular value
+    // from above. A step that reveals a singular value below the rank tolerance comes from a
+    // block that updates one row at a time made ill-conditioned although every diagonal passed:
+    // the block is triangularized afresh with row pivoting (rank-revealing) and solved again.
+    double min_norm = kInfinity;
+    for (int j = 0; j < rw; ++j)
+      min_norm = std::min(min_norm, rows[f_row[rh + j]].norm);
+    if (attempt == 0 && r_norm < options.rank_tolerance * min_norm * yw.norm()) {
+      md += rw;
+      rw = 0;
+      promote_dependent();
+      continue;
+    }
+    p.noalias() = Q.middleCols(rh, rw) * yw;
+    break;
   }
-  p.noalias() = Q.middleCols(rh, rw) * yw;
+  // Damping also takes x's part in the directions no row of the level reaches to zero.
+  const int free = n - rh - rw;
+  if (damping > 0.0 && free > 0) {
+    auto yf = y.head(free);
+    yf.noalias() = Q.rightCols(free).transpose() * x;
+    p.noalias() -= Q.rightCols(free) * yf;
+  }
 }
 
-// Largest step in [0, 1] keeping every row that is not held inside its sides.
+// Largest step in [0, 1] keeping every row that is not held inside its sides and every implied
+// row at its frozen value.
 bool Solver::Impl::ratio_test(int k, double& alpha, int& blocking, ActiveState& side) {
   alpha = 1.0;
   blocking = -1;
@@ -569,100 +746,159 @@ bool Solver::Impl::ratio_test(int k, double& alpha, int& blocking, ActiveState& 
   double best_ap = 0.0;
   for (int g = 0; g < level_begin[k + 1]; ++g) {
     const RowInfo& r = rows[g];
-    if (r.role != Role::kNone)
-      continue;
-    const double a_p = row_ap(g);
-    const double significant = 1e-12 * r.norm * p_norm;
+    const double a_p = slope[g];
     double step;
     ActiveState s;
-    if (a_p > significant && r.upper < kInfinity) {
-      step = std::max(0.0, (r.upper - row_ax(g)) / a_p);
-      s = ActiveState::kUpper;
-    } else if (a_p < -significant && r.lower > -kInfinity) {
-      step = std::max(0.0, (r.lower - row_ax(g)) / a_p);
-      s = ActiveState::kLower;
-    } else {
+    if (r.role == Role::kImplied) {
+      // Implied to within the dependence tolerance: a step that still moves it is stopped at
+      // once and the row becomes a hard pivot.
+      if (std::abs(a_p) <= 10.0 * options.dependence_tolerance * r.norm * p_norm)
+        continue;
+      step = 0.0;
+      s = r.side;
+    } else if (r.role != Role::kNone) {
       continue;
+    } else {
+      const double significant = options.dependence_tolerance * r.norm * p_norm;
+      if (a_p > significant && r.upper < kInfinity) {
+        step = std::max(0.0, (r.upper - value[g]) / a_p);
+        s = ActiveState::kUpper;
+      } else if (a_p < -significant && r.lower > -kInfinity) {
+        step = std::max(0.0, (r.lower - value[g]) / a_p);
+        s = ActiveState::kLower;
+      } else {
+        continue;
+      }
     }
     const double scaled = std::abs(a_p) / r.norm;
     const bool better =
         step < alpha - tie || (step <= alpha + tie && blocking >= 0 && !bland && scaled > best_ap);
     if (better || (blocking < 0 && step < alpha)) {
       alpha = std::min(step, alpha);
-      if (step < alpha)
-        alpha = step;
       blocking = g;
       side = s;
       best_ap = scaled;
     }
   }
-  if (blocking >= 0)
-    alpha = std::min(alpha, 1.0);
   return blocking >= 0;
+}
+
+// Multipliers of the hard rows from the raw gradient of the level's objective:
+//   gradient = sum over working rows of (a x - target) a  +  damping^2 x,
+//   L_H^T mu = Q_H^T gradient, and the KKT multipliers are -mu (gradient + A_H^T (-mu) = 0).
+void Solver::Impl::compute_hard_multipliers(int k) {
+  const double damping = problem->levels[k].damping;
+  gradient.setZero();
+  gradient_scale = 0.0;
+  for (int t = rh; t < work_end(); ++t) {
+    const int g = f_row[t];
+    const double r = value[g] - target_of(g);
+    if (std::abs(r) <= feasibility_tolerance(target_of(g)))
+      continue;
+    add_row_to(g, r, gradient);
+    gradient_scale += std::abs(r) * rows[g].norm;
+  }
+  if (damping > 0.0) {
+    gradient.noalias() += damping * damping * x;
+    gradient_scale += damping * damping * x.norm();
+  }
+  auto m = mu.head(rh);
+  if (rh == 0)
+    return;
+  m.noalias() = Q.leftCols(rh).transpose() * gradient;
+  F.topLeftCorner(rh, rh).transpose().triangularView<Eigen::Upper>().solveInPlace(m);
+}
+
+// A working inequality that the step carried across its interval, beyond its other side, now
+// targets that side (no factorization change). True if any row switched.
+bool Solver::Impl::switch_crossed_rows() {
+  bool switched = false;
+  for (int t = rh; t < work_end(); ++t) {
+    RowInfo& r = rows[f_row[t]];
+    const double v = value[f_row[t]];
+    if (r.lower == r.upper || r.frozen)
+      continue;
+    if (r.side == ActiveState::kUpper && v < r.lower - feasibility_tolerance(r.lower)) {
+      r.side = ActiveState::kLower;
+      switched = true;
+    } else if (r.side == ActiveState::kLower && v > r.upper + feasibility_tolerance(r.upper)) {
+      r.side = ActiveState::kUpper;
+      switched = true;
+    }
+  }
+  return switched;
 }
 
 // Chooses a held inequality whose multiplier has the wrong sign; false if none (optimal).
 bool Solver::Impl::pick_leaving(int k, int& leaving) {
   leaving = -1;
-  const int m = rw + md;
-  double scale = 1.0;
-  for (int i = 0; i < m; ++i) {
-    const int g = f_row[rh + i];
-    residual[i] = row_ax(g) - (rows[g].side == ActiveState::kUpper ? rows[g].upper : rows[g].lower);
-    scale = std::max(scale, std::abs(residual[i]));
-  }
-  const double tol = options.multiplier_tolerance * scale;
+  compute_hard_multipliers(k);
+  if (gradient_scale == 0.0)
+    return false;
   const bool bland = degenerate_streak > 3;
   double worst = 0.0;
   auto consider = [&](int g, double wrongness) {
-    if (wrongness <= tol)
+    if (wrongness <= options.multiplier_tolerance)
       return;
     if (bland ? (leaving < 0 || g < leaving) : wrongness > worst) {
       worst = wrongness;
       leaving = g;
     }
   };
-  for (int i = 0; i < m; ++i) {
-    const int g = f_row[rh + i];
+  // A working inequality inside its sides (beyond the feasibility tolerance) has the wrong
+  // sign of multiplier: its violation.
+  for (int t = rh; t < work_end(); ++t) {
+    const int g = f_row[t];
     const RowInfo& r = rows[g];
-    if (r.side == ActiveState::kUpper && r.lower < r.upper)
-      consider(g, -residual[i]);
-    if (r.side == ActiveState::kLower && r.lower < r.upper)
-      consider(g, residual[i]);
+    if (r.lower == r.upper)
+      continue;
+    const double residual = value[g] - target_of(g);
+    if (std::abs(residual) <= feasibility_tolerance(target_of(g)))
+      continue;
+    const double sign = r.side == ActiveState::kUpper ? -1.0 : 1.0;
+    consider(g, sign * residual * r.norm / gradient_scale);
   }
-  bool any_hard_inequality = false;
-  for (int t = 0; t < rh && !any_hard_inequality; ++t) {
-    any_hard_inequality = !rows[f_row[t]].frozen;
-  }
-  if (any_hard_inequality) {
-    // Q_H^T gradient = F_W(:, H)^T residual (+ damping), then L_H^T mu = that.
-    auto mu = gradient_h.head(rh);
-    mu.noalias() = F.block(rh, 0, m, rh).transpose() * residual.head(m);
-    const double damping = problem->levels[k].damping;
-    if (damping > 0.0) {
-      mu.noalias() += damping * damping * (Q.leftCols(rh).transpose() * (x - x_level_start));
-    }
-    F.topLeftCorner(rh, rh).transpose().triangularView<Eigen::Upper>().solveInPlace(mu);
-    for (int t = 0; t < rh; ++t) {
-      const int g = f_row[t];
-      const RowInfo& r = rows[g];
-      if (r.frozen)
-        continue;
-      // grad f = H^T mu: at an upper side optimality needs mu <= 0, at a lower side mu >= 0.
-      if (r.side == ActiveState::kUpper)
-        consider(g, mu[t]);
-      if (r.side == ActiveState::kLower)
-        consider(g, -mu[t]);
-    }
+  // Active hard inequalities: at an upper side the KKT multiplier -mu must be >= 0.
+  for (int t = 0; t < rh; ++t) {
+    const int g = f_row[t];
+    const RowInfo& r = rows[g];
+    if (r.frozen)
+      continue;
+    const double sign = r.side == ActiveState::kUpper ? 1.0 : -1.0;
+    consider(g, sign * mu[t] * r.norm / gradient_scale);
   }
   return leaving >= 0;
 }
 
+// Rows of level k violated beyond the feasibility tolerance and not yet held join the working
+// set at the violated side.
+void Solver::Impl::add_violated_rows(int k) {
+  for (int pass = 0; pass < 2; ++pass) {
+    for (int g = level_begin[k]; g < level_begin[k + 1]; ++g) {
+      RowInfo& r = rows[g];
+      if ((pass == 0) != (r.variable >= 0) || r.role != Role::kNone)
+        continue;
+      ActiveState side = ActiveState::kInactive;
+      if (r.lower == r.upper) {
+        side = ActiveState::kEquality;
+      } else if (value[g] > r.upper + feasibility_tolerance(r.upper)) {
+        side = ActiveState::kUpper;
+      } else if (value[g] < r.lower - feasibility_tolerance(r.lower)) {
+        side = ActiveState::kLower;
+      }
+      if (side != ActiveState::kInactive) {
+        r.side = side;
+        append_dependent(g);
+      }
+    }
+  }
+  promote_dependent();
+}
+
 void Solver::Impl::start_level(int k, const WarmStart& guess) {
   const Level& level = problem->levels[k];
-  if (level.rows() > 0)
-    ax[k].noalias() = level.A * x;
-  x_level_start = x;
+  for (int g = level_begin[k]; g < level_begin[k + 1]; ++g)
+    value[g] = dot(g, x);
   const LevelActiveSet* warm = nullptr;
   if (guess.active != nullptr && static_cast<int>(guess.active->size()) == problem->num_levels()) {
     warm = &(*guess.active)[k];
@@ -671,70 +907,235 @@ void Solver::Impl::start_level(int k, const WarmStart& guess) {
       warm = nullptr;
     }
   }
-  const double tol = options.feasibility_tolerance;
   // Bounds first: in an untouched frame they enter as column swaps.
-  for (int pass = 0; pass < 2; ++pass) {
+  for (int pass = 0; pass < 2 && warm != nullptr; ++pass) {
     for (int g = level_begin[k]; g < level_begin[k + 1]; ++g) {
       RowInfo& r = rows[g];
-      if ((pass == 0) != (r.variable >= 0))
+      if ((pass == 0) != (r.variable >= 0) || r.lower == r.upper)
         continue;
-      const double value = row_ax(g);
-      ActiveState side = ActiveState::kInactive;
-      if (r.lower == r.upper) {
-        side = ActiveState::kEquality;
-      } else if (value > r.upper + tol * (1.0 + std::abs(r.upper))) {
-        side = ActiveState::kUpper;
-      } else if (value < r.lower - tol * (1.0 + std::abs(r.lower))) {
-        side = ActiveState::kLower;
-      } else if (warm != nullptr) {
-        const ActiveState w = r.variable >= 0 ? warm->bounds[r.index] : warm->general[r.index];
-        if (w == ActiveState::kUpper && r.upper < kInfinity)
-          side = w;
-        if (w == ActiveState::kLower && r.lower > -kInfinity)
-          side = w;
+      const ActiveState w = r.variable >= 0 ? warm->bounds[r.index] : warm->general[r.index];
+      const bool fits = (w == ActiveState::kUpper && r.upper < kInfinity &&
+                         value[g] >= r.lower - feasibility_tolerance(r.lower)) ||
+                        (w == ActiveState::kLower && r.lower > -kInfinity &&
+                         value[g] <= r.upper + feasibility_tolerance(r.upper));
+      if (fits) {
+        r.side = w;
+        append_dependent(g);
       }
-      r.side = side;
-      if (side != ActiveState::kInactive)
-        add_work(g);
     }
+  }
+  add_violated_rows(k);
+}
+
+Status Solver::Impl::iterate(int k) {
+  bool refined = false;
+  while (true) {
+    compute_step(k);
+    compute_slopes(k);
+    double alpha = 1.0;
+    int blocking = -1;
+    ActiveState side = ActiveState::kInactive;
+    ratio_test(k, alpha, blocking, side);
+    if (alpha > 0.0) {
+      x.noalias() += alpha * p;
+      for (int g = 0; g < level_begin[k + 1]; ++g)
+        value[g] += alpha * slope[g];
+    }
+    if (blocking >= 0) {
+      degenerate_streak = alpha <= 1e-14 ? degenerate_streak + 1 : 0;
+      if (iterations >= options.max_iterations)
+        return Status::kIterationLimit;
+      ++iterations;
+      RowInfo& r = rows[blocking];
+      const double bound = side == ActiveState::kUpper ? r.upper : r.lower;
+      if (r.variable >= 0 && r.role == Role::kNone &&
+          std::abs(value[blocking] - bound) <= feasibility_tolerance(bound)) {
+        // A bound reached by the step is met exactly (rounding would leave it a few ulps off).
+        x[r.variable] = bound;
+        value[blocking] = bound;
+      }
+      if (r.role == Role::kImplied) {
+        erase_f_row(f_pos[blocking]);
+        --hd;
+        r.role = Role::kNone;
+        if (!add_hard(blocking))
+          r.role = Role::kSkipped;
+      } else {
+        r.side = side;
+        if (r.level < k) {
+          if (!add_hard(blocking))
+            r.role = Role::kSkipped;
+        } else {
+          add_work(blocking);
+        }
+      }
+      if (options.check_invariants)
+        check_invariants("blocking row entered");
+      refined = false;
+      continue;
+    }
+    if (switch_crossed_rows()) {
+      if (iterations >= options.max_iterations)
+        return Status::kIterationLimit;
+      ++iterations;
+      refined = false;
+      continue;
+    }
+    int leaving = -1;
+    if (!pick_leaving(k, leaving)) {
+      if (refined)
+        return Status::kOptimal;
+      // Optimal for the factorization: put the hard rows back on their targets and take the
+      // working rows' least-squares step once more from there (it keeps the hard rows).
+      restore_hard_rows();
+      refresh_values(level_begin[k + 1]);
+      refined = true;
+      continue;
+    }
+    if (iterations >= options.max_iterations)
+      return Status::kIterationLimit;
+    ++iterations;
+    if (rows[leaving].role == Role::kWork) {
+      remove_work(leaving);
+    } else {
+      remove_hard(leaving);
+    }
+    rows[leaving].side = ActiveState::kInactive;
+    refined = false;
+    if (options.check_invariants)
+      check_invariants("row left");
   }
 }
 
-// The level is optimal: its working rows become hard rows for the levels below (equalities if
-// their violation is not zero, active inequalities otherwise); dependent ones are implied.
+// One step of iterative refinement of the hard rows: the updates of Q accumulate rounding, and
+// every step p of a later level moves a hard row by (a^T Q)_free y, which grows with |y|. The
+// correction dx = Q_H L_H^{-1} (target - A_H x) puts the hard rows back on their targets to
+// rounding (A_H Q_H = L_H). Skipped if it would be large (a badly conditioned hard block).
+void Solver::Impl::restore_hard_rows() {
+  if (rh == 0)
+    return;
+  auto z = mu.head(rh);
+  for (int t = 0; t < rh; ++t) {
+    const int g = f_row[t];
+    z[t] = target_of(g) - dot(g, x);
+  }
+  F.topLeftCorner(rh, rh).triangularView<Eigen::Lower>().solveInPlace(z);
+  if (!(z.norm() <= 1e-8 * (1.0 + x.norm())))
+    return;
+  x.noalias() += Q.leftCols(rh) * z;
+}
+
+// The level's KKT conditions checked on the raw rows (docs/hls.md, "Certificate"): rows of the
+// levels above at their frozen values or inside their sides, stationarity of the level's
+// gradient against the hard rows' multipliers, and the multipliers' signs. Accumulates the
+// worst values into the solution's certificate; true if all are within tolerance.
+bool Solver::Impl::certify_level(int k) {
+  refresh_values(level_begin[k + 1]);
+  const double x_norm = x.norm();
+  Certificate c;
+  for (int g = 0; g < level_begin[k]; ++g) {
+    const RowInfo& r = rows[g];
+    double violation, reference;
+    if (r.frozen) {
+      violation = std::abs(value[g] - r.frozen_value);
+      reference = std::abs(r.frozen_value);
+    } else {
+      violation = std::max({value[g] - r.upper, r.lower - value[g], 0.0});
+      reference = violation > 0.0 ? std::abs(value[g] > r.upper ? r.upper : r.lower) : 0.0;
+    }
+    if (violation > 0.0) {
+      const double rel = violation / (reference + r.norm * x_norm + 1e-300);
+      c.primal = std::max(c.primal, rel);
+    }
+  }
+  // The level's raw gradient: every row's violation beyond the feasibility tolerance.
+  const double damping = problem->levels[k].damping;
+  gradient.setZero();
+  double scale = 0.0;
+  for (int g = level_begin[k]; g < level_begin[k + 1]; ++g) {
+    const RowInfo& r = rows[g];
+    double v = 0.0;
+    if (value[g] > r.upper + feasibility_tolerance(r.upper))
+      v = value[g] - r.upper;
+    else if (value[g] < r.lower - feasibility_tolerance(r.lower))
+      v = value[g] - r.lower;
+    if (v == 0.0)  // within the feasibility tolerance: the solver treats it as satisfied
+      continue;
+    add_row_to(g, v, gradient);
+    scale += std::abs(v) * r.norm;
+  }
+  if (damping > 0.0) {
+    gradient.noalias() += damping * damping * x;
+    scale += damping * damping * x.norm();
+  }
+  if (scale > 0.0 && rh > 0) {
+    auto m = mu.head(rh);
+    m.noalias() = Q.leftCols(rh).transpose() * gradient;
+    F.topLeftCorner(rh, rh).transpose().triangularView<Eigen::Upper>().solveInPlace(m);
+    residual_n = gradient;
+    double total = scale;
+    for (int t = 0; t < rh; ++t) {
+      const int g = f_row[t];
+      add_row_to(g, -m[t], residual_n);
+      total += std::abs(m[t]) * rows[g].norm;
+      if (!rows[g].frozen) {
+        const double sign = rows[g].side == ActiveState::kUpper ? 1.0 : -1.0;
+        c.sign = std::max(c.sign, sign * m[t] * rows[g].norm / scale);
+      }
+    }
+    c.stationarity = residual_n.norm() / total;
+  } else if (scale > 0.0) {
+    c.stationarity = gradient.norm() / scale;
+  }
+  Certificate& worst = solution.certificate;
+  worst.primal = std::max(worst.primal, c.primal);
+  worst.stationarity = std::max(worst.stationarity, c.stationarity);
+  worst.sign = std::max(worst.sign, c.sign);
+  return c.primal <= options.primal_tolerance && c.stationarity <= options.certificate_tolerance &&
+         c.sign <= options.certificate_tolerance;
+}
+
+// The level is optimal: its working rows are held exactly by the levels below. A row with a
+// nonzero violation (or an equality) is frozen at its value; a row at zero violation stays an
+// active inequality that may leave later. Pivots join the hard block; a dependent row that
+// still reaches beyond the hard block becomes a hard pivot too, the others are implied.
 void Solver::Impl::freeze_level(int k) {
   (void)k;
-  const double tol = options.feasibility_tolerance;
-  for (int i = 0; i < rw + md; ++i) {
-    const int t = rh + i;
+  int count = 0;
+  for (int t = rh; t < work_end(); ++t) {
     const int g = f_row[t];
     RowInfo& r = rows[g];
     const double target = r.side == ActiveState::kUpper ? r.upper : r.lower;
-    const double violation = row_ax(g) - target;
-    r.frozen = r.lower == r.upper || std::abs(violation) > tol * (1.0 + std::abs(target));
-    if (r.frozen && r.lower < r.upper) {
-      r.side = violation > 0.0 ? ActiveState::kUpper : ActiveState::kLower;
+    const double violation = value[g] - target;
+    r.frozen = r.lower == r.upper || std::abs(violation) > feasibility_tolerance(target);
+    if (r.frozen) {
+      r.frozen_value = value[g];
+      if (r.lower < r.upper)
+        r.side = violation > 0.0 ? ActiveState::kUpper : ActiveState::kLower;
     }
-    if (i < rw) {
+    if (t < rh + rw) {
       r.role = Role::kHard;
     } else {
-      r.role = r.frozen ? Role::kImplied : Role::kNone;
-      if (!r.frozen)
-        r.side = ActiveState::kInactive;
+      row_list[count++] = g;
     }
   }
-  // Dependent rows: frozen ones join the implied block, the others are dropped.
   for (int t = work_end() - 1; t >= rh + rw; --t) {
-    if (rows[f_row[t]].role == Role::kImplied) {
-      ++hd;
-    } else {
-      erase_f_row(t);
-    }
+    erase_f_row(t);
     --md;
   }
   rh += rw;
   rw = 0;
-  md = 0;
+  for (int i = 0; i < count; ++i) {
+    const int g = row_list[i];
+    RowInfo& r = rows[g];
+    r.role = Role::kNone;
+    if (!r.frozen) {
+      r.side = ActiveState::kInactive;
+      continue;
+    }
+    if (!add_hard(g))
+      store_implied(g);
+  }
   for (int g = 0; g < level_begin[k + 1]; ++g) {
     if (rows[g].role == Role::kSkipped)
       rows[g].role = Role::kNone;
@@ -744,38 +1145,25 @@ void Solver::Impl::freeze_level(int k) {
 void Solver::Impl::record_multipliers(int k) {
   Eigen::VectorXd& out = solution.multipliers[k];
   out.setZero();
-  const int m = rw + md;
-  for (int i = 0; i < m; ++i) {
-    const int g = f_row[rh + i];
-    residual[i] = row_ax(g) - (rows[g].side == ActiveState::kUpper ? rows[g].upper : rows[g].lower);
-    out[g] = residual[i];
+  compute_hard_multipliers(k);
+  for (int t = rh; t < work_end(); ++t) {
+    const int g = f_row[t];
+    out[g] = value[g] - target_of(g);
   }
-  if (rh > 0) {
-    auto mu = gradient_h.head(rh);
-    mu.noalias() = F.block(rh, 0, m, rh).transpose() * residual.head(m);
-    const double damping = problem->levels[k].damping;
-    if (damping > 0.0) {
-      mu.noalias() += damping * damping * (Q.leftCols(rh).transpose() * (x - x_level_start));
-    }
-    F.topLeftCorner(rh, rh).transpose().triangularView<Eigen::Upper>().solveInPlace(mu);
-    for (int t = 0; t < rh; ++t)
-      out[f_row[t]] = -mu[t];
-  }
+  for (int t = 0; t < rh; ++t)
+    out[f_row[t]] = -mu[t];
 }
 
 void Solver::Impl::fill_solution(Status status) {
   const int levels = problem->num_levels();
   solution.x = x;
+  refresh_values(level_begin[levels]);
   for (int k = 0; k < levels; ++k) {
-    const Level& level = problem->levels[k];
-    if (level.rows() > 0)
-      ax[k].noalias() = level.A * x;
     double sum = 0.0;
     for (int g = level_begin[k]; g < level_begin[k + 1]; ++g) {
       const RowInfo& r = rows[g];
-      const double value = row_ax(g);
       const double v =
-          value > r.upper ? value - r.upper : (value < r.lower ? value - r.lower : 0.0);
+          value[g] > r.upper ? value[g] - r.upper : (value[g] < r.lower ? value[g] - r.lower : 0.0);
       sum += v * v;
       ActiveState state = ActiveState::kInactive;
       if (r.lower == r.upper) {
@@ -797,88 +1185,38 @@ Status Solver::Impl::solve(const Problem& pr, const WarmStart& guess) {
     reserve(pr);
   problem = &pr;
   const int levels = pr.num_levels();
-  // Reset the factorization and the per-row state.
   Q.setIdentity();
   F.setZero();
   std::fill(f_row.begin(), f_row.end(), -1);
   std::fill(f_pos.begin(), f_pos.end(), -1);
   rh = rw = md = hd = 0;
-  for (int k = 0; k < levels; ++k) {
-    const Level& level = pr.levels[k];
-    for (int i = 0; i < level.rows(); ++i) {
-      RowInfo& r = rows[level_begin[k] + i];
-      r = RowInfo{};
-      r.level = k;
-      r.index = i;
-      r.lower = level.lower[i];
-      r.upper = level.upper[i];
-      r.norm = level.A.row(i).norm();
-    }
-    for (int i = 0; i < level.bounds.size(); ++i) {
-      RowInfo& r = rows[level_begin[k] + level.rows() + i];
-      r = RowInfo{};
-      r.level = k;
-      r.index = i;
-      r.variable = level.bounds.index[i];
-      r.lower = level.bounds.lower[i];
-      r.upper = level.bounds.upper[i];
-      r.norm = 1.0;
-    }
-  }
+  load_rows(pr);
   if (guess.x != nullptr && guess.x->size() == n && guess.x->allFinite()) {
     x = *guess.x;
   } else {
     x.setZero();
   }
   iterations = 0;
+  solution.certificate = Certificate{};
   Status status = Status::kOptimal;
   for (int k = 0; k < levels && status == Status::kOptimal; ++k) {
     start_level(k, guess);
+    if (options.check_invariants)
+      check_invariants("level start");
     degenerate_streak = 0;
-    while (true) {
-      compute_step(k);
-      update_products(k);
-      double alpha = 1.0;
-      int blocking = -1;
-      ActiveState side = ActiveState::kInactive;
-      ratio_test(k, alpha, blocking, side);
-      if (alpha > 0.0) {
-        x.noalias() += alpha * p;
-        for (int j = 0; j <= k; ++j) {
-          if (pr.levels[j].rows() > 0)
-            ax[j].noalias() += alpha * ap[j];
-        }
-      }
-      if (blocking >= 0) {
-        degenerate_streak = alpha <= 1e-14 ? degenerate_streak + 1 : 0;
-        if (iterations >= options.max_iterations) {
-          status = Status::kIterationLimit;
-          break;
-        }
-        ++iterations;
-        rows[blocking].side = side;
-        if (rows[blocking].level < k) {
-          if (!add_hard(blocking))
-            rows[blocking].role = Role::kSkipped;
-        } else {
-          add_work(blocking);
-        }
-        continue;
-      }
-      int leaving = -1;
-      if (!pick_leaving(k, leaving))
+    for (int attempt = 0;; ++attempt) {
+      status = iterate(k);
+      if (status != Status::kOptimal || !x.allFinite())
         break;
-      if (iterations >= options.max_iterations) {
-        status = Status::kIterationLimit;
+      if (certify_level(k))
+        break;
+      if (attempt == 1) {
+        status = Status::kCertificateFailed;
         break;
       }
-      ++iterations;
-      if (rows[leaving].role == Role::kWork) {
-        remove_work(leaving);
-      } else {
-        remove_hard(leaving);
-      }
-      rows[leaving].side = ActiveState::kInactive;
+      ++solution.certificate.refactorizations;
+      refactorize(k);
+      degenerate_streak = 0;
     }
     if (!x.allFinite()) {
       status = Status::kNumericalError;
@@ -886,8 +1224,11 @@ Status Solver::Impl::solve(const Problem& pr, const WarmStart& guess) {
     }
     if (options.compute_multipliers)
       record_multipliers(k);
-    if (status == Status::kOptimal)
+    if (status == Status::kOptimal) {
       freeze_level(k);
+      if (options.check_invariants)
+        check_invariants("level frozen");
+    }
   }
   if (!x.allFinite()) {
     status = Status::kNumericalError;

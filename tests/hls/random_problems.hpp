@@ -100,6 +100,162 @@ class ProblemGenerator {
     return problem;
   }
 
+  // The features of the whole-body controller's own hierarchies (docs/wbc.md) that small random
+  // problems lack, at its size when nq = 36, nf = 14, np = 38: variables [accelerations | contact
+  // forces | preview]; level 0 simple bounds with many l = u (a foot in the air) and boxes;
+  // level 1 dense "dynamics" rows of large norm, equalities on the accelerations, inequalities
+  // on the forces, and rows that are combinations of others up to a relative 1e-12..1e-8
+  // ("nearly dependent"), all-zero rows and duplicates; level 2 two equalities with
+  // coefficients up to 300 over the preview block; level 3 a few equalities that may exhaust
+  // the freedom; level 4 many weighted objectives of norms 0.02..10 (identity and difference
+  // rows, dense rows) with a small damping. Cold starts from x = 0 take many degenerate steps.
+  Problem controller_realistic(int nq, int nf, int np) {
+    const int n = nq + nf + np;
+    Problem problem;
+    problem.num_variables = n;
+    Eigen::VectorXd x0(n);
+    for (int j = 0; j < n; ++j)
+      x0[j] = j < nq ? 5.0 * normal() : (j < nq + nf ? 100.0 + 50.0 * normal() : 0.02 * normal());
+    std::vector<Eigen::VectorXd> history;
+    auto block_row = [&](int begin, int count, double scale, double density) {
+      Eigen::VectorXd a = Eigen::VectorXd::Zero(n);
+      for (int j = begin; j < begin + count; ++j)
+        if (chance(density))
+          a[j] = scale * normal();
+      return a;
+    };
+    auto nearly_dependent = [&]() {
+      Eigen::VectorXd a = Eigen::VectorXd::Zero(n);
+      const int terms = integer(2, 3);
+      for (int t = 0; t < terms && !history.empty(); ++t)
+        a += normal() * history[integer(0, static_cast<int>(history.size()) - 1)];
+      const double relative = std::pow(10.0, uniform(-12.0, -8.0));
+      Eigen::VectorXd noise(n);
+      for (int j = 0; j < n; ++j)
+        noise[j] = normal();
+      return Eigen::VectorXd(a + relative * a.norm() * noise / noise.norm());
+    };
+    auto add_row = [&](Level& level, const Eigen::VectorXd& a, int kind, double margin) {
+      const int i = level.rows();
+      level.A.conservativeResize(i + 1, n);
+      level.lower.conservativeResize(i + 1);
+      level.upper.conservativeResize(i + 1);
+      level.A.row(i) = a.transpose();
+      const double ax = a.dot(x0);
+      if (kind == 0) {  // equality (consistent with x0 or not)
+        level.lower[i] = level.upper[i] = ax + (chance(0.3) ? normal() : 0.0);
+      } else if (kind == 1) {  // two-sided, x0 inside or just outside
+        level.lower[i] = ax - margin * uniform(-0.2, 1.0);
+        level.upper[i] = ax + margin * uniform(-0.2, 1.0);
+        if (level.lower[i] > level.upper[i])
+          std::swap(level.lower[i], level.upper[i]);
+      } else {  // one-sided
+        level.lower[i] = -kInfinity;
+        level.upper[i] = ax + margin * uniform(-0.3, 1.0);
+      }
+      history.push_back(a);
+    };
+    auto empty_level = [&]() {
+      Level level;
+      level.resize(0, n);
+      return level;
+    };
+    // Level 0: bounds.
+    Level l0 = empty_level();
+    std::vector<int> index;
+    std::vector<double> lower, upper;
+    for (int j = 0; j < n; ++j) {
+      if (j < nq && chance(0.8)) {  // acceleration limits, rarely active
+        index.push_back(j);
+        lower.push_back(x0[j] - 50.0 * uniform(0.2, 1.0));
+        upper.push_back(x0[j] + 50.0 * uniform(0.2, 1.0));
+      } else if (j >= nq && j < nq + nf) {
+        index.push_back(j);
+        if (chance(0.4)) {  // a contact in the air: fixed to zero
+          lower.push_back(0.0);
+          upper.push_back(0.0);
+        } else {
+          lower.push_back(0.0);
+          upper.push_back(kInfinity);
+        }
+      } else if (j >= nq + nf) {  // CoP / footstep boxes, often active
+        index.push_back(j);
+        const double half = uniform(0.02, 0.07);
+        lower.push_back(-half);
+        upper.push_back(half);
+      }
+    }
+    l0.bounds.index = Eigen::Map<Eigen::VectorXi>(index.data(), static_cast<int>(index.size()));
+    l0.bounds.lower = Eigen::Map<Eigen::VectorXd>(lower.data(), static_cast<int>(lower.size()));
+    l0.bounds.upper = Eigen::Map<Eigen::VectorXd>(upper.data(), static_cast<int>(upper.size()));
+    problem.levels.push_back(l0);
+    // Level 1: whole-body constraints.
+    Level l1 = empty_level();
+    for (int i = 0; i < 6; ++i) {  // dynamics: accelerations and forces, large norm
+      Eigen::VectorXd a = block_row(0, nq, 30.0, 0.7) + block_row(nq, nf, 1.0, 0.9);
+      add_row(l1, a, 0, 0.0);
+    }
+    for (int i = 0; i < nq / 3; ++i)  // contacts held: equalities on the accelerations
+      add_row(l1, block_row(0, nq, 1.0, 0.4), 0, 0.0);
+    for (int i = 0; i < nq / 2; ++i)  // torque limits: dense two-sided rows
+      add_row(l1, block_row(0, nq, 20.0, 0.6) + block_row(nq, nf, 0.5, 0.5), 1, 200.0);
+    for (int i = 0; i < nf / 2; ++i)  // CoP in sole, friction: one-sided on the forces
+      add_row(l1, block_row(nq, nf, 0.1, 0.8), 2, 5.0);
+    for (int i = 0; i < 3; ++i)  // coupling rows between the blocks
+      add_row(l1, block_row(0, nq, 1.0, 0.5) + block_row(nq + nf, np, 10.0, 0.3), 0, 0.0);
+    for (int i = 0; i < 3; ++i)
+      add_row(l1, nearly_dependent(), integer(0, 1), 1.0);
+    add_row(l1, Eigen::VectorXd::Zero(n), 1, 1.0);   // all zero (inert or violated)
+    add_row(l1, history[integer(0, 5)], 0, 0.0);      // a duplicated dynamics row
+    problem.levels.push_back(l1);
+    // Level 2: capturability-like, large coefficients over the preview.
+    Level l2 = empty_level();
+    for (int i = 0; i < 2; ++i) {
+      Eigen::VectorXd a = Eigen::VectorXd::Zero(n);
+      for (int j = nq + nf + i; j < n; j += 2)
+        a[j] = -300.0 * std::exp(-0.15 * (j - nq - nf)) * uniform(0.5, 1.0);
+      a[nq + nf + i] = 12.0;
+      add_row(l2, a, 0, 0.0);
+      l2.lower[i] = l2.upper[i] = a.dot(x0) + 5.0 * normal();
+    }
+    problem.levels.push_back(l2);
+    // Level 3: orientations; sometimes as many rows as the freedom left.
+    Level l3 = empty_level();
+    const int orientation_rows = chance(0.3) ? nq : 6;
+    for (int i = 0; i < orientation_rows; ++i)
+      add_row(l3, block_row(0, nq, 1.0, 0.5), 0, 0.0);
+    add_row(l3, nearly_dependent(), 0, 0.0);
+    problem.levels.push_back(l3);
+    // Level 4: weighted objectives.
+    Level l4 = empty_level();
+    for (int j = 0; j < nq; ++j) {  // posture: one acceleration each, small weight
+      Eigen::VectorXd a = Eigen::VectorXd::Zero(n);
+      a[j] = chance(0.5) ? 0.0224 : 0.158;
+      add_row(l4, a, 0, 0.0);
+    }
+    for (int j = nq + nf; j < n; ++j) {  // CoP centring and velocity
+      Eigen::VectorXd a = Eigen::VectorXd::Zero(n);
+      a[j] = 12.25;
+      add_row(l4, a, 0, 0.0);
+      if (j + 2 < n) {
+        Eigen::VectorXd d = Eigen::VectorXd::Zero(n);
+        d[j] = -2.236;
+        d[j + 2] = 2.236;
+        add_row(l4, d, 0, 0.0);
+      }
+    }
+    for (int j = nq; j < nq + nf; ++j) {  // contact forces small
+      Eigen::VectorXd a = Eigen::VectorXd::Zero(n);
+      a[j] = 0.01;
+      add_row(l4, a, 0, 0.0);
+    }
+    for (int i = 0; i < 3; ++i)  // hand: dense over the accelerations
+      add_row(l4, block_row(0, nq, 1.0, 0.8), 0, 0.0);
+    l4.damping = 1e-8;
+    problem.levels.push_back(l4);
+    return problem;
+  }
+
   // A feasible-first-level hierarchy shaped like the controller (scaled down or full size).
   Problem controller_like(int n, int eq0, int ineq0, int bounds0, int eq1, int eq2,
                           double inequality_margin) {

@@ -35,7 +35,9 @@ struct Level {
   Eigen::VectorXd lower;  // size rows()
   Eigen::VectorXd upper;  // size rows()
   SimpleBounds bounds;    // optional simple-bound rows of this level
-  double damping = 0.0;   // Tikhonov regularisation weight of this level; 0 = off
+  // Tikhonov weight mu of this level: it minimises ||v_k||^2 + mu^2 ||x||^2. With mu > 0 the
+  // level's x is unique (warm and cold starts agree); 0 = off.
+  double damping = 0.0;
 
   int rows() const { return static_cast<int>(A.rows()); }
   // Sizes the level: `general` rows of `num_variables` columns, `bound_rows` bounds. Rows start

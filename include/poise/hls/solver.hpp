@@ -15,19 +15,47 @@
 namespace poise::hls {
 
 enum class Status {
-  kOptimal,         // the exact lexicographic optimum (within tolerances)
-  kIterationLimit,  // the cap was reached; the solution is the best iterate so far
-  kNumericalError,  // a factorization broke down; the solution is the last good iterate
+  kOptimal,            // the exact lexicographic optimum: every level passed its certificate
+  kIterationLimit,     // the cap was reached; the solution is the best iterate so far
+  kNumericalError,     // a factorization broke down; the solution is the last good iterate
+  kCertificateFailed,  // a level's KKT check failed even after refactorizing from the raw
+                       // data; x is the last iterate, not a certified optimum
 };
 
 const char* to_string(Status status);
 
 struct Options {
   int max_iterations = 500;  // active-set changes, summed over all levels
+  // A row counts as violated when it is outside [l, u] by more than this times (1 + |side|).
   double feasibility_tolerance = 1e-9;
+  // An active inequality leaves when its multiplier has the wrong sign by more than this,
+  // relative to the level's gradient scale (sum over its rows of |v_i| ||a_i||).
   double multiplier_tolerance = 1e-9;
-  double rank_tolerance = 1e-10;     // relative pivot threshold for rank decisions
+  // A working row of the current level is a pivot of its least-squares problem when its part
+  // outside the rows already held exceeds this times ||a|| (conditioning of the step).
+  double rank_tolerance = 1e-10;
+  // A row of a level above (held exactly) counts as implied by the rows already held when its
+  // part outside them is below this times ||a||; otherwise it removes a direction.
+  double dependence_tolerance = 1e-12;
+  // Certificate of every level (docs/hls.md): the largest relative KKT residual (stationarity,
+  // multiplier signs) and the largest relative violation of a row of a level above accepted
+  // before a level may be called optimal.
+  double certificate_tolerance = 1e-7;
+  double primal_tolerance = 1e-11;
   bool compute_multipliers = false;  // fill Solution::multipliers
+  // Verify the factorization against the raw rows after every update and throw
+  // std::logic_error when it drifts (slow; for tests).
+  bool check_invariants = false;
+};
+
+// What the solver verified of each level's optimality from the raw problem data (not from its
+// factorization), the worst over the levels solved. All values are relative (docs/hls.md).
+struct Certificate {
+  double primal = 0.0;        // a row of a level above outside its frozen value or its sides
+  double stationarity = 0.0;  // || grad_k + sum_h mu_h a_h || over the gradient's scale
+  double sign = 0.0;          // an active inequality's multiplier of the wrong sign
+  int refactorizations = 0;   // levels whose first check failed and were refactorized
+  double worst() const;
 };
 
 struct Solution {
@@ -36,6 +64,7 @@ struct Solution {
   ActiveSet active;                 // per level, per row
   int iterations = 0;               // active-set changes of the last solve
   Status status = Status::kOptimal;
+  Certificate certificate;
   // Lexicographic multipliers, if requested: multipliers[k] holds, for levels 0..k, the
   // multipliers of level k's optimality conditions, general rows then bound rows of each level.
   std::vector<Eigen::VectorXd> multipliers;
