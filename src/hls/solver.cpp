@@ -55,6 +55,9 @@ namespace {
 
 using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
+// A step moves a row when |a p| exceeds this times ||a|| ||p||; below it the change is rounding.
+constexpr double kSlopeTolerance = 1e-12;
+
 enum class Role : std::uint8_t {
   kNone,     // not held: must stay inside [lower, upper] (levels above and current level)
   kWork,     // working row of the current level (least-squares target at `side`)
@@ -752,14 +755,14 @@ bool Solver::Impl::ratio_test(int k, double& alpha, int& blocking, ActiveState& 
     if (r.role == Role::kImplied) {
       // Implied to within the dependence tolerance: a step that still moves it is stopped at
       // once and the row becomes a hard pivot.
-      if (std::abs(a_p) <= 10.0 * options.dependence_tolerance * r.norm * p_norm)
+      if (std::abs(a_p) <= 10.0 * kSlopeTolerance * r.norm * p_norm)
         continue;
       step = 0.0;
       s = r.side;
     } else if (r.role != Role::kNone) {
       continue;
     } else {
-      const double significant = options.dependence_tolerance * r.norm * p_norm;
+      const double significant = kSlopeTolerance * r.norm * p_norm;
       if (a_p > significant && r.upper < kInfinity) {
         step = std::max(0.0, (r.upper - value[g]) / a_p);
         s = ActiveState::kUpper;

@@ -124,17 +124,17 @@ class ProblemGenerator {
           a[j] = scale * normal();
       return a;
     };
-    auto nearly_dependent = [&]() {
+    auto nearly_dependent = [&](double relative) {
       Eigen::VectorXd a = Eigen::VectorXd::Zero(n);
       const int terms = integer(2, 3);
       for (int t = 0; t < terms && !history.empty(); ++t)
         a += normal() * history[integer(0, static_cast<int>(history.size()) - 1)];
-      const double relative = std::pow(10.0, uniform(-12.0, -8.0));
       Eigen::VectorXd noise(n);
       for (int j = 0; j < n; ++j)
         noise[j] = normal();
       return Eigen::VectorXd(a + relative * a.norm() * noise / noise.norm());
     };
+    auto rounding = [&]() { return chance(0.5) ? 0.0 : std::pow(10.0, uniform(-15.0, -13.0)); };
     auto add_row = [&](Level& level, const Eigen::VectorXd& a, int kind, double margin) {
       const int i = level.rows();
       level.A.conservativeResize(i + 1, n);
@@ -143,7 +143,19 @@ class ProblemGenerator {
       level.A.row(i) = a.transpose();
       const double ax = a.dot(x0);
       if (kind == 0) {  // equality (consistent with x0 or not)
-        level.lower[i] = level.upper[i] = ax + (chance(0.3) ? normal() : 0.0);
+        const bool consistent = !chance(0.3);
+        level.lower[i] = level.upper[i] = ax + (consistent ? 0.0 : normal());
+        // Only rows that x0 satisfies exactly are combined into nearly dependent ones: a
+        // combination of conflicting targets perturbed by 1e-10 would make the exact optimum
+        // ~1e10 away, an ill-posed problem that no tolerance can decide.
+        if (consistent)
+          history.push_back(a);
+      } else if (kind == 3) {  // equality that x0 satisfies
+        level.lower[i] = level.upper[i] = ax;
+        history.push_back(a);
+      } else if (kind == 4) {  // two-sided around x0
+        level.lower[i] = ax - margin * uniform(0.0, 1.0);
+        level.upper[i] = ax + margin * uniform(0.0, 1.0);
       } else if (kind == 1) {  // two-sided, x0 inside or just outside
         level.lower[i] = ax - margin * uniform(-0.2, 1.0);
         level.upper[i] = ax + margin * uniform(-0.2, 1.0);
@@ -153,7 +165,6 @@ class ProblemGenerator {
         level.lower[i] = -kInfinity;
         level.upper[i] = ax + margin * uniform(-0.3, 1.0);
       }
-      history.push_back(a);
     };
     auto empty_level = [&]() {
       Level level;
@@ -204,9 +215,9 @@ class ProblemGenerator {
     for (int i = 0; i < 3; ++i)  // coupling rows between the blocks
       add_row(l1, block_row(0, nq, 1.0, 0.5) + block_row(nq + nf, np, 10.0, 0.3), 0, 0.0);
     for (int i = 0; i < 3; ++i)
-      add_row(l1, nearly_dependent(), integer(0, 1), 1.0);
+      add_row(l1, nearly_dependent(rounding()), chance(0.5) ? 3 : 4, 1.0);
     add_row(l1, Eigen::VectorXd::Zero(n), 1, 1.0);   // all zero (inert or violated)
-    add_row(l1, history[integer(0, 5)], 0, 0.0);      // a duplicated dynamics row
+    add_row(l1, l1.A.row(integer(0, 5)).transpose(), 0, 0.0);  // a duplicated dynamics row
     problem.levels.push_back(l1);
     // Level 2: capturability-like, large coefficients over the preview.
     Level l2 = empty_level();
@@ -221,10 +232,13 @@ class ProblemGenerator {
     problem.levels.push_back(l2);
     // Level 3: orientations; sometimes as many rows as the freedom left.
     Level l3 = empty_level();
+    history.clear();  // near dependence only within a level: across levels it is ill-posed
     const int orientation_rows = chance(0.3) ? nq : 6;
     for (int i = 0; i < orientation_rows; ++i)
-      add_row(l3, block_row(0, nq, 1.0, 0.5), 0, 0.0);
-    add_row(l3, nearly_dependent(), 0, 0.0);
+      add_row(l3, block_row(0, nq, 1.0, 0.5), 3, 0.0);
+    // Independent by a relative 1e-11 only, consistent with the rows it nearly repeats: held
+    // exactly, then moved by the large steps of level 4 unless its whole row is kept.
+    add_row(l3, nearly_dependent(1e-11), 3, 0.0);
     problem.levels.push_back(l3);
     // Level 4: weighted objectives.
     Level l4 = empty_level();

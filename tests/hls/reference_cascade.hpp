@@ -1,6 +1,6 @@
 // An independent reference for the hls solver: a cascade of convex QPs, one per level, solved
 // with a textbook primal active-set method on the explicit-slack formulation
-//     min 1/2 ||v_k||^2  over (x, v_k)
+//     min 1/2 ||v_k||^2 + 1/2 mu_k^2 ||x||^2  over (x, v_k)   (mu_k: the level's damping)
 //     s.t. l_i + v*_i <= a_i x <= u_i + v*_i   for every row i of the levels above (v* fixed)
 //          l_i <= a_i x - v_i <= u_i           for every row i of level k,
 // each KKT system solved densely with a complete orthogonal decomposition, Bland's rule
@@ -76,6 +76,8 @@ inline ReferenceResult reference_cascade(const Problem& problem, int max_iterati
     }
     const int nc = static_cast<int>(ids.size());
     const int ny = n + m;
+    const double damping = problem.levels[static_cast<std::size_t>(k)].damping;
+    const double mu2 = damping * damping;
     Eigen::MatrixXd C = Eigen::MatrixXd::Zero(nc, ny);
     Eigen::VectorXd lo(nc), hi(nc);
     for (int c = 0; c < nc; ++c) {
@@ -136,11 +138,14 @@ inline ReferenceResult reference_cascade(const Problem& problem, int max_iterati
       Eigen::VectorXd rhs = Eigen::VectorXd::Zero(ny + nw);
       for (int j = n; j < ny; ++j)
         K(j, j) = 1.0;
+      for (int j = 0; j < n; ++j)  // the level's damping, mu^2 ||x||^2 (docs/hls.md)
+        K(j, j) = mu2;
       for (int w = 0; w < nw; ++w) {
         K.block(ny + w, 0, 1, ny) = C.row(work[w]);
         K.block(0, ny + w, ny, 1) = C.row(work[w]).transpose();
       }
-      rhs.head(ny).tail(m) = -y.tail(m);  // -gradient of 1/2 ||v||^2
+      rhs.head(ny).tail(m) = -y.tail(m);  // -gradient of 1/2 ||v||^2 + 1/2 mu^2 ||x||^2
+      rhs.head(n) = -mu2 * y.head(n);
       Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(K);
       cod.setThreshold(1e-12);
       const Eigen::VectorXd sol = cod.solve(rhs);

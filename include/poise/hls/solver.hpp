@@ -35,8 +35,9 @@ struct Options {
   // outside the rows already held exceeds this times ||a|| (conditioning of the step).
   double rank_tolerance = 1e-10;
   // A row of a level above (held exactly) counts as implied by the rows already held when its
-  // part outside them is below this times ||a||; otherwise it removes a direction.
-  double dependence_tolerance = 1e-12;
+  // part outside them is below this times ||a||; otherwise it removes a direction. An implied
+  // row is still watched by every step (it is never dropped), so this only sets conditioning.
+  double dependence_tolerance = 1e-10;
   // Certificate of every level (docs/hls.md): the largest relative KKT residual (stationarity,
   // multiplier signs) and the largest relative violation of a row of a level above accepted
   // before a level may be called optimal.
