@@ -85,11 +85,29 @@ Model Model::load(const std::string& path, const SiteMap& sites) {
   mjModel* raw = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
   if (raw == nullptr)
     fail(path, std::string("cannot load: ") + error);
+  return from_mj(std::shared_ptr<mjModel>(raw, MjModelDeleter{}), path, sites);
+}
+
+Model Model::edited(const std::function<void(mjModel*)>& edit) const {
+  mjModel* raw = mj_copyModel(nullptr, mj_.get());
+  if (raw == nullptr)
+    fail(path_, "mj_copyModel failed");
+  std::shared_ptr<mjModel> copy(raw, MjModelDeleter{});
+  edit(raw);
+  mjData* scratch = mj_makeData(raw);
+  if (scratch == nullptr)
+    fail(path_, "mj_makeData failed on the edited copy");
+  mj_setConst(raw, scratch);  // body_subtreemass (used by mj_comPos), invweights, stat
+  mj_deleteData(scratch);
+  return from_mj(std::move(copy), path_, sites_);
+}
+
+Model Model::from_mj(std::shared_ptr<mjModel> mj, const std::string& path, const SiteMap& sites) {
   Model model;
-  model.mj_ = std::shared_ptr<mjModel>(raw, MjModelDeleter{});
+  model.mj_ = std::move(mj);
   model.path_ = path;
   model.sites_ = sites;
-  const mjModel* m = raw;
+  const mjModel* m = model.mj_.get();
 
   if (m->njnt < 1 || m->jnt_type[0] != mjJNT_FREE || m->jnt_bodyid[0] < 1) {
     fail(path, "the first joint must be the free joint of the root body (floating base)");

@@ -25,10 +25,22 @@ std::string format_height(double h) {
   return buf;
 }
 
+robot::Model simulated_model(const robot::Model& nominal, const SimConfig& config,
+                             AppliedModelErrors& applied) {
+  if (config.model_errors.empty()) {
+    applied.mass_factor.assign(static_cast<std::size_t>(nominal.mj()->nbody), 1.0);
+    applied.com_shift.assign(static_cast<std::size_t>(nominal.mj()->nbody),
+                             Eigen::Vector3d::Zero());
+    applied.nominal_mass = applied.mass = nominal.mass();
+    return nominal;
+  }
+  return apply_model_errors(nominal, config.model_errors, config.seed, &applied);
+}
+
 }  // namespace
 
 Simulator::Simulator(const robot::Model& model, const SimConfig& config)
-    : model_(model), config_(config) {
+    : model_(simulated_model(model, config, applied_)), config_(config) {
   const mjModel* m = model_.mj();
   if (!(config_.control_period > 0.0)) {
     throw std::invalid_argument("sim config: control_period must be > 0 s, got " +

@@ -16,7 +16,9 @@ endif()
 if(TARGET poise_sim)
   add_executable(poise_robot_nomalloc_tests no_malloc_test.cpp
                  ${CMAKE_SOURCE_DIR}/src/robot/model.cpp ${CMAKE_SOURCE_DIR}/src/robot/data.cpp
-                 ${CMAKE_SOURCE_DIR}/src/sim/simulator.cpp)
+                 ${CMAKE_SOURCE_DIR}/src/sim/simulator.cpp
+                 ${CMAKE_SOURCE_DIR}/src/sim/model_errors.cpp
+                 ${CMAKE_SOURCE_DIR}/src/sim/disturbances.cpp ${CMAKE_SOURCE_DIR}/src/sim/random.cpp)
   target_include_directories(poise_robot_nomalloc_tests PRIVATE ${CMAKE_SOURCE_DIR}/include)
   target_compile_definitions(poise_robot_nomalloc_tests PRIVATE
     POISE_HRP2LIKE_MODEL="${CMAKE_SOURCE_DIR}/models/hrp2like/hrp2like.xml")

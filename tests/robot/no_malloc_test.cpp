@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "poise/robot/data.hpp"
+#include "poise/sim/disturbances.hpp"
 #include "poise/sim/simulator.hpp"
 
 namespace poise {
@@ -43,6 +44,25 @@ TEST(NoMalloc, SimulatorSteps) {
   EXPECT_NO_THROW(ideal.step(none, qdd, sim::ContactSet{false, true}));
   EXPECT_NO_THROW(physics.apply_impulse(robot::Site::kTorso, Eigen::Vector3d(0, 15, 0),
                                         sim::ContactSet{true, true}));
+}
+
+TEST(NoMalloc, DisturbancesMeasureAndCommand) {
+  const robot::Model model = robot::Model::load(POISE_HRP2LIKE_MODEL);
+  sim::DisturbanceConfig config;
+  config.sensor = {1e-3, 1e-2, 1e-3, 1e-3, 1e-2, 1e-2};
+  config.delay_ticks = 3;
+  config.torque = {0.5, 0.05};
+  sim::Disturbances d(model, config, 1);
+  const Eigen::VectorXd q = model.keyframe("half_sitting");
+  const Eigen::VectorXd v = Eigen::VectorXd::Zero(model.nv());
+  const Eigen::VectorXd tau = Eigen::VectorXd::Ones(model.num_actuated());
+  const Eigen::VectorXd none;
+  NoMalloc guard;
+  for (int tick = 0; tick < 10; ++tick) {
+    EXPECT_NO_THROW(d.measure(q, v));
+    EXPECT_NO_THROW(d.command(tau, v));
+    EXPECT_NO_THROW(d.command(tau, none));
+  }
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -44,6 +45,12 @@ class Model {
   // site, missing sole geom, root not a free joint, actuator order != dof order).
   static Model load(const std::string& path, const SiteMap& sites = {});
 
+  // A copy with its own mjModel, changed by `edit` (the simulator's model errors: masses,
+  // inertias, CoM offsets, friction, actuator ranges). MuJoCo's derived constants (subtree
+  // masses, ...) are recomputed and the copy is checked and cached like load() does (mass(),
+  // tau_max() follow the edit). This model is not changed.
+  Model edited(const std::function<void(mjModel*)>& edit) const;
+
   const mjModel* mj() const { return mj_.get(); }
   const std::string& path() const { return path_; }
   int nq() const { return mj_->nq; }
@@ -74,6 +81,8 @@ class Model {
 
  private:
   Model() = default;
+  // The checks and cached values of load() on an owned mjModel.
+  static Model from_mj(std::shared_ptr<mjModel> mj, const std::string& path, const SiteMap& sites);
   std::shared_ptr<mjModel> mj_;  // shared so that Model is cheap to copy; never modified
   std::string path_;
   SiteMap sites_;

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "poise/robot/model.hpp"
+#include "poise/sim/model_errors.hpp"
 
 namespace poise::sim {
 
@@ -24,6 +25,10 @@ struct SimConfig {
   // Ideal mode: after integrating, project v so that the held soles have exactly zero velocity
   // (same KKT as a push with zero impulse); removes the O(dt) drift of the discrete integration.
   bool ideal_hold_contacts = true;
+  // The simulated robot differs from the model given to the constructor by these (its own
+  // mjModel copy; the caller's model is untouched). model_errors.hpp, docs/sim.md.
+  ModelErrors model_errors;
+  std::uint64_t seed = 0;  // for the random factors of model_errors (random.hpp)
 };
 
 // Which soles are held (in support). Used by ideal mode and by pushes.
@@ -49,9 +54,10 @@ struct SoleContact {
 
 class Simulator {
  public:
-  // Copies the (cheap, shared) model; starts at config.start_keyframe with v = 0.
+  // Copies the (cheap, shared) model, or builds its own changed copy when config.model_errors
+  // is not empty; starts at config.start_keyframe with v = 0.
   // Throws std::invalid_argument if the control period is not a positive multiple of the
-  // model timestep (physics mode) or the keyframe does not exist.
+  // model timestep (physics mode), the keyframe does not exist or a model error is invalid.
   Simulator(const robot::Model& model, const SimConfig& config = {});
   ~Simulator();
   Simulator(const Simulator&) = delete;
@@ -62,7 +68,8 @@ class Simulator {
   double time() const { return time_; }
   const Eigen::VectorXd& q() const { return q_; }
   const Eigen::VectorXd& v() const { return v_; }
-  const robot::Model& model() const { return model_; }
+  const robot::Model& model() const { return model_; }  // the simulated robot, errors included
+  const AppliedModelErrors& applied_model_errors() const { return applied_; }
   const SimConfig& config() const { return config_; }
   int substeps() const { return substeps_; }
 
@@ -103,6 +110,7 @@ class Simulator {
   void impulse_response(const ContactSet& contacts, const Eigen::VectorXd* g);
   void record_fall(const std::string& reason);
 
+  AppliedModelErrors applied_;  // before model_: the constructor fills it while building model_
   robot::Model model_;
   SimConfig config_;
   mjData* d_ = nullptr;
