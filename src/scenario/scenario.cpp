@@ -3,7 +3,9 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -100,6 +102,18 @@ class Reader {
     throw std::invalid_argument(out.str());
   }
 
+  // "<origin>:<line>: <field>", the prefix of this node's errors (for checks made later, e.g.
+  // body names against the model).
+  std::string where(const YAML::Node& at, const std::string& field) const {
+    std::ostringstream out;
+    out << origin_;
+    const YAML::Mark mark = at.IsDefined() ? at.Mark() : YAML::Mark::null_mark();
+    if (mark.line >= 0)
+      out << ":" << mark.line + 1;
+    out << ": " << field;
+    return out.str();
+  }
+
   [[noreturn]] void expected(const YAML::Node& at, const std::string& field,
                              const std::string& what) const {
     fail(at, field, "expected " + what + ", got " + describe(at));
@@ -165,6 +179,19 @@ class Reader {
       expected(node, field, what);
     }
     return static_cast<int>(value);
+  }
+
+  // A seed: a decimal integer 0 .. 2^64 - 1.
+  std::uint64_t seed(const YAML::Node& node, const std::string& field) const {
+    const std::string what = "a non-negative integer seed (at most 18446744073709551615)";
+    if (!node.IsScalar())
+      expected(node, field, what);
+    const std::string& text = node.Scalar();
+    std::uint64_t value = 0;
+    const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+    if (error != std::errc() || end != text.data() + text.size() || text.empty())
+      expected(node, field, what);
+    return value;
   }
 
   bool boolean(const YAML::Node& node, const std::string& field) const {
@@ -330,6 +357,143 @@ ControllerOverrides read_controller(const Reader& r, const YAML::Node& node) {
   return overrides;
 }
 
+// `simulation.model_errors`: mass (list), com_shift (list), friction, torque_limits.
+ModelErrors read_model_errors(const Reader& r, const YAML::Node& node) {
+  const std::string field = "simulation.model_errors";
+  r.check_keys(node, field, {"mass", "com_shift", "friction", "torque_limits"});
+  ModelErrors errors;
+  if (const YAML::Node mass = node["mass"]) {
+    if (!mass.IsSequence())
+      r.expected(mass, field + ".mass", "a list of {body, scale} or {body, random: [min, max]}");
+    for (std::size_t i = 0; i < mass.size(); ++i) {
+      const std::string item = field + ".mass[" + std::to_string(i) + "]";
+      const YAML::Node e = mass[i];
+      r.check_keys(e, item, {"body", "scale", "random"});
+      MassError error;
+      if (e["body"]) {
+        error.body = r.text(e["body"], item + ".body");
+        if (error.body.empty())
+          r.expected(e["body"], item + ".body", "a body name of the model or all");
+      }
+      error.origin = r.where(e["body"] ? e["body"] : e, item + ".body");
+      if (e["scale"].IsDefined() == e["random"].IsDefined()) {
+        r.fail(e, item, "expected exactly one of scale (a factor) or random ([min, max])");
+      }
+      if (e["scale"]) {
+        error.scale = r.number(e["scale"], item + ".scale", Range::kPositive, "number (factor)");
+      } else {
+        const YAML::Node range = e["random"];
+        const std::string what = "a list of 2 positive numbers [min, max], min <= max";
+        if (!range.IsSequence() || range.size() != 2)
+          r.expected(range, item + ".random", what);
+        error.random = true;
+        error.random_min = r.number(range[0], item + ".random[0]", Range::kPositive, "number");
+        error.random_max = r.number(range[1], item + ".random[1]", Range::kPositive, "number");
+        if (error.random_min > error.random_max)
+          r.expected(range, item + ".random", what);
+      }
+      errors.mass.push_back(error);
+    }
+  }
+  if (const YAML::Node shifts = node["com_shift"]) {
+    if (!shifts.IsSequence())
+      r.expected(shifts, field + ".com_shift", "a list of {body, offset}");
+    for (std::size_t i = 0; i < shifts.size(); ++i) {
+      const std::string item = field + ".com_shift[" + std::to_string(i) + "]";
+      const YAML::Node e = shifts[i];
+      r.check_keys(e, item, {"body", "offset"});
+      if (!e["body"])
+        r.fail(e, item + ".body", "missing; expected a body name of the model");
+      if (!e["offset"])
+        r.fail(e, item + ".offset", "missing; expected [x, y, z] in m (body frame)");
+      ComShift shift;
+      shift.body = r.text(e["body"], item + ".body");
+      if (shift.body.empty())
+        r.expected(e["body"], item + ".body", "a body name of the model");
+      shift.origin = r.where(e["body"], item + ".body");
+      shift.offset_body = r.vector3(e["offset"], item + ".offset", "m (body frame)");
+      errors.com_shift.push_back(shift);
+    }
+  }
+  if (const YAML::Node friction = node["friction"]) {
+    errors.friction =
+        r.number(friction, field + ".friction", Range::kPositive, "number (friction factor)");
+    errors.friction_origin = r.where(friction, field + ".friction");
+  }
+  if (const YAML::Node torque = node["torque_limits"]) {
+    errors.torque_limits = r.number(torque, field + ".torque_limits", Range::kPositive,
+                                    "number (torque limit factor)");
+    errors.torque_limits_origin = r.where(torque, field + ".torque_limits");
+  }
+  return errors;
+}
+
+SensorNoise read_sensor_noise(const Reader& r, const YAML::Node& node) {
+  const std::string field = "simulation.sensor_noise";
+  r.check_keys(node, field, {"q", "v", "base_position", "base_velocity"});
+  SensorNoise noise;
+  const auto sigma = [&](const char* key, double& value, const char* unit) {
+    if (node[key])
+      value = r.number(node[key], field + "." + key, Range::kNonNegative, unit);
+  };
+  sigma("q", noise.q, "number (standard deviation, rad)");
+  sigma("v", noise.v, "number (standard deviation, rad/s)");
+  sigma("base_position", noise.base_position, "number (standard deviation, m)");
+  sigma("base_velocity", noise.base_velocity, "number (standard deviation, m/s)");
+  return noise;
+}
+
+TorqueNoise read_torque_noise(const Reader& r, const YAML::Node& node) {
+  const std::string field = "simulation.torque_noise";
+  r.check_keys(node, field, {"absolute", "relative"});
+  TorqueNoise noise;
+  if (node["absolute"]) {
+    noise.absolute = r.number(node["absolute"], field + ".absolute", Range::kNonNegative,
+                              "number (standard deviation, N*m)");
+  }
+  if (node["relative"]) {
+    noise.relative = r.number(node["relative"], field + ".relative", Range::kNonNegative,
+                              "number (standard deviation, fraction of the torque)");
+  }
+  return noise;
+}
+
+constexpr int kMaxDelay = 1000;  // control ticks
+
+// `simulation: physics | ideal`, or the map {mode, seed, model_errors, sensor_noise, delay,
+// torque_noise}. Either form replaces the whole simulation setting (also a base file's).
+void read_simulation(const Reader& r, const YAML::Node& node, Scenario& scenario) {
+  scenario.simulation = SimulationMode::kPhysics;
+  scenario.imperfections = Imperfections{};
+  if (node.IsScalar()) {
+    scenario.simulation = r.enumerated(node, "simulation", parse_simulation_mode);
+    return;
+  }
+  if (!node.IsMap()) {
+    r.expected(node, "simulation",
+               "physics, ideal or a map with keys " + Reader::join(simulation_keys()));
+  }
+  r.check_keys(node, "simulation", simulation_keys());
+  Imperfections& im = scenario.imperfections;
+  if (node["mode"])
+    scenario.simulation = r.enumerated(node["mode"], "simulation.mode", parse_simulation_mode);
+  if (node["seed"])
+    im.seed = r.seed(node["seed"], "simulation.seed");
+  if (node["model_errors"])
+    im.model_errors = read_model_errors(r, node["model_errors"]);
+  if (node["sensor_noise"])
+    im.sensor_noise = read_sensor_noise(r, node["sensor_noise"]);
+  if (node["delay"]) {
+    im.delay = r.integer(node["delay"], "simulation.delay", Range::kNonNegative);
+    if (im.delay > kMaxDelay) {
+      r.expected(node["delay"], "simulation.delay",
+                 "a number of control ticks in 0.." + std::to_string(kMaxDelay));
+    }
+  }
+  if (node["torque_noise"])
+    im.torque_noise = read_torque_noise(r, node["torque_noise"]);
+}
+
 std::filesystem::path resolve(const std::filesystem::path& base_dir, const std::string& text) {
   const std::filesystem::path path(text);
   if (path.is_absolute() || base_dir.empty())
@@ -380,6 +544,14 @@ int HandTarget::active_index(double t) const {
   return index;
 }
 
+bool ModelErrors::empty() const {
+  return mass.empty() && com_shift.empty() && friction == 1.0 && torque_limits == 1.0;
+}
+
+bool Imperfections::any() const {
+  return !model_errors.empty() || sensor_noise.any() || delay > 0 || torque_noise.any();
+}
+
 bool ControllerOverrides::empty() const {
   bool any = false;
   for (const auto& spec : controller_key_specs()) {
@@ -403,12 +575,24 @@ const std::vector<ControllerKey>& controller_keys() {
 }
 
 const std::vector<std::string>& top_level_keys() {
-  static const std::vector<std::string> keys = {"name",  "description", "duration", "simulation",
-                                                "robot", "hand_target", "pushes",   "controller"};
+  static const std::vector<std::string> keys = {"base",        "name",       "description",
+                                                "duration",    "simulation", "robot",
+                                                "hand_target", "pushes",     "controller"};
   return keys;
 }
 
-Scenario parse(const std::string& yaml_text, const std::filesystem::path& origin) {
+const std::vector<std::string>& simulation_keys() {
+  static const std::vector<std::string> keys = {"mode",         "seed",  "model_errors",
+                                                "sensor_noise", "delay", "torque_noise"};
+  return keys;
+}
+
+namespace {
+
+Scenario load_chain(const std::filesystem::path& file, std::vector<std::filesystem::path>& chain);
+
+Scenario parse_chain(const std::string& yaml_text, const std::filesystem::path& origin,
+                     std::vector<std::filesystem::path>& chain) {
   const Reader r(origin.empty() ? std::string("<scenario>") : origin.string());
   YAML::Node loaded;
   try {
@@ -427,10 +611,27 @@ Scenario parse(const std::string& yaml_text, const std::filesystem::path& origin
     r.expected(root, "", "a map with keys " + Reader::join(top_level_keys()));
   r.check_keys(root, "", top_level_keys());
 
+  const std::filesystem::path base_dir = origin.parent_path();
   Scenario scenario;
+  if (root["base"]) {
+    const std::string text = r.text(root["base"], "base");
+    if (text.empty())
+      r.expected(root["base"], "base", "a scenario file path");
+    const std::filesystem::path base = resolve(base_dir, text);
+    if (std::find(chain.begin(), chain.end(), base) != chain.end())
+      r.fail(root["base"], "base", "'" + base.string() + "' is already in this chain of bases");
+    if (static_cast<int>(chain.size()) >= kMaxBaseDepth) {
+      r.fail(root["base"], "base",
+             "more than " + std::to_string(kMaxBaseDepth) + " bases in a chain");
+    }
+    try {
+      scenario = load_chain(base, chain);
+    } catch (const std::runtime_error& e) {
+      r.fail(root["base"], "base", e.what());
+    }
+  }
   scenario.source = origin;
   scenario.name = origin.stem().string();
-  const std::filesystem::path base_dir = origin.parent_path();
 
   if (root["name"])
     scenario.name = r.text(root["name"], "name");
@@ -442,9 +643,8 @@ Scenario parse(const std::string& yaml_text, const std::filesystem::path& origin
     scenario.duration =
         r.number(root["duration"], "duration", Range::kPositive, number_unit(" of s"));
   }
-  if (root["simulation"]) {
-    scenario.simulation = r.enumerated(root["simulation"], "simulation", parse_simulation_mode);
-  }
+  if (root["simulation"])
+    read_simulation(r, root["simulation"], scenario);
   if (root["robot"]) {
     const std::string text = r.text(root["robot"], "robot");
     if (text.empty())
@@ -460,15 +660,152 @@ Scenario parse(const std::string& yaml_text, const std::filesystem::path& origin
   return scenario;
 }
 
-Scenario load(const std::filesystem::path& file) {
+Scenario load_chain(const std::filesystem::path& file, std::vector<std::filesystem::path>& chain) {
+  std::error_code error;
+  // Only regular files: a device such as /dev/zero would never end.
+  if (!std::filesystem::is_regular_file(file, error))
+    throw std::runtime_error("cannot read scenario file '" + file.string() + "': not a file");
   std::ifstream in(file);
   if (!in)
     throw std::runtime_error("cannot read scenario file '" + file.string() + "'");
   std::ostringstream text;
   text << in.rdbuf();
-  std::error_code error;
   const std::filesystem::path absolute = std::filesystem::absolute(file, error);
-  return parse(text.str(), error ? file : absolute.lexically_normal());
+  const std::filesystem::path origin = error ? file : absolute.lexically_normal();
+  chain.push_back(origin);
+  Scenario scenario = parse_chain(text.str(), origin, chain);
+  chain.pop_back();
+  return scenario;
+}
+
+}  // namespace
+
+Scenario parse(const std::string& yaml_text, const std::filesystem::path& origin) {
+  std::vector<std::filesystem::path> chain;
+  if (!origin.empty())
+    chain.push_back(origin.lexically_normal());
+  return parse_chain(yaml_text, origin, chain);
+}
+
+Scenario load(const std::filesystem::path& file) {
+  std::vector<std::filesystem::path> chain;
+  return load_chain(file, chain);
+}
+
+namespace {
+
+std::string yaml_number(double value) {
+  char text[32];
+  const auto result = std::to_chars(text, text + sizeof(text), value);  // shortest round-trip
+  return std::string(text, result.ptr);
+}
+
+std::string yaml_vector(const Eigen::Vector3d& v) {
+  return "[" + yaml_number(v.x()) + ", " + yaml_number(v.y()) + ", " + yaml_number(v.z()) + "]";
+}
+
+// A YAML double-quoted scalar.
+std::string yaml_text(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char escape[8];
+      std::snprintf(escape, sizeof(escape), "\\x%02x", static_cast<unsigned char>(c));
+      out += escape;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+void write_simulation(std::ostream& out, const Scenario& s) {
+  const Imperfections& im = s.imperfections;
+  out << "simulation:\n  mode: " << to_string(s.simulation) << "\n  seed: " << im.seed << "\n";
+  const ModelErrors& e = im.model_errors;
+  if (!e.empty()) {
+    out << "  model_errors:\n";
+    if (!e.mass.empty()) {
+      out << "    mass:\n";
+      for (const MassError& m : e.mass) {
+        out << "      - {body: " << yaml_text(m.body) << ", ";
+        if (m.random) {
+          out << "random: [" << yaml_number(m.random_min) << ", " << yaml_number(m.random_max)
+              << "]}\n";
+        } else {
+          out << "scale: " << yaml_number(m.scale) << "}\n";
+        }
+      }
+    }
+    if (!e.com_shift.empty()) {
+      out << "    com_shift:\n";
+      for (const ComShift& c : e.com_shift) {
+        out << "      - {body: " << yaml_text(c.body) << ", offset: " << yaml_vector(c.offset_body)
+            << "}\n";
+      }
+    }
+    out << "    friction: " << yaml_number(e.friction) << "\n";
+    out << "    torque_limits: " << yaml_number(e.torque_limits) << "\n";
+  }
+  const SensorNoise& n = im.sensor_noise;
+  out << "  sensor_noise: {q: " << yaml_number(n.q) << ", v: " << yaml_number(n.v)
+      << ", base_position: " << yaml_number(n.base_position)
+      << ", base_velocity: " << yaml_number(n.base_velocity) << "}\n";
+  out << "  delay: " << im.delay << "\n";
+  out << "  torque_noise: {absolute: " << yaml_number(im.torque_noise.absolute)
+      << ", relative: " << yaml_number(im.torque_noise.relative) << "}\n";
+}
+
+}  // namespace
+
+std::string to_yaml(const Scenario& s) {
+  std::ostringstream out;
+  out << "name: " << yaml_text(s.name) << "\n";
+  if (!s.description.empty())
+    out << "description: " << yaml_text(s.description) << "\n";
+  out << "duration: " << yaml_number(s.duration) << "\n";
+  write_simulation(out, s);
+  if (!s.robot.empty())
+    out << "robot: " << yaml_text(s.robot.string()) << "\n";
+  if (s.hand_target) {
+    out << "hand_target:\n  site: " << to_string(s.hand_target->site) << "\n  waypoints:\n";
+    for (const Waypoint& w : s.hand_target->waypoints) {
+      out << "    - {t: " << yaml_number(w.t) << ", position: " << yaml_vector(w.position_world)
+          << "}\n";
+    }
+  }
+  if (!s.pushes.empty()) {
+    out << "pushes:\n";
+    for (const Push& p : s.pushes) {
+      out << "  - {t: " << yaml_number(p.t) << ", impulse: " << yaml_vector(p.impulse_world)
+          << ", site: " << to_string(p.site) << "}\n";
+    }
+  }
+  std::string controller;
+  for (const auto& spec : controller_key_specs()) {
+    std::visit(
+        [&](auto member) {
+          const auto& value = s.controller.*member;
+          if (!value)
+            return;
+          std::string text;
+          if constexpr (std::is_same_v<decltype(member), BoolField>) {
+            text = *value ? "true" : "false";
+          } else if constexpr (std::is_same_v<decltype(member), IntField>) {
+            text = std::to_string(*value);
+          } else {
+            text = yaml_number(*value);
+          }
+          controller += (controller.empty() ? "" : ", ") + std::string(spec.name) + ": " + text;
+        },
+        spec.field);
+  }
+  if (!controller.empty())
+    out << "controller: {" << controller << "}\n";
+  return out.str();
 }
 
 }  // namespace poise::scenario

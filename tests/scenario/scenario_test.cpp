@@ -148,6 +148,48 @@ TEST(Scenario, WrongTypesAndValuesNameTheField) {
       {"controller: {step_duration: 0}\n", "controller.step_duration", "positive"},
       {"controller: 3\n", "controller", "map"},
       {"[1, 2]\n", "(top level)", "map"},
+      // simulation in its map form
+      {"simulation: [physics]\n", "simulation", "physics, ideal or a map"},
+      {"simulation: {mode: rigid}\n", "simulation.mode", "physics or ideal"},
+      {"simulation: {noise: 1}\n", "simulation.noise", "valid keys: mode, seed, model_errors"},
+      {"simulation: {seed: -1}\n", "simulation.seed", "non-negative integer"},
+      {"simulation: {seed: 1.5}\n", "simulation.seed", "non-negative integer"},
+      {"simulation: {seed: 18446744073709551616}\n", "simulation.seed", "at most"},
+      {"simulation: {delay: -1}\n", "simulation.delay", "non-negative integer"},
+      {"simulation: {delay: 1001}\n", "simulation.delay", "0..1000"},
+      {"simulation: {delay: 0.5}\n", "simulation.delay", "integer"},
+      {"simulation: {sensor_noise: {q: -1e-3}}\n", "simulation.sensor_noise.q", "non-negative"},
+      {"simulation: {sensor_noise: {w: 1}}\n", "simulation.sensor_noise.w",
+       "valid keys: q, v, base_position, base_velocity"},
+      {"simulation: {torque_noise: {absolute: x}}\n", "simulation.torque_noise.absolute", "number"},
+      {"simulation: {torque_noise: 0.5}\n", "simulation.torque_noise", "map"},
+      {"simulation: {model_errors: {gravity: 2}}\n", "simulation.model_errors.gravity",
+       "valid keys: mass, com_shift, friction, torque_limits"},
+      {"simulation: {model_errors: {mass: [{body: chest, scale: 0}]}}\n",
+       "simulation.model_errors.mass[0].scale", "positive"},
+      {"simulation: {model_errors: {mass: [{body: chest, scale: -1.1}]}}\n",
+       "simulation.model_errors.mass[0].scale", "positive"},
+      {"simulation: {model_errors: {mass: [{body: chest}]}}\n", "simulation.model_errors.mass[0]",
+       "exactly one of scale"},
+      {"simulation: {model_errors: {mass: [{body: chest, scale: 1, random: [1, 2]}]}}\n",
+       "simulation.model_errors.mass[0]", "exactly one of scale"},
+      {"simulation: {model_errors: {mass: [{random: [1.05, 0.95]}]}}\n",
+       "simulation.model_errors.mass[0].random", "min <= max"},
+      {"simulation: {model_errors: {mass: [{random: [0, 1]}]}}\n",
+       "simulation.model_errors.mass[0].random[0]", "positive"},
+      {"simulation: {model_errors: {mass: [{random: [1]}]}}\n",
+       "simulation.model_errors.mass[0].random", "2 positive numbers"},
+      {"simulation: {model_errors: {mass: {body: chest}}}\n", "simulation.model_errors.mass",
+       "list"},
+      {"simulation: {model_errors: {com_shift: [{offset: [0, 0, 0]}]}}\n",
+       "simulation.model_errors.com_shift[0].body", "missing"},
+      {"simulation: {model_errors: {com_shift: [{body: chest, offset: [0, 0]}]}}\n",
+       "simulation.model_errors.com_shift[0].offset", "3 numbers"},
+      {"simulation: {model_errors: {friction: 0}}\n", "simulation.model_errors.friction",
+       "positive"},
+      {"simulation: {model_errors: {torque_limits: -2}}\n", "simulation.model_errors.torque_limits",
+       "positive"},
+      {"base: [a]\n", "base", "text"},
   };
   for (const auto& c : cases) {
     const std::string message = error_of(c.text);
@@ -157,6 +199,110 @@ TEST(Scenario, WrongTypesAndValuesNameTheField) {
         << "'" << c.expected << "' not in: " << message;
     EXPECT_NE(message.find(kOrigin.string()), std::string::npos) << message;
   }
+}
+
+TEST(Scenario, SimulationScalarAndMapForms) {
+  EXPECT_EQ(parse("simulation: ideal\n", kOrigin).simulation, SimulationMode::kIdeal);
+  const Scenario plain = parse("simulation: physics\n", kOrigin);
+  EXPECT_FALSE(plain.imperfections.any());
+  EXPECT_EQ(plain.imperfections.seed, 0u);
+  EXPECT_EQ(parse("simulation: {mode: ideal}\n", kOrigin).simulation, SimulationMode::kIdeal);
+  const Scenario s = parse(R"(
+simulation:
+  seed: 18446744073709551615
+  model_errors:
+    mass:
+      - {body: chest, scale: 1.1}
+      - {random: [0.95, 1.05]}
+    com_shift:
+      - {body: chest, offset: [0.02, 0, 0]}
+    friction: 0.8
+    torque_limits: 0.9
+  sensor_noise: {q: 1.0e-3, v: 1.0e-2, base_position: 2.0e-3, base_velocity: 3.0e-2}
+  delay: 2
+  torque_noise: {absolute: 0.5, relative: 0.02}
+)",
+                           kOrigin);
+  EXPECT_EQ(s.simulation, SimulationMode::kPhysics);
+  const Imperfections& im = s.imperfections;
+  EXPECT_TRUE(im.any());
+  EXPECT_EQ(im.seed, 18446744073709551615ull);
+  ASSERT_EQ(im.model_errors.mass.size(), 2u);
+  EXPECT_EQ(im.model_errors.mass[0].body, "chest");
+  EXPECT_DOUBLE_EQ(im.model_errors.mass[0].scale, 1.1);
+  EXPECT_FALSE(im.model_errors.mass[0].random);
+  // Where each entry came from, for the checks against the model (unknown body, ...).
+  EXPECT_EQ(im.model_errors.mass[0].origin,
+            kOrigin.string() + ":6: simulation.model_errors.mass[0].body");
+  EXPECT_EQ(im.model_errors.mass[1].body, "all");  // no body: every body
+  EXPECT_TRUE(im.model_errors.mass[1].random);
+  EXPECT_DOUBLE_EQ(im.model_errors.mass[1].random_min, 0.95);
+  EXPECT_DOUBLE_EQ(im.model_errors.mass[1].random_max, 1.05);
+  EXPECT_EQ(im.model_errors.mass[1].origin,
+            kOrigin.string() + ":7: simulation.model_errors.mass[1].body");
+  ASSERT_EQ(im.model_errors.com_shift.size(), 1u);
+  EXPECT_TRUE(im.model_errors.com_shift[0].offset_body.isApprox(Eigen::Vector3d(0.02, 0, 0)));
+  EXPECT_EQ(im.model_errors.com_shift[0].origin,
+            kOrigin.string() + ":9: simulation.model_errors.com_shift[0].body");
+  EXPECT_DOUBLE_EQ(im.model_errors.friction, 0.8);
+  EXPECT_DOUBLE_EQ(im.model_errors.torque_limits, 0.9);
+  EXPECT_EQ(im.model_errors.torque_limits_origin,
+            kOrigin.string() + ":11: simulation.model_errors.torque_limits");
+  EXPECT_DOUBLE_EQ(im.sensor_noise.q, 1e-3);
+  EXPECT_DOUBLE_EQ(im.sensor_noise.v, 1e-2);
+  EXPECT_DOUBLE_EQ(im.sensor_noise.base_position, 2e-3);
+  EXPECT_DOUBLE_EQ(im.sensor_noise.base_velocity, 3e-2);
+  EXPECT_EQ(im.delay, 2);
+  EXPECT_DOUBLE_EQ(im.torque_noise.absolute, 0.5);
+  EXPECT_DOUBLE_EQ(im.torque_noise.relative, 0.02);
+  // Only the seed is not an imperfection.
+  EXPECT_FALSE(parse("simulation: {seed: 4}\n", kOrigin).imperfections.any());
+  EXPECT_TRUE(parse("simulation: {delay: 1}\n", kOrigin).imperfections.any());
+}
+
+// to_yaml writes what parse reads back unchanged (origins aside: they name the text read).
+Scenario without_origins(Scenario s) {
+  s.source.clear();
+  for (auto& m : s.imperfections.model_errors.mass)
+    m.origin.clear();
+  for (auto& c : s.imperfections.model_errors.com_shift)
+    c.origin.clear();
+  s.imperfections.model_errors.friction_origin.clear();
+  s.imperfections.model_errors.torque_limits_origin.clear();
+  return s;
+}
+
+TEST(Scenario, ToYamlReadsBackUnchanged) {
+  for (const char* text : {kExample, "{}", R"(
+name: "odd \"name\"\t"
+description: "line 1\nline 2 \\ done"
+duration: 0.1234567890123
+simulation:
+  mode: ideal
+  seed: 99
+  model_errors:
+    mass: [{body: chest, scale: 1.1}, {random: [0.95, 1.05]}]
+    com_shift: [{body: chest, offset: [0.02, -1e-7, 3]}]
+    torque_limits: 0.5
+  sensor_noise: {q: 1.0e-3}
+  delay: 7
+  torque_noise: {relative: 0.125}
+hand_target:
+  site: left_hand
+  waypoints: [{t: 0, position: [1, 2, 3]}, {t: 0.1, position: [-0.1, 0.30000000000000004, 1e-300]}]
+pushes: [{t: 2, impulse: [1, 2, 3], site: head}, {t: 1, impulse: [0, 0, 0]}]
+controller: {capturability: false, preview_intervals: 9, hand_kp: 0.1, max_iterations: 3}
+)"}) {
+    const Scenario s = parse(text, kOrigin);
+    const std::string yaml = to_yaml(s);
+    const Scenario back = parse(yaml, kOrigin);
+    EXPECT_EQ(without_origins(back), without_origins(s)) << yaml;
+    EXPECT_EQ(to_yaml(back), yaml);
+  }
+  // And the comparison sees a difference.
+  Scenario a = parse(kExample, kOrigin), b = a;
+  b.pushes[0].impulse_world.x() += 1e-12;
+  EXPECT_FALSE(a == b);
 }
 
 TEST(Scenario, ErrorsCarryTheLineNumber) {
@@ -230,6 +376,67 @@ TEST_F(ScenarioFile, BadContentNamesTheFile) {
   }
 }
 
+TEST_F(ScenarioFile, BaseFileIsReadFirstAndKeysReplaceItsValues) {
+  write("base.yaml", R"(
+duration: 9
+robot: models/robot.xml
+hand_target: {waypoints: [{t: 0, position: [1, 0, 1]}]}
+pushes: [{t: 1, impulse: [0, 5, 0]}]
+simulation: {mode: ideal, delay: 3}
+)");
+  const auto child = write("sub/child.yaml", R"(
+base: ../base.yaml
+duration: 4
+simulation: {model_errors: {friction: 0.5}}
+)");
+  const Scenario s = load(child);
+  EXPECT_EQ(s.name, "child");
+  EXPECT_EQ(s.source, child.lexically_normal());
+  EXPECT_DOUBLE_EQ(s.duration, 4.0);                                   // replaced
+  EXPECT_EQ(s.robot, (dir_ / "models/robot.xml").lexically_normal());  // the base's, its folder
+  ASSERT_TRUE(s.hand_target.has_value());                              // inherited
+  EXPECT_EQ(s.pushes.size(), 1u);
+  // `simulation:` is replaced as a whole: the base's mode and delay are gone.
+  EXPECT_EQ(s.simulation, SimulationMode::kPhysics);
+  EXPECT_EQ(s.imperfections.delay, 0);
+  EXPECT_DOUBLE_EQ(s.imperfections.model_errors.friction, 0.5);
+  const auto grandchild = write("g.yaml", "base: sub/child.yaml\npushes: []\n");
+  EXPECT_TRUE(load(grandchild).pushes.empty());
+  EXPECT_DOUBLE_EQ(load(grandchild).duration, 4.0);
+}
+
+TEST_F(ScenarioFile, BaseErrorsNameTheirFiles) {
+  const auto missing = write("a.yaml", "duration: 2\nbase: nope.yaml\n");
+  try {
+    load(missing);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find(missing.string() + ":2: base: cannot read"), std::string::npos)
+        << message;
+    EXPECT_NE(message.find("nope.yaml"), std::string::npos) << message;
+  }
+  const auto bad_base = write("bad.yaml", "duration: -3\n");
+  const auto child = write("b.yaml", "base: bad.yaml\n");
+  try {
+    load(child);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(bad_base.string() + ":1: duration"), std::string::npos)
+        << e.what();
+  }
+  const auto one = write("one.yaml", "base: two.yaml\n");
+  write("two.yaml", "base: one.yaml\n");
+  try {
+    load(one);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("already in this chain"), std::string::npos) << e.what();
+  }
+  const auto device = write("dev.yaml", "base: /dev/zero\n");
+  EXPECT_THROW(load(device), std::invalid_argument);  // not a regular file: never read
+}
+
 // The project's own scenarios all load and say what the acceptance tests expect of them.
 TEST(ProjectScenarios, AllLoad) {
   const std::filesystem::path dir = POISE_SCENARIOS_DIR;
@@ -249,6 +456,20 @@ TEST(ProjectScenarios, AllLoad) {
 
   EXPECT_FALSE(load(dir / "ablation_no_hand.yaml").hand_target.has_value());
   EXPECT_EQ(load(dir / "ablation_no_capturability.yaml").controller.capturability, false);
+
+  // The robustness scenarios are Test 2 with imperfections.
+  int robust = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir / "robust")) {
+    if (entry.path().extension() != ".yaml")
+      continue;
+    const Scenario s = load(entry.path());
+    EXPECT_TRUE(s.imperfections.any()) << entry.path();
+    EXPECT_EQ(s.pushes.size(), push.pushes.size()) << entry.path();
+    ASSERT_TRUE(s.hand_target.has_value()) << entry.path();
+    EXPECT_EQ(s.hand_target->waypoints.size(), push.hand_target->waypoints.size());
+    ++robust;
+  }
+  EXPECT_GE(robust, 6);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -34,6 +35,7 @@ SiteName parse_site_name(std::string_view text);
 struct Waypoint {
   double t = 0.0;                                            // s
   Eigen::Vector3d position_world = Eigen::Vector3d::Zero();  // m
+  bool operator==(const Waypoint&) const = default;
 };
 
 struct HandTarget {
@@ -42,6 +44,7 @@ struct HandTarget {
 
   // Index of the waypoint in force at time t; -1 before the first waypoint's time.
   int active_index(double t) const;
+  bool operator==(const HandTarget&) const = default;
 };
 
 // An instantaneous push: a change of momentum `impulse_world` applied at the site at time t.
@@ -49,6 +52,7 @@ struct Push {
   double t = 0.0;                                           // s
   Eigen::Vector3d impulse_world = Eigen::Vector3d::Zero();  // N*s
   SiteName site = SiteName::kTorso;
+  bool operator==(const Push&) const = default;
 };
 
 // Optional overrides of the controller's configuration. An empty optional keeps the
@@ -80,6 +84,7 @@ struct ControllerOverrides {
   std::optional<int> max_iterations;  // active-set changes per solve
 
   bool empty() const;
+  bool operator==(const ControllerOverrides&) const = default;
 };
 
 // One documented controller key: its YAML name, value type ("bool", "int", "number") and
@@ -91,19 +96,79 @@ struct ControllerKey {
 };
 const std::vector<ControllerKey>& controller_keys();
 
+// The simulated robot's imperfections (`simulation:` in its map form; docs/scenarios.md). The
+// experiment maps them onto sim::ModelErrors and sim::DisturbanceConfig; names of bodies are
+// checked there, against the model, and reported with `origin` ("<file>:<line>: <field>").
+struct MassError {
+  std::string body = "all";  // a body of the model, or "all"
+  double scale = 1.0;        // > 0, used when !random
+  bool random = false;       // a factor per body from U(random_min, random_max)
+  double random_min = 1.0, random_max = 1.0;
+  std::string origin;
+  bool operator==(const MassError&) const = default;
+};
+
+struct ComShift {
+  std::string body;
+  Eigen::Vector3d offset_body = Eigen::Vector3d::Zero();  // m, in the body's frame
+  std::string origin;
+  bool operator==(const ComShift&) const = default;
+};
+
+struct ModelErrors {
+  std::vector<MassError> mass;
+  std::vector<ComShift> com_shift;
+  double friction = 1.0;  // scale of every contact's friction
+  std::string friction_origin;
+  double torque_limits = 1.0;  // scale of the simulated actuators' torque limits
+  std::string torque_limits_origin;
+  bool empty() const;
+  bool operator==(const ModelErrors&) const = default;
+};
+
+// Standard deviations of the Gaussian noise on the measured state, per component and tick.
+struct SensorNoise {
+  double q = 0.0;              // rad: joint angles and the base orientation (rotation vector)
+  double v = 0.0;              // rad/s: joint velocities and the base angular velocity
+  double base_position = 0.0;  // m
+  double base_velocity = 0.0;  // m/s, base linear velocity
+  bool any() const { return q > 0.0 || v > 0.0 || base_position > 0.0 || base_velocity > 0.0; }
+  bool operator==(const SensorNoise&) const = default;
+};
+
+struct TorqueNoise {
+  double absolute = 0.0;  // N·m
+  double relative = 0.0;  // fraction of the torque
+  bool any() const { return absolute > 0.0 || relative > 0.0; }
+  bool operator==(const TorqueNoise&) const = default;
+};
+
+struct Imperfections {
+  std::uint64_t seed = 0;  // every random draw of the run (`poise run --seed` overrides)
+  ModelErrors model_errors;
+  SensorNoise sensor_noise;
+  int delay = 0;  // control ticks between computing a command and its acting, 0..1000
+  TorqueNoise torque_noise;
+  bool any() const;  // anything but the seed
+  bool operator==(const Imperfections&) const = default;
+};
+
 struct Scenario {
   std::string name;              // `name:` or the file's stem
   std::string description;       // free text, optional
   std::filesystem::path source;  // absolute path of the file read ("" when parsed from text)
   double duration = 15.0;        // s
   SimulationMode simulation = SimulationMode::kPhysics;
+  Imperfections imperfections;  // the rest of `simulation:` in its map form
   std::filesystem::path robot;  // absolute model path; empty = the project's default model
   std::optional<HandTarget> hand_target;  // absent: no hand objective
   std::vector<Push> pushes;               // sorted by t
   ControllerOverrides controller;
+  bool operator==(const Scenario&) const = default;
 };
 
 // Reads and validates a scenario file. Relative paths inside resolve against the file's folder.
+// A `base:` file is read first and this file's top-level keys replace its values.
 // Throws std::runtime_error if the file cannot be read, std::invalid_argument for bad content;
 // messages read "<file>:<line>: <field>: expected <what>, got <value>".
 Scenario load(const std::filesystem::path& file);
@@ -112,7 +177,16 @@ Scenario load(const std::filesystem::path& file);
 // (its parent folder), and gives the default name (its stem).
 Scenario parse(const std::string& yaml_text, const std::filesystem::path& origin);
 
+// The scenario as YAML that parse() reads back to the same scenario (numbers in their shortest
+// exact form; the robot path absolute; no `base:`). For generated scenarios (the soak run).
+std::string to_yaml(const Scenario& scenario);
+
 // The valid top-level keys, in documentation order.
 const std::vector<std::string>& top_level_keys();
+// The valid keys of `simulation:` in its map form, in documentation order.
+const std::vector<std::string>& simulation_keys();
+
+// How many `base:` files may chain (a cycle is reported as such before this).
+inline constexpr int kMaxBaseDepth = 8;
 
 }  // namespace poise::scenario
