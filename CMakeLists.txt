@@ -18,6 +18,8 @@ option(POISE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitize
 option(POISE_NATIVE "Optimise for the building machine (-march=native)" ON)
 option(POISE_BUILD_TESTS "Build the tests" ON)
 option(POISE_BUILD_BENCH "Build the benchmarks" ON)
+# Fuzzing build (make fuzz): clang with libFuzzer, ASan and UBSan; builds tests/fuzz only.
+option(POISE_FUZZ "Build the readers' fuzz targets with libFuzzer (clang)" OFF)
 
 # Warnings are errors for our own code only (interface target linked by every Poise target).
 add_library(poise_warnings INTERFACE)
@@ -27,7 +29,21 @@ target_compile_options(poise_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(poise_warnings INTERFACE -Wno-maybe-uninitialized)
 endif()
-if(POISE_NATIVE AND NOT POISE_SANITIZE)
+if(POISE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "POISE_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++-14")
+  endif()
+  set(POISE_SANITIZE OFF)
+  set(POISE_BUILD_TESTS OFF)
+  set(POISE_BUILD_BENCH OFF)
+  # Every object instrumented for coverage and the sanitizers; only the fuzz executables link
+  # libFuzzer's main (tests/fuzz/CMakeLists.txt). The GCC-only warning switches elsewhere are
+  # unknown to clang.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -Wno-unknown-warning-option)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(POISE_NATIVE AND NOT POISE_SANITIZE AND NOT POISE_FUZZ)
   add_compile_options(-march=native)
 endif()
 if(POISE_SANITIZE)
@@ -62,6 +78,11 @@ if(POISE_BUILD_TESTS)
       add_subdirectory(tests/${module})
     endif()
   endforeach()
+endif()
+
+# The fuzz targets (replay drivers in the regular build, libFuzzer executables with POISE_FUZZ).
+if(POISE_BUILD_TESTS OR POISE_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(POISE_BUILD_BENCH AND NOT POISE_SANITIZE)

@@ -157,6 +157,11 @@ TEST(HlsIoJson, RejectsBrokenInputs) {
       {R"({"variables": 1, "levels": [], "solution_guess": [null]})",
        "solution_guess[0]: expected a number"},
       {R"({"variables": 1, "levels": [], "description": 5})", "description: expected a string"},
+      // Found by fuzzing: the matrix was sized from "variables" before the rows were checked,
+      // so a tiny file asked for terabytes (tests/fuzz/regressions/json/).
+      {R"({"variables": 1000000000, "levels": [{"A": [[], [], [], [], [], [], [], [], [], []],
+           "lower": [0, 0, 0, 0, 0, 0, 0, 0, 0, 0], "upper": [0, 0, 0, 0, 0, 0, 0, 0, 0, 0]}]})",
+       "levels[0].A[0]: expected 1000000000 numbers, got 0"},
   };
   for (const BrokenInput& c : cases) {
     EXPECT_TRUE(throws_with([&] { parse(c.text); }, c.expected)) << "input: " << c.text;

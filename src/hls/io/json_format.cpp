@@ -171,10 +171,15 @@ class JsonReader {
     if (general_fields == 3) {
       const json& rows = value["A"];
       expect_array(rows, path + ".A");
+      // Sizes first: the matrix is allocated only for numbers that are really in the file
+      // ("variables": 1e9 with one empty row would otherwise ask for 8 GB).
+      for (std::size_t i = 0; i < rows.size(); ++i) {
+        expect_size(rows[i], path + ".A[" + std::to_string(i) + "]",
+                    static_cast<std::size_t>(num_variables), "numbers");
+      }
       level.A.resize(static_cast<Eigen::Index>(rows.size()), num_variables);
       for (std::size_t i = 0; i < rows.size(); ++i) {
         const std::string row_path = path + ".A[" + std::to_string(i) + "]";
-        expect_size(rows[i], row_path, static_cast<std::size_t>(num_variables), "numbers");
         for (int j = 0; j < num_variables; ++j) {
           level.A(static_cast<Eigen::Index>(i), j) =
               read_number(rows[i][j], row_path + "[" + std::to_string(j) + "]");
