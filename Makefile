@@ -1,10 +1,13 @@
 # Thin wrappers around CMake. Every target installs missing Debian packages first.
 BUILD ?= build
 ASAN_BUILD ?= build-asan
+FUZZ_BUILD ?= build-fuzz
+# Seconds per reader (three readers): make fuzz stays under 2 minutes of fuzzing.
+FUZZ_SECONDS ?= 30
 JOBS ?= 2
 MAKEFLAGS += --no-print-directory
 
-.PHONY: deps configure build test test-sanitize demo bench format clean
+.PHONY: deps configure build test test-sanitize fuzz demo bench format clean
 
 deps:
 	@scripts/install-deps
@@ -18,18 +21,36 @@ build: configure
 test: build
 	@ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
 
-# The solver's tests again under AddressSanitizer + UndefinedBehaviorSanitizer.
+# The solver's tests and the readers' fuzz corpus and regressions again under AddressSanitizer +
+# UndefinedBehaviorSanitizer.
 test-sanitize: deps
 	@cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPOISE_SANITIZE=ON >/dev/null
-	@cmake --build $(ASAN_BUILD) -j$(JOBS) --target poise_hls_tests poise_hls_io_tests
+	@cmake --build $(ASAN_BUILD) -j$(JOBS) --target poise_hls_tests poise_hls_io_tests \
+	  fuzz_scenario_replay fuzz_json_replay fuzz_lexls_replay
 	@$(ASAN_BUILD)/bin/poise_hls_tests --gtest_brief=1
 	@$(ASAN_BUILD)/bin/poise_hls_io_tests --gtest_brief=1
+	@ctest --test-dir $(ASAN_BUILD) -L fuzz --output-on-failure
+
+# The three readers (scenario YAML, JSON and LexLS problems) under libFuzzer + ASan + UBSan with
+# clang, FUZZ_SECONDS each, over tests/fuzz/corpus and tests/fuzz/regressions (docs/fuzzing.md).
+fuzz: deps
+	@cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 \
+	  -DPOISE_FUZZ=ON >/dev/null
+	@cmake --build $(FUZZ_BUILD) -j$(JOBS) --target fuzz_scenario fuzz_json fuzz_lexls
+	@tools/run-fuzzers $(FUZZ_BUILD) $(FUZZ_SECONDS)
 
 # Test 2 of the paper: reach a hand target while being pushed twice (scenarios/reach_push.yaml).
 demo: build
 	@$(BUILD)/bin/poise run scenarios/reach_push.yaml --out runs/reach_push
 	@echo "demo: summary in runs/reach_push/summary.json, log in runs/reach_push/log.csv,"
 	@echo "      plots in runs/reach_push/top_view.png, x_y_time.png, solver.png"
+
+# The soak run: 120 s of physics with seeded random hand targets and torso pushes
+# (docs/experiment.md); the scenario, summary and plots go to runs/soak/.
+SOAK_SEED ?= 1
+.PHONY: soak
+soak: build
+	@nice -n 10 $(BUILD)/bin/poise soak --duration 120 --seed $(SOAK_SEED) --out runs/soak
 
 bench: build
 	@for b in $(BUILD)/bin/bench_*; do echo "== $$b"; $$b --benchmark_min_time=0.2; done
@@ -38,7 +59,7 @@ format:
 	@git ls-files '*.cpp' '*.hpp' | xargs clang-format -i
 
 clean:
-	@rm -rf $(BUILD) $(ASAN_BUILD)
+	@rm -rf $(BUILD) $(ASAN_BUILD) $(FUZZ_BUILD)
 
 # Point-mass walk of the walk module alone (hls solver): CSV + top-view PNG under $(BUILD)/.
 # Debian's python3 (with python3-matplotlib) even when another python3 comes first in PATH.

@@ -1,6 +1,7 @@
-// `poise run SCENARIO [--out DIR] [--simulation physics|ideal] [--record-problems DIR]
+// `poise run SCENARIO [--out DIR] [--simulation physics|ideal] [--seed N] [--record-problems DIR]
 // [--no-plots]`: runs one scenario in closed loop and writes summary.json, log.csv and the plots
 // into DIR (default runs/<scenario name>/). docs/experiment.md.
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -20,7 +21,9 @@ namespace {
 struct RunArgs {
   std::string scenario;
   std::string out;
-  std::string simulation;  // empty: the scenario's
+  std::string simulation;             // empty: the scenario's
+  std::optional<std::uint64_t> seed;  // empty: the scenario's simulation.seed
+  std::uint64_t seed_value = 0;       // --seed as parsed
   std::string record_problems;
   bool no_plots = false;
   std::string video;   // render: --video FILE.mp4
@@ -36,8 +39,8 @@ std::string format_optional(const std::optional<double>& value, const char* unit
 }
 
 void print_summary(const experiment::Summary& s, std::ostream& out) {
-  out << "scenario " << s.scenario << " (" << s.simulation << "), " << s.ticks
-      << " ticks, the last at t = " << s.simulated << " s of " << s.duration << " s\n";
+  out << "scenario " << s.scenario << " (" << s.simulation << ", seed " << s.seed << "), "
+      << s.ticks << " ticks, the last at t = " << s.simulated << " s of " << s.duration << " s\n";
   out << "  fell: " << (s.fell ? "yes at " + format_optional(s.fall_time, "s") : "no");
   if (s.fell && !s.fall_reason.empty())
     out << " (" << s.fall_reason << ")";
@@ -61,6 +64,10 @@ void print_summary(const experiment::Summary& s, std::ostream& out) {
       << " inequalities\n";
   if (s.fallback_ticks > 0)
     out << "  controller fallbacks: " << s.fallback_ticks << " ticks\n";
+  if (s.simulated_mass != s.nominal_mass) {
+    out << "  simulated robot mass: " << s.simulated_mass << " kg (controller's model "
+        << s.nominal_mass << " kg)\n";
+  }
 }
 
 int run_command(const RunArgs& args) {
@@ -71,6 +78,7 @@ int run_command(const RunArgs& args) {
   if (!args.simulation.empty()) {
     options.simulation = scenario::parse_simulation_mode(args.simulation);
   }
+  options.seed = args.seed;
   options.record_problems_dir = args.record_problems;
   options.progress = true;
 
@@ -120,6 +128,9 @@ const bool registered = register_command(
        sub.add_option("--out", args->out, "Output folder (default runs/<scenario name>/)");
        sub.add_option("--simulation", args->simulation, "Override the scenario's simulation mode")
            ->check(CLI::IsMember({"physics", "ideal"}));
+       CLI::Option* seed =
+           sub.add_option("--seed", args->seed_value,
+                          "Override the scenario's simulation.seed (noise, random model errors)");
        sub.add_option("--record-problems", args->record_problems,
                       "Write each tick's hierarchy as DIR/tick_NNNNNN.json (hls JSON format)");
        sub.add_flag("--no-plots", args->no_plots, "Do not call tools/plot_run.py");
@@ -127,7 +138,11 @@ const bool registered = register_command(
        sub.add_option("--video", args->video, "Also write a video of the run (.mp4, h264, 25 fps)");
        sub.add_option("--frames", args->frames,
                       "Also write the video's frames as DIR/frame_NNNNN.png");
-       return [args] { return run_command(*args); };
+       return [args, seed] {
+         if (seed->count() > 0)
+           args->seed = args->seed_value;
+         return run_command(*args);
+       };
      }});
 
 }  // namespace

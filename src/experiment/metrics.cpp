@@ -282,6 +282,9 @@ nlohmann::json to_json(const Summary& s) {
                    {"iteration_limit_ticks", s.iteration_limit_ticks},
                    {"fallback_ticks", s.fallback_ticks}};
   out["torque_clamped_ticks"] = s.torque_clamped_ticks;
+  out["nonfinite_torque_ticks"] = s.nonfinite_torque_ticks;
+  out["seed"] = s.seed;
+  out["robot_mass"] = {{"nominal", s.nominal_mass}, {"simulated", s.simulated_mass}};
   out["tick"] = {{"mean_ms", s.tick.mean_ms},
                  {"median_ms", s.tick.median_ms},
                  {"p99_ms", s.tick.p99_ms},

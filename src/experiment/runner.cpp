@@ -147,6 +147,30 @@ void apply_overrides(const scenario::ControllerOverrides& o, wbc::ControllerConf
   assign_if(o.max_iterations, c.solver.max_iterations);
 }
 
+sim::ModelErrors model_errors(const scenario::ModelErrors& e) {
+  sim::ModelErrors out;
+  for (const auto& m : e.mass)
+    out.mass.push_back({m.body, m.scale, m.random, m.random_min, m.random_max, m.origin});
+  for (const auto& c : e.com_shift)
+    out.com_shift.push_back({c.body, c.offset_body, c.origin});
+  out.friction_scale = e.friction;
+  out.friction_origin = e.friction_origin;
+  out.torque_limit_scale = e.torque_limits;
+  out.torque_limit_origin = e.torque_limits_origin;
+  return out;
+}
+
+sim::DisturbanceConfig disturbance_config(const scenario::Imperfections& im) {
+  sim::DisturbanceConfig out;
+  const scenario::SensorNoise& n = im.sensor_noise;
+  // q's deviation (rad) covers the joint angles and the base orientation, v's (rad/s) the joint
+  // velocities and the base angular velocity.
+  out.sensor = {n.q, n.v, n.base_position, n.q, n.base_velocity, n.v};
+  out.delay_ticks = im.delay;
+  out.torque = {im.torque_noise.absolute, im.torque_noise.relative};
+  return out;
+}
+
 wbc::ControllerConfig controller_config(const scenario::Scenario& scenario) {
   wbc::ControllerConfig config;
   config.hand_objective = scenario.hand_target.has_value();
@@ -174,13 +198,32 @@ RunResult run(const scenario::Scenario& scenario, const RunOptions& options) {
       scenario.robot.empty() ? default_robot_model() : scenario.robot;
   const robot::Model model = robot::Model::load(model_path.string());
 
+  const scenario::Imperfections& imperfections = scenario.imperfections;
+  const std::uint64_t seed = options.seed.value_or(imperfections.seed);
+  if (mode == scenario::SimulationMode::kIdeal &&
+      (!imperfections.model_errors.empty() || imperfections.torque_noise.any())) {
+    throw std::invalid_argument(
+        scenario.source.string() +
+        ": simulation.model_errors and simulation.torque_noise need the physics simulation; the "
+        "ideal one integrates the controller's accelerations (no masses or torques to get "
+        "wrong); use mode: physics");
+  }
   sim::SimConfig sim_config;
   sim_config.mode =
       mode == scenario::SimulationMode::kPhysics ? sim::Mode::kPhysics : sim::Mode::kIdeal;
-  sim::Simulator sim(model, sim_config);
+  sim_config.model_errors = model_errors(imperfections.model_errors);
+  sim_config.seed = seed;
+  sim::Simulator sim(model, sim_config);  // the controller keeps the nominal model
+  sim::Disturbances disturbances(model, disturbance_config(imperfections), seed);
   const wbc::ControllerConfig config = controller_config(scenario);
   wbc::Controller controller(model, config);
   controller.reset(sim.time(), sim.q(), sim.v());
+  // With imperfections the controller's view (noisy state, nominal model) is not the truth: the
+  // samples are taken from the simulated robot's own state and model.
+  std::unique_ptr<robot::Data> truth;
+  if (imperfections.any())
+    truth = std::make_unique<robot::Data>(sim.model());
+  long nonfinite_torque_ticks = 0;
 
   const double dt = sim_config.control_period;
   const int num_ticks = static_cast<int>(std::lround(scenario.duration / dt));
@@ -229,14 +272,19 @@ RunResult run(const scenario::Scenario& scenario, const RunOptions& options) {
       target.p_world = scenario.hand_target->waypoints[waypoint].position_world;
 
     // The whole control tick: the controller's robot-model update and its hierarchy solve.
+    disturbances.measure(sim.q(), sim.v());
     const auto start = std::chrono::steady_clock::now();
     const wbc::TickReport& report =
-        controller.tick(t, sim.q(), sim.v(), waypoint >= 0 ? &target : nullptr);
+        controller.tick(t, disturbances.q(), disturbances.v(), waypoint >= 0 ? &target : nullptr);
     const auto stop = std::chrono::steady_clock::now();
     const double tick_ms = std::chrono::duration<double, std::milli>(stop - start).count();
     held = controller.contacts();
+    if (!controller.tau().allFinite())
+      ++nonfinite_torque_ticks;
 
-    const robot::Data& data = controller.robot_data();
+    if (truth)
+      truth->update(sim.q(), sim.v());
+    const robot::Data& data = truth ? *truth : controller.robot_data();
     const robot::Frame& left = data.frame(robot::Site::kLeftSole);
     const robot::Frame& right = data.frame(robot::Site::kRightSole);
     TickSample sample;
@@ -307,7 +355,8 @@ RunResult run(const scenario::Scenario& scenario, const RunOptions& options) {
                                   hls::io::Format::kJson);
     }
 
-    sim.step(controller.tau(), controller.qdd(), sim::ContactSet{held.left, held.right});
+    disturbances.command(controller.tau(), controller.qdd());
+    sim.step(disturbances.tau(), disturbances.qdd(), sim::ContactSet{held.left, held.right});
     progress.update(k + 1, sim.time());
     if (sim.fall().fell)
       break;
@@ -320,6 +369,10 @@ RunResult run(const scenario::Scenario& scenario, const RunOptions& options) {
   const RunEnd end{fall.fell, fall.time, fall.reason};
   result.summary = summarize(result.ticks, scenario, mode, end, pushes, model.sole_half_size());
   result.summary.torque_clamped_ticks = sim.total_clamped_ticks();
+  result.summary.nonfinite_torque_ticks = nonfinite_torque_ticks;
+  result.summary.seed = seed;
+  result.summary.nominal_mass = model.mass();
+  result.summary.simulated_mass = sim.model().mass();
   if (!options.out_dir.empty()) {
     result.summary_path = options.out_dir / "summary.json";
     write_summary(result.summary_path, result.summary);

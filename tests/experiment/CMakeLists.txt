@@ -19,11 +19,37 @@ if(TARGET poise_sim AND TARGET poise_wbc AND TARGET poise_hls_io)
   target_compile_definitions(poise_experiment_closedloop_tests
                              PRIVATE POISE_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
   # Fast: controller keys onto the configuration; a 0.1 s run writing its folder and problems.
-  add_executable(poise_experiment_runner_tests runner_test.cpp)
+  add_executable(poise_experiment_runner_tests runner_test.cpp soak_test.cpp)
   target_link_libraries(poise_experiment_runner_tests
                         PRIVATE poise_experiment poise_warnings GTest::gtest_main)
   target_compile_options(poise_experiment_runner_tests PRIVATE ${_poise_experiment_no_false_warnings})
   gtest_discover_tests(poise_experiment_runner_tests PROPERTIES LABELS experiment)
+
+  # Test 2 off the nominal model (scenarios/robust/), physics; label robust.
+  add_executable(poise_experiment_robust_tests robust_test.cpp)
+  target_link_libraries(poise_experiment_robust_tests
+                        PRIVATE poise_experiment poise_warnings GTest::gtest_main)
+  target_compile_options(poise_experiment_robust_tests PRIVATE ${_poise_experiment_no_false_warnings})
+  target_compile_definitions(poise_experiment_robust_tests
+                             PRIVATE POISE_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
+  add_test(NAME robust_test2 COMMAND poise_experiment_robust_tests)
+  set_tests_properties(robust_test2 PROPERTIES LABELS "experiment;closedloop;robust" TIMEOUT 900)
+
+  # Controller faults: NaN state, unreachable or infinite targets, a 500 N*s push, a model
+  # without sole sites (label experiment).
+  add_executable(poise_experiment_fault_tests faults_test.cpp)
+  target_link_libraries(poise_experiment_fault_tests
+                        PRIVATE poise_experiment poise_warnings GTest::gtest_main)
+  target_compile_options(poise_experiment_fault_tests PRIVATE ${_poise_experiment_no_false_warnings})
+  gtest_discover_tests(poise_experiment_fault_tests PROPERTIES LABELS experiment)
+
+  # The soak run, shortened (make soak runs the full 120 s): random targets and pushes, no fall,
+  # no fallback tick, finite torques (`poise soak` exits 1 otherwise).
+  if(TARGET poise)
+    add_test(NAME soak_short COMMAND poise soak --duration 40 --seed 1 --no-plots
+                                     --out ${CMAKE_BINARY_DIR}/soak_short)
+    set_tests_properties(soak_short PROPERTIES LABELS "experiment;closedloop;soak" TIMEOUT 300)
+  endif()
 
   foreach(mode IN ITEMS Physics Ideal)
     string(TOLOWER ${mode} mode_lower)

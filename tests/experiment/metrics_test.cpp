@@ -214,9 +214,9 @@ TEST(Summary, CombinesTimingProblemSizeAndCom) {
   EXPECT_FALSE(summary.final_hand_error.has_value());
 
   const nlohmann::json json = to_json(summary);
-  for (const char* key :
-       {"fell", "fall_time", "steps", "final_hand_error", "targets", "solver", "tick", "problem",
-        "footsteps", "com", "simulation", "scenario", "pushes"}) {
+  for (const char* key : {"fell", "fall_time", "steps", "final_hand_error", "targets", "solver",
+                          "tick", "problem", "footsteps", "com", "simulation", "scenario", "pushes",
+                          "seed", "robot_mass", "nonfinite_torque_ticks", "torque_clamped_ticks"}) {
     EXPECT_TRUE(json.contains(key)) << key;
   }
   for (const char* key :

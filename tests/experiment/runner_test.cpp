@@ -187,5 +187,129 @@ TEST(Runner, MissingModelIsNamed) {
   }
 }
 
+// Imperfections: the scenario's seed (or --seed) decides every random draw; same seed, same run.
+const char* kNoisyScenario = R"(
+duration: 0.6
+hand_target: {waypoints: [{t: 0.0, position: [0.8, -0.3, 0.8]}]}
+pushes: [{t: 0.3, impulse: [0, 10, 0]}]
+simulation:
+  seed: 5
+  model_errors: {mass: [{random: [0.9, 1.1]}]}
+  sensor_noise: {q: 1.0e-3, v: 1.0e-2, base_position: 1.0e-3, base_velocity: 1.0e-2}
+  delay: 1
+  torque_noise: {absolute: 0.2}
+)";
+
+// Everything of a run but its timings.
+std::vector<Eigen::Vector3d> trajectory(const RunResult& result) {
+  std::vector<Eigen::Vector3d> points;
+  for (const auto& tick : result.ticks) {
+    points.push_back(tick.com_world);
+    points.push_back(tick.hand_world);
+  }
+  return points;
+}
+
+TEST(Imperfections, SameSeedSameRunOtherSeedOtherRun) {
+  const scenario::Scenario s = scenario::parse(kNoisyScenario, "noisy.yaml");
+  const RunResult a = run(s);
+  const RunResult b = run(s);
+  EXPECT_EQ(a.summary.seed, 5u);
+  EXPECT_EQ(trajectory(a), trajectory(b));  // bit for bit
+  EXPECT_EQ(a.summary.simulated_mass, b.summary.simulated_mass);
+  RunOptions other;
+  other.seed = 6;  // poise run --seed 6
+  const RunResult c = run(s, other);
+  EXPECT_EQ(c.summary.seed, 6u);
+  EXPECT_NE(trajectory(a), trajectory(c));
+  EXPECT_NE(a.summary.simulated_mass, c.summary.simulated_mass);  // other random link masses
+  // Without imperfections the seed changes nothing.
+  const scenario::Scenario plain = scenario::parse("duration: 0.2\n", "plain.yaml");
+  EXPECT_EQ(trajectory(run(plain)), trajectory(run(plain, other)));
+}
+
+TEST(Imperfections, EveryKeyReachesTheSimulator) {
+  const scenario::Scenario s = scenario::parse(R"(
+simulation:
+  model_errors:
+    mass: [{body: chest, scale: 1.1}, {random: [0.9, 1.0]}]
+    com_shift: [{body: head, offset: [0.01, 0.02, 0.03]}]
+    friction: 0.7
+    torque_limits: 0.8
+  sensor_noise: {q: 1.0e-3, v: 2.0e-3, base_position: 3.0e-3, base_velocity: 4.0e-3}
+  delay: 3
+  torque_noise: {absolute: 0.5, relative: 0.25}
+)",
+                                               "keys.yaml");
+  const sim::ModelErrors e = model_errors(s.imperfections.model_errors);
+  ASSERT_EQ(e.mass.size(), 2u);
+  EXPECT_EQ(e.mass[0].body, "chest");
+  EXPECT_EQ(e.mass[0].scale, 1.1);
+  EXPECT_FALSE(e.mass[0].random);
+  EXPECT_EQ(e.mass[1].body, "all");
+  EXPECT_TRUE(e.mass[1].random);
+  EXPECT_EQ(e.mass[1].random_min, 0.9);
+  EXPECT_EQ(e.mass[1].random_max, 1.0);
+  EXPECT_EQ(e.mass[1].origin, "keys.yaml:4: simulation.model_errors.mass[1].body");
+  ASSERT_EQ(e.com_shift.size(), 1u);
+  EXPECT_EQ(e.com_shift[0].body, "head");
+  EXPECT_EQ(e.com_shift[0].offset_body, Eigen::Vector3d(0.01, 0.02, 0.03));
+  EXPECT_EQ(e.friction_scale, 0.7);
+  EXPECT_EQ(e.torque_limit_scale, 0.8);
+  EXPECT_EQ(e.torque_limit_origin, "keys.yaml:7: simulation.model_errors.torque_limits");
+  const sim::DisturbanceConfig d = disturbance_config(s.imperfections);
+  // q's deviation covers joint angles and base orientation, v's joint and base angular rates.
+  EXPECT_EQ(d.sensor.joint_position, 1e-3);
+  EXPECT_EQ(d.sensor.base_orientation, 1e-3);
+  EXPECT_EQ(d.sensor.joint_velocity, 2e-3);
+  EXPECT_EQ(d.sensor.base_angular_velocity, 2e-3);
+  EXPECT_EQ(d.sensor.base_position, 3e-3);
+  EXPECT_EQ(d.sensor.base_linear_velocity, 4e-3);
+  EXPECT_EQ(d.delay_ticks, 3);
+  EXPECT_EQ(d.torque.absolute, 0.5);
+  EXPECT_EQ(d.torque.relative, 0.25);
+}
+
+TEST(Imperfections, UnknownBodyIsNamedWithFileLineAndField) {
+  const scenario::Scenario s = scenario::parse(R"(
+duration: 0.1
+simulation:
+  model_errors:
+    mass:
+      - {body: torso, scale: 1.1}
+)",
+                                               "/data/bad_body.yaml");
+  try {
+    run(s);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    const std::string message = e.what();
+    EXPECT_NE(
+        message.find("/data/bad_body.yaml:6: simulation.model_errors.mass[0].body: unknown body "
+                     "'torso'"),
+        std::string::npos)
+        << message;
+    EXPECT_NE(message.find("chest"), std::string::npos) << message;  // the valid names
+  }
+}
+
+TEST(Imperfections, ModelErrorsAndTorqueNoiseNeedPhysics) {
+  for (const char* text : {"simulation: {mode: ideal, model_errors: {friction: 0.5}}\n",
+                           "simulation: {mode: ideal, torque_noise: {absolute: 1}}\n"}) {
+    const scenario::Scenario s = scenario::parse(text, "/data/ideal.yaml");
+    try {
+      run(s);
+      ADD_FAILURE() << "no error for " << text;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("need the physics simulation"), std::string::npos)
+          << e.what();
+    }
+  }
+  // Sensor noise and delay do apply to the ideal simulation.
+  const scenario::Scenario ok = scenario::parse(
+      "duration: 0.1\nsimulation: {mode: ideal, delay: 2, sensor_noise: {q: 1.0e-3}}\n", "ok.yaml");
+  EXPECT_FALSE(run(ok).summary.fell);
+}
+
 }  // namespace
 }  // namespace poise::experiment

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -117,8 +118,14 @@ struct Summary {
   double mean_iterations = 0.0;
   int max_iterations = 0;
   int iteration_limit_ticks = 0;
-  int fallback_ticks = 0;         // ticks whose controller report was not ok
-  long torque_clamped_ticks = 0;  // ticks at which the simulator clamped a torque (runner)
+  int fallback_ticks = 0;           // ticks whose controller report was not ok
+  long torque_clamped_ticks = 0;    // ticks at which the simulator clamped a torque (runner)
+  long nonfinite_torque_ticks = 0;  // ticks whose controller torques were not all finite (runner)
+  // The run's random seed and the robot's total mass, nominal (the controller's model) and
+  // simulated (after the scenario's model errors); set by the runner.
+  std::uint64_t seed = 0;
+  double nominal_mass = 0.0;    // kg
+  double simulated_mass = 0.0;  // kg
   TimeStats tick;
 
   ProblemSize problem;

@@ -4,12 +4,15 @@
 // (summary.json, log.csv, recorded problems); docs/experiment.md.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <vector>
 
 #include "poise/experiment/metrics.hpp"
 #include "poise/scenario/scenario.hpp"
+#include "poise/sim/disturbances.hpp"
+#include "poise/sim/model_errors.hpp"
 #include "poise/wbc/controller.hpp"
 
 namespace poise::experiment {
@@ -17,8 +20,10 @@ namespace poise::experiment {
 struct RunOptions {
   // Folder for summary.json and log.csv (created if missing); empty: write nothing.
   std::filesystem::path out_dir;
-  // Overrides the scenario's `simulation:`.
+  // Overrides the scenario's simulation mode.
   std::optional<scenario::SimulationMode> simulation;
+  // Overrides the scenario's `simulation.seed` (`poise run --seed`).
+  std::optional<std::uint64_t> seed;
   // Folder for one hls JSON problem file per tick (tick_000123.json); empty: off. Recording
   // copies each tick's problem (allocates): meant for replay and debugging, not for timing.
   std::filesystem::path record_problems_dir;
@@ -45,8 +50,15 @@ void apply_overrides(const scenario::ControllerOverrides& overrides, wbc::Contro
 // target, then the overrides.
 wbc::ControllerConfig controller_config(const scenario::Scenario& scenario);
 
+// The scenario's imperfections as the simulator's model errors and the closed loop's sensing and
+// actuation disturbances (one-to-one; docs/scenarios.md).
+sim::ModelErrors model_errors(const scenario::ModelErrors& errors);
+sim::DisturbanceConfig disturbance_config(const scenario::Imperfections& imperfections);
+
 // Runs the scenario. Throws std::runtime_error / std::invalid_argument for a model that does not
-// load, a bad configuration, or an output folder that cannot be written.
+// load, a bad configuration (also: model errors or torque noise in the ideal simulation, which
+// integrates the controller's q̈ and has neither masses nor torques to get wrong; a body a model
+// error names that the model does not have), or an output folder that cannot be written.
 RunResult run(const scenario::Scenario& scenario, const RunOptions& options = {});
 
 // Writes `summary` as pretty-printed JSON; throws std::runtime_error naming the path on failure.

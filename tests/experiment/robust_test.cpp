@@ -1,0 +1,142 @@
+// Margins off the nominal model: Test 2 (scenarios/reach_push.yaml) with each imperfection of
+// scenarios/robust/*.yaml, in physics. Each case runs once per process; the tests read the
+// shared summary. The criteria are Test 2's (no fall, every waypoint reached within
+// kReachTolerance while it is the target) plus: no controller fallback, finite torques.
+//
+// Measured at the commit that added this file (the largest values that still pass, for each
+// imperfection alone, are in docs/notes/robustness.md, from tools/robust-margins):
+//
+//   case                 fell  min hand error per waypoint (m)         reached
+//   nominal Test 2       no    0.022  0.023  0.020  0.001              all
+//   torso mass +10 %     no    0.016  0.024  0.027  0.010              all
+//   link masses, seed 1  no    0.032  0.033  0.024  0.005              not 0, 1
+//   link masses, seed 2  no    0.024  0.028  0.029  0.012              all
+//   link masses, seed 3  no    0.035  0.036  0.020  0.014              not 0, 1
+//   torso CoM +2 cm      no    0.030  0.027  0.048  0.032              not 2, 3
+//   delay 1 tick         no    0.022  0.022  0.019  0.002              all
+//   sensor noise seed 1  no    0.021  0.026  0.020  0.011              all
+//   sensor noise seed 2  no    0.025  0.045  0.014  0.003              not 1
+//   sensor noise seed 3  no    0.025  0.035  0.100  0.007              not 1, 2
+//   all together         no    0.023  0.018  0.077  0.034              not 2, 3
+//
+// No case falls or falls back. The misses are the controller's: waypoints 1 and 2 are reached
+// in the nominal run only 0.2 s and 0.1 s before the next target appears, so anything that
+// slows the walk a little misses them; a CoM that is not where the model says (torso CoM
+// shift, all together) makes the robot drift forward past the target (CoM x 0.87 m instead of
+// 0.75 m at 15 s) because nothing in the controller estimates the offset. Those cases' reach
+// tests are disabled (DISABLED_ControllerWeakness below), to be enabled when the controller
+// passes them; run them with --gtest_also_run_disabled_tests.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <map>
+#include <sstream>
+#include <string>
+#include <utility>
+
+#include "poise/experiment/runner.hpp"
+#include "poise/scenario/scenario.hpp"
+
+namespace poise::experiment {
+namespace {
+
+struct Case {
+  const char* name;  // for the test name
+  const char* file;  // under scenarios/
+  std::uint64_t seed;
+};
+
+std::ostream& operator<<(std::ostream& out, const Case& c) {
+  return out << c.file << " seed " << c.seed;
+}
+
+const Summary& summary_of(const Case& c) {
+  static std::map<std::pair<std::string, std::uint64_t>, Summary> cache;
+  const auto key = std::make_pair(std::string(c.file), c.seed);
+  auto found = cache.find(key);
+  if (found == cache.end()) {
+    const scenario::Scenario s =
+        scenario::load(std::filesystem::path(POISE_SCENARIOS_DIR) / c.file);
+    RunOptions options;
+    options.seed = c.seed;
+    found = cache.emplace(key, run(s, options).summary).first;
+  }
+  return found->second;
+}
+
+std::string describe(const Summary& s) {
+  std::ostringstream out;
+  out << s.scenario << " seed " << s.seed << ": fell " << s.fell;
+  if (s.fall_time)
+    out << " at " << *s.fall_time << " s (" << s.fall_reason << ")";
+  out << ", fallback ticks " << s.fallback_ticks << "; min hand error per waypoint:";
+  for (const auto& t : s.targets)
+    out << " " << t.min_error << (t.reached_time ? "" : " (missed)");
+  return out.str();
+}
+
+std::string test_name(const ::testing::TestParamInfo<Case>& info) {
+  return info.param.name;
+}
+
+const Case kTorsoMass{"torso_mass", "robust/torso_mass.yaml", 0};
+const Case kLinkMasses1{"link_masses_seed1", "robust/link_masses.yaml", 1};
+const Case kLinkMasses2{"link_masses_seed2", "robust/link_masses.yaml", 2};
+const Case kLinkMasses3{"link_masses_seed3", "robust/link_masses.yaml", 3};
+const Case kTorsoCom{"torso_com", "robust/torso_com.yaml", 0};
+const Case kDelay{"delay", "robust/delay.yaml", 0};
+const Case kNoise1{"sensor_noise_seed1", "robust/sensor_noise.yaml", 1};
+const Case kNoise2{"sensor_noise_seed2", "robust/sensor_noise.yaml", 2};
+const Case kNoise3{"sensor_noise_seed3", "robust/sensor_noise.yaml", 3};
+const Case kAll{"all", "robust/all.yaml", 1};
+
+class RobustBalance : public ::testing::TestWithParam<Case> {};
+
+TEST_P(RobustBalance, NoFallNoFallbackFiniteTorques) {
+  const Summary& s = summary_of(GetParam());
+  EXPECT_FALSE(s.fell) << describe(s);
+  EXPECT_NEAR(s.simulated, s.duration, 0.01) << describe(s);
+  EXPECT_EQ(s.fallback_ticks, 0) << describe(s);
+  EXPECT_EQ(s.nonfinite_torque_ticks, 0) << describe(s);
+  EXPECT_EQ(s.seed, GetParam().seed);
+  ASSERT_EQ(s.pushes.size(), 2u);
+  for (const auto& push : s.pushes)
+    EXPECT_GE(push.applied_t, push.t - 1e-9) << describe(s);
+}
+
+INSTANTIATE_TEST_SUITE_P(Test2, RobustBalance,
+                         ::testing::Values(kTorsoMass, kLinkMasses1, kLinkMasses2, kLinkMasses3,
+                                           kTorsoCom, kDelay, kNoise1, kNoise2, kNoise3, kAll),
+                         test_name);
+
+class RobustReach : public ::testing::TestWithParam<Case> {};
+
+TEST_P(RobustReach, EveryWaypointReached) {
+  const Summary& s = summary_of(GetParam());
+  ASSERT_EQ(s.targets.size(), 4u) << describe(s);
+  for (std::size_t i = 0; i < s.targets.size(); ++i)
+    EXPECT_TRUE(s.targets[i].reached_time.has_value()) << "waypoint " << i << "; " << describe(s);
+}
+
+INSTANTIATE_TEST_SUITE_P(Test2, RobustReach,
+                         ::testing::Values(kTorsoMass, kLinkMasses2, kDelay, kNoise1), test_name);
+// The misses of the table above (controller weaknesses, not tuned for here).
+INSTANTIATE_TEST_SUITE_P(DISABLED_ControllerWeakness, RobustReach,
+                         ::testing::Values(kLinkMasses1, kLinkMasses3, kTorsoCom, kNoise2, kNoise3,
+                                           kAll),
+                         test_name);
+
+// The imperfections really reach the simulated robot: the masses differ, the noise and delay
+// change the run (same seed, same run is checked in runner_test.cpp).
+TEST(RobustScenarios, ImperfectionsAreApplied) {
+  const Summary& mass = summary_of(kTorsoMass);
+  EXPECT_NEAR(mass.simulated_mass - mass.nominal_mass, 0.1 * 17.0, 1e-9);
+  const Summary& links = summary_of(kLinkMasses1);
+  EXPECT_NE(links.simulated_mass, links.nominal_mass);
+  EXPECT_NE(summary_of(kLinkMasses1).simulated_mass, summary_of(kLinkMasses2).simulated_mass);
+  EXPECT_EQ(summary_of(kDelay).simulated_mass, summary_of(kDelay).nominal_mass);
+  EXPECT_NE(summary_of(kNoise1).com_final_world, summary_of(kNoise2).com_final_world);
+}
+
+}  // namespace
+}  // namespace poise::experiment
