@@ -1,121 +1,61 @@
 // `poise view SCENARIO`: runs a scenario in real time in a window (render::Viewer). The hand
 // target can be dragged (the robot walks after it), arrow keys push the torso, space pauses,
-// '.' steps one tick, backspace resets. The closed loop is the runner's tick (docs/experiment.md)
-// written out here, because the viewer needs it one tick at a time and interactive.
+// '.' steps one tick, backspace resets. The loop is experiment::ClosedLoop, the same as
+// `poise run`'s, one tick per step().
 #include <iostream>
 #include <memory>
 #include <optional>
 #include <string>
 
 #include "command.hpp"
+#include "poise/experiment/closed_loop.hpp"
 #include "poise/experiment/runner.hpp"
 #include "poise/render/viewer.hpp"
 #include "poise/robot/model.hpp"
 #include "poise/scenario/scenario.hpp"
-#include "poise/sim/simulator.hpp"
-#include "poise/wbc/controller.hpp"
 #include "tick_overlay.hpp"
 
 namespace {
 
 using namespace poise;
-using experiment::to_robot_site;
 
-constexpr double kTimeSlack = 1e-9;  // s; pushes/waypoints due at t apply at the first tick >= t
-
-// The scenario's closed loop, one tick at a time, with the viewer's interventions: a dragged
-// target replaces the scenario's waypoints from then on; pushes from the keyboard act at once.
+// The viewer's window onto the closed loop: a dragged target replaces the scenario's waypoints
+// from then on; pushes from the keyboard act at once. Runs past the scenario's duration, so it
+// keeps no per-tick samples.
 class ScenarioClient final : public render::ViewerClient {
  public:
-  ScenarioClient(scenario::Scenario scenario, const robot::Model& model, sim::SimConfig sim_config)
-      : scenario_(std::move(scenario)),
-        model_(model),
-        sim_config_(sim_config),
-        controller_config_(experiment::controller_config(scenario_)) {
-    if (scenario_.hand_target)
-      target_.site = to_robot_site(scenario_.hand_target->site);
-    reset();
-  }
+  ScenarioClient(const scenario::Scenario& scenario, const robot::Model& model,
+                 experiment::RunOptions options)
+      : loop_(scenario, model, options) {}
 
-  const mjData* data() const override { return sim_->mj(); }
-  double time() const override { return sim_->time(); }
-  double tick_period() const override { return sim_config_.control_period; }
-  bool finished() const override { return sim_->fall().fell; }
-
-  void reset() override {
-    sim_ = std::make_unique<sim::Simulator>(model_, sim_config_);
-    controller_ = std::make_unique<wbc::Controller>(model_, controller_config_);
-    controller_->reset(sim_->time(), sim_->q(), sim_->v());
-    dragged_target_.reset();
-    next_push_ = 0;
-    held_ = {};
-    ticked_ = false;
-  }
-
-  void step() override {
-    const double t = sim_->time();
-    while (next_push_ < scenario_.pushes.size() &&
-           scenario_.pushes[next_push_].t <= t + kTimeSlack) {
-      const scenario::Push& push = scenario_.pushes[next_push_++];
-      sim_->apply_impulse(to_robot_site(push.site), push.impulse_world, {held_.left, held_.right});
-    }
-    const std::optional<Eigen::Vector3d> target = current_target(t);
-    if (target)
-      target_.p_world = *target;
-    controller_->tick(t, sim_->q(), sim_->v(), target ? &target_ : nullptr);
-    held_ = controller_->contacts();
-    ticked_ = true;
-    sim_->step(controller_->tau(), controller_->qdd(), {held_.left, held_.right});
-  }
-
-  void push(const Eigen::Vector3d& impulse_world) override {
-    sim_->apply_impulse(robot::Site::kTorso, impulse_world, {held_.left, held_.right});
-  }
-
-  std::optional<Eigen::Vector3d> target() const override { return current_target(sim_->time()); }
-
+  const mjData* data() const override { return loop_.simulator().mj(); }
+  double time() const override { return loop_.time(); }
+  double tick_period() const override { return loop_.control_period(); }
+  bool finished() const override { return loop_.simulator().fall().fell; }
+  void reset() override { loop_.reset(); }
+  void step() override { loop_.step(); }
+  void push(const Eigen::Vector3d& impulse_world) override { loop_.push(impulse_world); }
+  std::optional<Eigen::Vector3d> target() const override { return loop_.hand_target(); }
   void set_target(const Eigen::Vector3d& target_world) override {
-    if (!scenario_.hand_target)
-      return;  // no hand objective in this scenario: nothing to move
-    dragged_target_ = target_world;
+    loop_.set_hand_target(target_world);
   }
 
   render::Overlay overlay() const override {
-    if (!ticked_) {
+    if (!loop_.has_ticked()) {
       render::Overlay overlay;
       overlay.hand_target = target();
       overlay.status_line = "t = 0.000 s   (not started)";
       return overlay;
     }
-    render::Overlay overlay = app::tick_overlay(model_, *controller_, target(), sim_->time());
-    if (sim_->fall().fell)
-      overlay.status_line += "\nFELL: " + sim_->fall().reason;
+    render::Overlay overlay =
+        app::tick_overlay(loop_.model(), loop_.controller(), target(), loop_.time());
+    if (loop_.simulator().fall().fell)
+      overlay.status_line += "\nFELL: " + loop_.simulator().fall().reason;
     return overlay;
   }
 
  private:
-  std::optional<Eigen::Vector3d> current_target(double t) const {
-    if (!scenario_.hand_target)
-      return std::nullopt;
-    if (dragged_target_)
-      return dragged_target_;
-    const int waypoint = scenario_.hand_target->active_index(t + kTimeSlack);
-    if (waypoint < 0)
-      return std::nullopt;
-    return scenario_.hand_target->waypoints[static_cast<std::size_t>(waypoint)].position_world;
-  }
-
-  scenario::Scenario scenario_;
-  robot::Model model_;
-  sim::SimConfig sim_config_;
-  wbc::ControllerConfig controller_config_;
-  std::unique_ptr<sim::Simulator> sim_;
-  std::unique_ptr<wbc::Controller> controller_;
-  wbc::HandTarget target_;
-  std::optional<Eigen::Vector3d> dragged_target_;
-  std::size_t next_push_ = 0;
-  wbc::ContactState held_;
-  bool ticked_ = false;
+  experiment::ClosedLoop loop_;
 };
 
 struct ViewArgs {
@@ -139,13 +79,11 @@ int run_view(const ViewArgs& args) {
   const std::filesystem::path model_path =
       scenario.robot.empty() ? experiment::default_robot_model() : scenario.robot;
   const robot::Model model = robot::Model::load(model_path.string());
-  sim::SimConfig sim_config;
-  const scenario::SimulationMode mode = args.simulation.empty()
-                                            ? scenario.simulation
-                                            : scenario::parse_simulation_mode(args.simulation);
-  sim_config.mode =
-      mode == scenario::SimulationMode::kPhysics ? sim::Mode::kPhysics : sim::Mode::kIdeal;
-  ScenarioClient client(scenario, model, sim_config);
+  experiment::RunOptions loop_options;
+  loop_options.keep_samples = false;
+  if (!args.simulation.empty())
+    loop_options.simulation = scenario::parse_simulation_mode(args.simulation);
+  ScenarioClient client(scenario, model, loop_options);
 
   render::ViewerOptions options;
   options.width = args.width;

@@ -8,6 +8,6 @@ target_compile_definitions(poise_experiment
 # The closed-loop runner needs the simulator and the controller; until they link, the
 # metrics build alone (the runner and the closed-loop tests are skipped).
 if(TARGET poise_sim AND TARGET poise_wbc AND TARGET poise_hls_io)
-  target_sources(poise_experiment PRIVATE runner.cpp)
+  target_sources(poise_experiment PRIVATE closed_loop.cpp runner.cpp)
   target_link_libraries(poise_experiment PUBLIC poise_wbc poise_sim poise_robot PRIVATE poise_hls_io)
 endif()

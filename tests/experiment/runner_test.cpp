@@ -176,6 +176,57 @@ pushes: [{t: 0.052, impulse: [0, 5, 0]}]
   EXPECT_FALSE(std::filesystem::exists(options.record_problems_dir / "tick_000020.json"));
 }
 
+// The step API: one tick per step(), a reset replays the same run, interventions act.
+TEST(ClosedLoopSteps, StepResetAndInterventions) {
+  const scenario::Scenario s = scenario::parse(R"(
+duration: 0.05
+simulation: ideal
+hand_target: {waypoints: [{t: 0.02, position: [0.8, -0.3, 0.8]}]}
+)",
+                                               "steps.yaml");
+  ClosedLoop loop(s);
+  ASSERT_EQ(loop.num_ticks(), 10);
+  EXPECT_FALSE(loop.hand_target().has_value()) << "before the first waypoint";
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_FALSE(loop.done());
+    loop.step();
+  }
+  EXPECT_EQ(loop.ticks_done(), 4);
+  EXPECT_NEAR(loop.time(), 4 * loop.control_period(), 1e-12);
+  ASSERT_TRUE(loop.hand_target().has_value());
+  EXPECT_EQ(loop.samples().back().waypoint, -1);  // t = 0.015: not yet
+  while (!loop.done())
+    loop.step();
+  EXPECT_EQ(loop.ticks_done(), 10);
+  const std::vector<TickSample> first = loop.samples();
+  EXPECT_EQ(first.back().waypoint, 0);
+
+  // Same run again after reset(): the same states, tick by tick.
+  loop.reset();
+  EXPECT_EQ(loop.ticks_done(), 0);
+  EXPECT_EQ(loop.time(), 0.0);
+  while (!loop.done())
+    loop.step();
+  ASSERT_EQ(loop.samples().size(), first.size());
+  for (std::size_t k = 0; k < first.size(); ++k) {
+    EXPECT_EQ(loop.samples()[k].com_world, first[k].com_world) << k;
+    EXPECT_EQ(loop.samples()[k].hand_world, first[k].hand_world) << k;
+  }
+
+  // A dragged target replaces the waypoints; a push changes the CoM velocity at once.
+  loop.reset();
+  loop.set_hand_target(Eigen::Vector3d(0.5, 0.2, 1.0));
+  ASSERT_TRUE(loop.hand_target().has_value());
+  EXPECT_EQ(*loop.hand_target(), Eigen::Vector3d(0.5, 0.2, 1.0));
+  const double vy_before = loop.simulator().total_linear_momentum().y();
+  loop.push(Eigen::Vector3d(0.0, 10.0, 0.0));
+  EXPECT_NEAR(loop.simulator().total_linear_momentum().y() - vy_before, 10.0, 1.0);
+  loop.step();
+  const RunResult result = loop.finish();
+  EXPECT_EQ(result.ticks.size(), 1u);
+  EXPECT_EQ(result.summary.ticks, 1);
+}
+
 TEST(Runner, MissingModelIsNamed) {
   scenario::Scenario s = scenario::parse("duration: 0.01\n", "m.yaml");
   s.robot = "/nonexistent/robot.xml";

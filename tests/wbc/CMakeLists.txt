@@ -1,9 +1,9 @@
 # GCC 12 reports false -Wmaybe-uninitialized inside Eigen's AVX-512 kernels under -march=native.
 set(POISE_WBC_TEST_OPTIONS -Wno-maybe-uninitialized -Wno-array-bounds)
 
-# Tuning probe: the ideal closed loop with a printed trace (not a test).
+# Tuning probe: the closed loop (experiment::ClosedLoop) with a printed trace (not a test).
 add_executable(wbc_probe probe.cpp)
-target_link_libraries(wbc_probe PRIVATE poise_wbc poise_sim poise_warnings)
+target_link_libraries(wbc_probe PRIVATE poise_experiment poise_warnings)
 target_compile_options(wbc_probe PRIVATE ${POISE_WBC_TEST_OPTIONS})
 
 add_executable(poise_wbc_tests test_units.cpp test_controller.cpp)

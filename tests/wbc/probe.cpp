@@ -1,7 +1,9 @@
-// Tuning probe (not a test): runs the controller in the ideal closed loop and prints a trace.
+// Tuning probe (not a test): runs the controller in the closed loop (experiment::ClosedLoop, ideal
+// integration by default, MuJoCo physics with mode=physics) and prints a trace.
 //   wbc_probe [duration=10] [target=x,y,z|none] [push=t,x,y,z] [capture=1] [hand=1]
 //             [w_hand=..] [w_posture=..] [w_cop=..] [w_copvel=..] [w_jerk=..] [hand_kp=..]
-//             [hand_max=..] [every=0.1]
+//             [hand_max=..] [every=0.1] [mode=ideal|physics] [diagnose=t]
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -9,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "closed_loop.hpp"
+#include "poise/experiment/closed_loop.hpp"
 #include "poise/robot/data.hpp"
-#include "poise/sim/simulator.hpp"
+#include "poise/scenario/scenario.hpp"
 #include "poise/wbc/controller.hpp"
 
 using namespace poise;
@@ -79,35 +81,32 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  const robot::Model model = robot::Model::load(POISE_HRP2LIKE_MODEL);
-  wbc::Controller controller(model, config);
-  const double dt = 0.005;
-  wbc::testing::IdealLoop loop(model, dt);
-  sim::SimConfig sim_config;
-  sim_config.mode = sim::Mode::kPhysics;
-  sim::Simulator simulator(model, sim_config);
-  controller.reset(0.0, loop.q(), loop.v());
-  wbc::HandTarget hand;
-  hand.p_world = target;
-  const int ticks = static_cast<int>(duration / dt + 0.5);
+  scenario::Scenario scenario;
+  scenario.name = "wbc_probe";
+  scenario.duration = duration;
+  scenario.simulation =
+      physics ? scenario::SimulationMode::kPhysics : scenario::SimulationMode::kIdeal;
+  if (has_target) {
+    scenario.hand_target = scenario::HandTarget{};
+    scenario.hand_target->waypoints.push_back({0.0, target});
+  }
+  std::sort(pushes.begin(), pushes.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (const auto& [t, impulse] : pushes)
+    scenario.pushes.push_back({t, impulse, scenario::SiteName::kTorso});
+  experiment::RunOptions options;
+  options.controller = config;
+  experiment::ClosedLoop loop(scenario, options);
+  const wbc::Controller& controller = loop.controller();
+  const double dt = loop.control_period();
+  const int ticks = loop.num_ticks();
   const int print_every = std::max(1, static_cast<int>(every / dt + 0.5));
   double total_ms = 0, max_ms = 0;
   int total_iters = 0, fails = 0, limits = 0;
-  std::size_t next_push = 0;
-  for (int i = 0; i < ticks; ++i) {
-    const double t = i * dt;
-    if (next_push < pushes.size() && t >= pushes[next_push].first - 1e-9) {
-      if (physics) {
-        simulator.apply_impulse(robot::Site::kTorso, pushes[next_push].second,
-                                {controller.contacts().left, controller.contacts().right});
-      } else {
-        loop.push(robot::Site::kTorso, pushes[next_push].second, controller.contacts());
-      }
-      ++next_push;
-    }
-    const Eigen::VectorXd& q_now = physics ? simulator.q() : loop.q();
-    const Eigen::VectorXd& v_now = physics ? simulator.v() : loop.v();
-    const wbc::TickReport& r = controller.tick(t, q_now, v_now, has_target ? &hand : nullptr);
+  for (int i = 0; !loop.done(); ++i) {
+    const double t = loop.time();
+    loop.step();
+    const wbc::TickReport& r = loop.report();
     total_ms += r.solve_ms;
     max_ms = std::max(max_ms, r.solve_ms);
     total_iters += r.iterations;
@@ -154,20 +153,9 @@ int main(int argc, char** argv) {
         }
       }
     }
-    const double pelvis_z = physics ? simulator.q()[2] : loop.q()[2];
-    if (physics && simulator.fall().fell) {
-      std::printf("FELL at t=%.3f: %s\n", t, simulator.fall().reason.c_str());
+    if (loop.simulator().fall().fell) {
+      std::printf("FELL at t=%.3f: %s\n", t, loop.simulator().fall().reason.c_str());
       break;
-    }
-    if (!std::isfinite(pelvis_z) || pelvis_z < 0.4) {
-      std::printf("FELL at t=%.3f (pelvis z %.3f)\n", t, pelvis_z);
-      break;
-    }
-    if (physics) {
-      simulator.step(controller.tau(), controller.qdd(),
-                     {controller.contacts().left, controller.contacts().right});
-    } else {
-      loop.step(controller.qdd(), controller.contacts());
     }
   }
   std::printf(

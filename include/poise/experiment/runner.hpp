@@ -1,36 +1,18 @@
-// The closed loop of one scenario: simulator state -> controller tick -> simulator step, with
-// the scenario's hand target and pushes, for its duration or until a fall. Produces the
-// per-tick samples and the summary (metrics.hpp), and optionally the run folder
-// (summary.json, log.csv, recorded problems); docs/experiment.md.
+// Running one scenario: its controller configuration, the whole closed loop (closed_loop.hpp) for
+// its duration or until a fall, the per-tick samples and the summary (metrics.hpp), and
+// optionally the run folder (summary.json, log.csv, recorded problems); docs/experiment.md.
 #pragma once
 
 #include <filesystem>
 #include <optional>
 #include <vector>
 
+#include "poise/experiment/closed_loop.hpp"
 #include "poise/experiment/metrics.hpp"
 #include "poise/scenario/scenario.hpp"
 #include "poise/wbc/controller.hpp"
 
 namespace poise::experiment {
-
-struct RunOptions {
-  // Folder for summary.json and log.csv (created if missing); empty: write nothing.
-  std::filesystem::path out_dir;
-  // Overrides the scenario's `simulation:`.
-  std::optional<scenario::SimulationMode> simulation;
-  // Folder for one hls JSON problem file per tick (tick_000123.json); empty: off. Recording
-  // copies each tick's problem (allocates): meant for replay and debugging, not for timing.
-  std::filesystem::path record_problems_dir;
-  // A progress bar on stderr, drawn only if stderr is a terminal.
-  bool progress = false;
-};
-
-struct RunResult {
-  Summary summary;
-  std::vector<TickSample> ticks;                 // one per control tick
-  std::filesystem::path summary_path, log_path;  // empty when nothing was written
-};
 
 // The project's default robot model (used when a scenario has no `robot:`).
 std::filesystem::path default_robot_model();

@@ -1,0 +1,135 @@
+// The closed loop of one scenario, one control tick at a time: the simulator's state goes to the
+// controller, the controller's command goes to the simulator, with the scenario's hand target and
+// pushes. `poise run` (experiment::run), `poise view` and the wbc probe all drive this class;
+// docs/experiment.md.
+//
+//   ClosedLoop loop(scenario);          // loads the model, builds simulator and controller
+//   while (!loop.done()) loop.step();   // one control tick per call
+//   RunResult result = loop.finish();   // summary (and summary.json when writing a folder)
+//
+// One tick (step()) is four stages, in this order, each a private member so that what happens
+// between the robot and the controller (sensing, actuation) has one place:
+//   1. disturb:  pushes due at this tick are applied to the simulated robot;
+//   2. sense:    the state the controller sees (today the simulator's exact q, v);
+//   3. control:  Controller::tick with the hand target in force;
+//   4. actuate:  the simulator steps with the controller's torques (or q̈ in ideal mode);
+// and the tick is recorded (TickSample, log.csv row, problem file) between 3 and 4.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "poise/experiment/metrics.hpp"
+#include "poise/robot/model.hpp"
+#include "poise/scenario/scenario.hpp"
+#include "poise/sim/simulator.hpp"
+#include "poise/wbc/controller.hpp"
+
+namespace poise::experiment {
+
+struct RunOptions {
+  // Folder for summary.json and log.csv (created if missing); empty: write nothing.
+  std::filesystem::path out_dir;
+  // Overrides the scenario's `simulation:`.
+  std::optional<scenario::SimulationMode> simulation;
+  // Folder for one hls JSON problem file per tick (tick_000123.json); empty: off. Recording
+  // copies each tick's problem (allocates): meant for replay and debugging, not for timing.
+  std::filesystem::path record_problems_dir;
+  // A progress bar on stderr, drawn only if stderr is a terminal (experiment::run only).
+  bool progress = false;
+  // Keep one TickSample per tick (needed by summary()/finish()). An interactive loop that runs
+  // past the scenario's duration turns this off so that nothing grows without bound.
+  bool keep_samples = true;
+  // Use this controller configuration instead of controller_config(scenario) (tools, tests).
+  std::optional<wbc::ControllerConfig> controller;
+};
+
+struct RunResult {
+  Summary summary;
+  std::vector<TickSample> ticks;                 // one per control tick
+  std::filesystem::path summary_path, log_path;  // empty when nothing was written
+};
+
+class ClosedLoop {
+ public:
+  // Loads the scenario's model (or the project's default one). Throws std::runtime_error /
+  // std::invalid_argument for a model that does not load, a bad configuration, or an output
+  // folder that cannot be written.
+  explicit ClosedLoop(const scenario::Scenario& scenario, const RunOptions& options = {});
+  // Same with an already loaded model (shared, not copied).
+  ClosedLoop(const scenario::Scenario& scenario, const robot::Model& model,
+             const RunOptions& options = {});
+  ~ClosedLoop();
+  ClosedLoop(const ClosedLoop&) = delete;
+  ClosedLoop& operator=(const ClosedLoop&) = delete;
+
+  // One control tick (the four stages above). Runs also past the scenario's duration or after a
+  // fall if called (the viewer does); done() says when a run is over.
+  void step();
+  // The scenario's duration is reached or the simulated robot fell.
+  bool done() const;
+  // Back to t = 0: a new simulator and controller, the scenario's pushes and waypoints again,
+  // samples cleared (the log, if any, keeps its rows: it is the record of what was run).
+  void reset();
+
+  // Interventions, for interactive use. A push acts on the simulated robot at once (the held
+  // soles are the controller's at the last tick); a hand target replaces the scenario's
+  // waypoints from now on (ignored without a hand objective in the scenario).
+  void push(const Eigen::Vector3d& impulse_world, robot::Site site = robot::Site::kTorso);
+  void set_hand_target(const Eigen::Vector3d& target_world);
+  // The hand target in force at the current time (none before the first waypoint).
+  std::optional<Eigen::Vector3d> hand_target() const;
+
+  double time() const { return sim_->time(); }
+  double control_period() const { return sim_config_.control_period; }
+  int ticks_done() const { return ticks_done_; }
+  int num_ticks() const { return num_ticks_; }  // the scenario's duration in control ticks
+  const scenario::Scenario& scenario() const { return scenario_; }
+  scenario::SimulationMode mode() const { return mode_; }
+  const robot::Model& model() const { return model_; }
+  const sim::Simulator& simulator() const { return *sim_; }
+  const wbc::Controller& controller() const { return *controller_; }
+  const wbc::TickReport& report() const { return controller_->report(); }
+  bool has_ticked() const { return ticks_done_ > 0; }
+  const std::vector<TickSample>& samples() const { return samples_; }
+
+  // The summary of the ticks so far (needs keep_samples).
+  Summary summary() const;
+  // Ends the run: flushes log.csv, writes summary.json when writing a folder, and hands over the
+  // summary and the samples. The loop is not usable afterwards except through reset().
+  RunResult finish();
+
+ private:
+  void build();
+  void disturb(double t);
+  const wbc::HandTarget* target_at(double t);
+  void record(double t, int waypoint, const wbc::TickReport& report, double tick_ms);
+  void actuate();
+
+  scenario::Scenario scenario_;
+  RunOptions options_;
+  scenario::SimulationMode mode_;
+  robot::Model model_;
+  sim::SimConfig sim_config_;
+  wbc::ControllerConfig controller_config_;
+  std::unique_ptr<sim::Simulator> sim_;
+  std::unique_ptr<wbc::Controller> controller_;
+  struct Recorder;
+  std::unique_ptr<Recorder> recorder_;
+
+  int num_ticks_ = 0;
+  int ticks_done_ = 0;
+  std::size_t next_push_ = 0;
+  std::vector<PushRecord> pushes_;
+  wbc::HandTarget target_;
+  std::optional<Eigen::Vector3d> target_override_;
+  wbc::ContactState held_;  // soles the controller held at the previous tick (both at the start)
+  std::vector<TickSample> samples_;
+  std::filesystem::path log_path_;
+};
+
+}  // namespace poise::experiment

@@ -1,0 +1,304 @@
+#include "poise/experiment/closed_loop.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "poise/experiment/runner.hpp"
+#include "poise/hls/io.hpp"
+#include "poise/sim/logger.hpp"
+
+namespace poise::experiment {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// A push or waypoint due at t is applied at the first tick whose time is >= t; the simulation
+// clock accumulates rounding, so "at" allows this much.
+constexpr double kTimeSlack = 1e-9;  // s
+
+double yaw_of(const Eigen::Matrix3d& R_world) {
+  return std::atan2(R_world(1, 0), R_world(0, 0));
+}
+
+int phase_code(walk::Phase::Kind kind) {
+  switch (kind) {
+    case walk::Phase::Kind::kInitialDouble:
+      return 0;
+    case walk::Phase::Kind::kSingle:
+      return 1;
+    case walk::Phase::Kind::kTransitionalDouble:
+      return 2;
+    case walk::Phase::Kind::kFinalDouble:
+      return 3;
+  }
+  return -1;
+}
+
+// Extra log.csv columns after the simulator's own (docs/experiment.md). The order here is the
+// order of Recorder::log_row's writes below.
+const std::vector<std::string>& extra_columns() {
+  static const std::vector<std::string> columns = {
+      "target_x", "target_y",  "target_z",   "waypoint",     "com_vx",       "com_vy",
+      "com_vz",   "left_held", "right_held", "phase",        "support_x",    "support_y",
+      "cop_x",    "cop_y",     "capture_x",  "capture_y",    "step0_x",      "step0_y",
+      "step1_x",  "step1_y",   "hand_error", "solve_ms",     "iterations",   "iteration_limit",
+      "tick_ms",  "variables", "equalities", "inequalities", "controller_ok"};
+  return columns;
+}
+
+void prepare_dir(const std::filesystem::path& dir, const char* what) {
+  std::error_code error;
+  std::filesystem::create_directories(dir, error);
+  if (error) {
+    throw std::runtime_error(std::string("cannot create the ") + what + " folder '" + dir.string() +
+                             "': " + error.message());
+  }
+}
+
+sim::SimConfig sim_config_for(scenario::SimulationMode mode) {
+  sim::SimConfig config;
+  config.mode =
+      mode == scenario::SimulationMode::kPhysics ? sim::Mode::kPhysics : sim::Mode::kIdeal;
+  return config;
+}
+
+robot::Model load_model(const scenario::Scenario& scenario) {
+  const std::filesystem::path path =
+      scenario.robot.empty() ? default_robot_model() : scenario.robot;
+  return robot::Model::load(path.string());
+}
+
+}  // namespace
+
+// The run's files: log.csv (one row per tick, formatted into the logger's preallocated buffer)
+// and, on request, one problem file per tick.
+struct ClosedLoop::Recorder {
+  std::unique_ptr<sim::TickLog> log;
+  Eigen::VectorXd extra;
+  std::filesystem::path problems_dir;
+
+  void log_row(const sim::Simulator& sim, const wbc::Controller& controller, int waypoint,
+               const wbc::HandTarget& target, const TickSample& sample) {
+    const wbc::TickReport& report = controller.report();
+    const walk::Footstep& support = controller.footholds().of(report.phase.support);
+    const auto& planned = report.planned_footsteps;
+    int i = 0;
+    for (int axis = 0; axis < 3; ++axis)
+      extra[i++] = waypoint >= 0 ? target.p_world[axis] : kNaN;
+    extra[i++] = waypoint;
+    for (int axis = 0; axis < 3; ++axis)
+      extra[i++] = sample.com_velocity_world[axis];
+    extra[i++] = sample.left_held ? 1.0 : 0.0;
+    extra[i++] = sample.right_held ? 1.0 : 0.0;
+    extra[i++] = phase_code(report.phase.kind);
+    extra[i++] = support.p_world.x();
+    extra[i++] = support.p_world.y();
+    extra[i++] = report.cop_world.x();
+    extra[i++] = report.cop_world.y();
+    extra[i++] = report.capture_point.x();
+    extra[i++] = report.capture_point.y();
+    for (std::size_t j = 0; j < 2; ++j) {
+      extra[i++] = j < planned.size() ? planned[j].p_world.x() : kNaN;
+      extra[i++] = j < planned.size() ? planned[j].p_world.y() : kNaN;
+    }
+    extra[i++] = waypoint >= 0 ? report.hand_error_world.norm() : kNaN;
+    extra[i++] = report.solve_ms;
+    extra[i++] = report.iterations;
+    extra[i++] = report.iteration_limit ? 1.0 : 0.0;
+    extra[i++] = sample.tick_ms;
+    extra[i++] = report.variables;
+    extra[i++] = report.equalities;
+    extra[i++] = report.inequalities;
+    extra[i++] = report.ok ? 1.0 : 0.0;
+    log->record(sim, extra);
+  }
+
+  void problem_file(const wbc::Controller& controller, const std::string& scenario, int tick,
+                    double t) const {
+    hls::io::ProblemFile file;
+    file.problem = controller.problem();
+    file.solution = controller.solution().x;
+    file.description = "scenario " + scenario + ", tick " + std::to_string(tick) +
+                       ", t = " + std::to_string(t) + " s; solution: the controller's";
+    char name[32];
+    std::snprintf(name, sizeof(name), "tick_%06d.json", tick);
+    hls::io::write_problem_file((problems_dir / name).string(), file, hls::io::Format::kJson);
+  }
+};
+
+ClosedLoop::ClosedLoop(const scenario::Scenario& scenario, const RunOptions& options)
+    : ClosedLoop(scenario, load_model(scenario), options) {}
+
+ClosedLoop::ClosedLoop(const scenario::Scenario& scenario, const robot::Model& model,
+                       const RunOptions& options)
+    : scenario_(scenario),
+      options_(options),
+      mode_(options.simulation.value_or(scenario.simulation)),
+      model_(model),
+      sim_config_(sim_config_for(mode_)),
+      controller_config_(options.controller ? *options.controller : controller_config(scenario)),
+      recorder_(std::make_unique<Recorder>()) {
+  num_ticks_ = static_cast<int>(std::lround(scenario_.duration / sim_config_.control_period));
+  if (scenario_.hand_target)
+    target_.site = to_robot_site(scenario_.hand_target->site);
+  if (!options_.out_dir.empty()) {
+    prepare_dir(options_.out_dir, "output");
+    log_path_ = options_.out_dir / "log.csv";
+    recorder_->log = std::make_unique<sim::TickLog>(log_path_.string(), model_, extra_columns());
+    recorder_->extra.resize(static_cast<Eigen::Index>(extra_columns().size()));
+  }
+  if (!options_.record_problems_dir.empty()) {
+    prepare_dir(options_.record_problems_dir, "problem");
+    recorder_->problems_dir = options_.record_problems_dir;
+  }
+  build();
+}
+
+ClosedLoop::~ClosedLoop() = default;
+
+void ClosedLoop::build() {
+  sim_ = std::make_unique<sim::Simulator>(model_, sim_config_);
+  controller_ = std::make_unique<wbc::Controller>(model_, controller_config_);
+  controller_->reset(sim_->time(), sim_->q(), sim_->v());
+  ticks_done_ = 0;
+  next_push_ = 0;
+  target_override_.reset();
+  held_ = wbc::ContactState{};
+  pushes_.clear();
+  for (const auto& push : scenario_.pushes)
+    pushes_.push_back({push.t, -1.0, push.impulse_world, scenario::to_string(push.site)});
+  samples_.clear();
+  if (options_.keep_samples)
+    samples_.reserve(static_cast<std::size_t>(num_ticks_) + 1);
+}
+
+void ClosedLoop::reset() {
+  build();
+}
+
+bool ClosedLoop::done() const {
+  return ticks_done_ >= num_ticks_ || sim_->fall().fell;
+}
+
+void ClosedLoop::disturb(double t) {
+  // Pushes land on the state the controller is about to see, so it reacts this very tick.
+  while (next_push_ < scenario_.pushes.size() && scenario_.pushes[next_push_].t <= t + kTimeSlack) {
+    const scenario::Push& push = scenario_.pushes[next_push_];
+    sim_->apply_impulse(to_robot_site(push.site), push.impulse_world,
+                        sim::ContactSet{held_.left, held_.right});
+    pushes_[next_push_].applied_t = t;
+    ++next_push_;
+  }
+}
+
+void ClosedLoop::push(const Eigen::Vector3d& impulse_world, robot::Site site) {
+  sim_->apply_impulse(site, impulse_world, sim::ContactSet{held_.left, held_.right});
+}
+
+void ClosedLoop::set_hand_target(const Eigen::Vector3d& target_world) {
+  if (scenario_.hand_target)
+    target_override_ = target_world;
+}
+
+std::optional<Eigen::Vector3d> ClosedLoop::hand_target() const {
+  if (!scenario_.hand_target)
+    return std::nullopt;
+  if (target_override_)
+    return target_override_;
+  const int waypoint = scenario_.hand_target->active_index(time() + kTimeSlack);
+  if (waypoint < 0)
+    return std::nullopt;
+  return scenario_.hand_target->waypoints[static_cast<std::size_t>(waypoint)].position_world;
+}
+
+void ClosedLoop::step() {
+  const double t = sim_->time();
+  disturb(t);
+
+  // Sense: the controller sees the simulated robot's exact state.
+  const Eigen::VectorXd& q = sim_->q();
+  const Eigen::VectorXd& v = sim_->v();
+
+  const int waypoint =
+      scenario_.hand_target ? scenario_.hand_target->active_index(t + kTimeSlack) : -1;
+  const std::optional<Eigen::Vector3d> target = hand_target();
+  if (target)
+    target_.p_world = *target;
+
+  // Control: the whole tick, the controller's robot-model update and its hierarchy solve.
+  const auto start = std::chrono::steady_clock::now();
+  const wbc::TickReport& report = controller_->tick(t, q, v, target ? &target_ : nullptr);
+  const auto stop = std::chrono::steady_clock::now();
+  held_ = controller_->contacts();
+
+  record(t, target_override_ ? -1 : waypoint, report,
+         std::chrono::duration<double, std::milli>(stop - start).count());
+  actuate();
+  ++ticks_done_;
+}
+
+void ClosedLoop::record(double t, int waypoint, const wbc::TickReport& report, double tick_ms) {
+  const robot::Data& data = controller_->robot_data();
+  const robot::Frame& left = data.frame(robot::Site::kLeftSole);
+  const robot::Frame& right = data.frame(robot::Site::kRightSole);
+  TickSample sample;
+  sample.t = t;
+  sample.com_world = data.com();
+  sample.com_velocity_world = data.com_velocity();
+  sample.hand_world = data.frame(target_.site).p_world;
+  sample.waypoint = waypoint;
+  sample.left_held = held_.left;
+  sample.right_held = held_.right;
+  sample.left_sole_world = left.p_world;
+  sample.right_sole_world = right.p_world;
+  sample.left_sole_yaw = yaw_of(left.R_world);
+  sample.right_sole_yaw = yaw_of(right.R_world);
+  sample.solve_ms = report.solve_ms;
+  sample.tick_ms = tick_ms;
+  sample.iterations = report.iterations;
+  sample.iteration_limit = report.iteration_limit;
+  sample.variables = report.variables;
+  sample.equalities = report.equalities;
+  sample.inequalities = report.inequalities;
+  sample.controller_ok = report.ok;
+  if (options_.keep_samples)
+    samples_.push_back(sample);
+  if (recorder_->log)
+    recorder_->log_row(*sim_, *controller_, waypoint, target_, sample);
+  if (!recorder_->problems_dir.empty())
+    recorder_->problem_file(*controller_, scenario_.name, ticks_done_, t);
+}
+
+void ClosedLoop::actuate() {
+  sim_->step(controller_->tau(), controller_->qdd(), sim::ContactSet{held_.left, held_.right});
+}
+
+Summary ClosedLoop::summary() const {
+  const sim::FallState fall = sim_->fall();
+  const RunEnd end{fall.fell, fall.time, fall.reason};
+  Summary s = summarize(samples_, scenario_, mode_, end, pushes_, model_.sole_half_size());
+  s.torque_clamped_ticks = sim_->total_clamped_ticks();
+  return s;
+}
+
+RunResult ClosedLoop::finish() {
+  RunResult result;
+  if (recorder_->log) {
+    recorder_->log->flush();
+    result.log_path = log_path_;
+  }
+  result.summary = summary();
+  if (!options_.out_dir.empty()) {
+    result.summary_path = options_.out_dir / "summary.json";
+    write_summary(result.summary_path, result.summary);
+  }
+  result.ticks = std::move(samples_);
+  samples_.clear();
+  return result;
+}
+
+}  // namespace poise::experiment
