@@ -1,15 +1,19 @@
 // `poise run SCENARIO [--out DIR] [--simulation physics|ideal] [--record-problems DIR]
-// [--no-plots]`: runs one scenario in closed loop and writes summary.json, log.csv and the plots
-// into DIR (default runs/<scenario name>/). docs/experiment.md.
+// [--no-plots] [--summary-only] [--duration S] [--push T:X,Y,Z[:SITE]]...`: runs one scenario in
+// closed loop and writes summary.json, log.csv and the plots into DIR (default
+// runs/<scenario name>/). docs/experiment.md.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "command.hpp"
 #include "log_video.hpp"  // --video / --frames (render module)
 #include "poise/experiment/plots.hpp"
+#include "poise/experiment/pushmap.hpp"  // --push
 #include "poise/experiment/runner.hpp"
 #include "poise/scenario/scenario.hpp"
 
@@ -23,8 +27,11 @@ struct RunArgs {
   std::string simulation;  // empty: the scenario's
   std::string record_problems;
   bool no_plots = false;
-  std::string video;   // render: --video FILE.mp4
-  std::string frames;  // render: --frames DIR
+  bool summary_only = false;        // summary.json only: no log.csv, no plots
+  std::optional<double> duration;   // overrides the scenario's
+  std::vector<std::string> pushes;  // added to the scenario's, T:X,Y,Z[:SITE]
+  std::string video;                // render: --video FILE.mp4
+  std::string frames;               // render: --frames DIR
 };
 
 std::string format_optional(const std::optional<double>& value, const char* unit) {
@@ -64,7 +71,19 @@ void print_summary(const experiment::Summary& s, std::ostream& out) {
 }
 
 int run_command(const RunArgs& args) {
-  const scenario::Scenario scenario = scenario::load(args.scenario);
+  scenario::Scenario scenario = scenario::load(args.scenario);
+  if (args.duration) {
+    if (!(*args.duration > 0.0))
+      throw std::invalid_argument("--duration: expected a time > 0 in s");
+    scenario.duration = *args.duration;
+  }
+  for (const std::string& text : args.pushes)
+    scenario.pushes.push_back(experiment::parse_push_option(text));
+  std::stable_sort(scenario.pushes.begin(), scenario.pushes.end(),
+                   [](const scenario::Push& a, const scenario::Push& b) { return a.t < b.t; });
+  if (args.summary_only && (!args.video.empty() || !args.frames.empty()))
+    throw std::invalid_argument(
+        "--summary-only writes no log.csv to replay: drop --video/--frames");
   experiment::RunOptions options;
   options.out_dir = args.out.empty() ? std::filesystem::path("runs") / scenario.name
                                      : std::filesystem::path(args.out);
@@ -72,12 +91,14 @@ int run_command(const RunArgs& args) {
     options.simulation = scenario::parse_simulation_mode(args.simulation);
   }
   options.record_problems_dir = args.record_problems;
-  options.progress = true;
+  options.progress = !args.summary_only;
+  options.write_log = !args.summary_only;
 
   const experiment::RunResult result = experiment::run(scenario, options);
   print_summary(result.summary, std::cout);
-  std::cout << "summary: " << result.summary_path.string()
-            << "\nlog:     " << result.log_path.string() << "\n";
+  std::cout << "summary: " << result.summary_path.string() << "\n";
+  if (!result.log_path.empty())
+    std::cout << "log:     " << result.log_path.string() << "\n";
   if (!args.record_problems.empty()) {
     std::cout << "problems: " << args.record_problems << "/tick_*.json\n";
   }
@@ -98,7 +119,7 @@ int run_command(const RunArgs& args) {
   }
   // --- end render
 
-  if (!args.no_plots) {
+  if (!args.no_plots && !args.summary_only) {
     const experiment::PlotOutcome plots = experiment::make_plots(options.out_dir);
     if (plots.ok) {
       std::cout << "plots:   " << (options.out_dir / "top_view.png").string() << ", "
@@ -123,6 +144,12 @@ const bool registered = register_command(
        sub.add_option("--record-problems", args->record_problems,
                       "Write each tick's hierarchy as DIR/tick_NNNNNN.json (hls JSON format)");
        sub.add_flag("--no-plots", args->no_plots, "Do not call tools/plot_run.py");
+       sub.add_flag("--summary-only", args->summary_only,
+                    "Write summary.json only (no log.csv, no plots, no progress bar)");
+       sub.add_option("--duration", args->duration, "Override the scenario's duration (s)");
+       sub.add_option("--push", args->pushes,
+                      "Add a push T:X,Y,Z[:SITE] (s, N*s world frame, default site torso); "
+                      "repeatable");
        // render: video and frames of the run (docs/render.md)
        sub.add_option("--video", args->video, "Also write a video of the run (.mp4, h264, 25 fps)");
        sub.add_option("--frames", args->frames,

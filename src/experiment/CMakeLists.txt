@@ -1,10 +1,11 @@
 # The closed loop: scenario + simulator + controller, per-tick samples, summary.json, log, plots.
-add_library(poise_experiment metrics.cpp plots.cpp)
+add_library(poise_experiment metrics.cpp plots.cpp pushmap.cpp)
 target_include_directories(poise_experiment PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_link_libraries(poise_experiment PUBLIC poise_scenario nlohmann_json::nlohmann_json
                                        PRIVATE poise_warnings)
 target_compile_definitions(poise_experiment
-                           PRIVATE POISE_PLOT_SCRIPT="${CMAKE_SOURCE_DIR}/tools/plot_run.py")
+                           PRIVATE POISE_PLOT_SCRIPT="${CMAKE_SOURCE_DIR}/tools/plot_run.py"
+                                   POISE_PUSHMAP_PLOT_SCRIPT="${CMAKE_SOURCE_DIR}/tools/plot_pushmap.py")
 # The closed-loop runner needs the simulator and the controller; until they link, the
 # metrics build alone (the runner and the closed-loop tests are skipped).
 if(TARGET poise_sim AND TARGET poise_wbc AND TARGET poise_hls_io)

@@ -114,6 +114,36 @@ std::vector<TargetResult> target_results(const std::vector<TickSample>& ticks,
   return results;
 }
 
+void hand_recovery(const std::vector<TickSample>& ticks, const scenario::HandTarget& target,
+                   std::vector<PushRecord>& pushes) {
+  for (PushRecord& push : pushes) {
+    push.hand_error_at_push.reset();
+    push.hand_back_time.reset();
+    if (push.applied_t < 0.0)
+      continue;
+    std::size_t i = 0;
+    while (i < ticks.size() && ticks[i].t < push.applied_t - 1e-9)
+      ++i;
+    if (i == ticks.size() || ticks[i].waypoint < 0)
+      continue;
+    const int waypoint = ticks[i].waypoint;
+    const Eigen::Vector3d& goal =
+        target.waypoints[static_cast<std::size_t>(waypoint)].position_world;
+    push.hand_error_at_push = (ticks[i].hand_world - goal).norm();
+    bool left = false;  // the hand has been further than kReachTolerance since the push
+    for (std::size_t j = i; j < ticks.size() && ticks[j].waypoint == waypoint; ++j) {
+      if ((ticks[j].hand_world - goal).norm() > kReachTolerance) {
+        left = true;
+      } else if (left) {
+        push.hand_back_time = ticks[j].t;
+        break;
+      }
+    }
+    if (!left)
+      push.hand_back_time = ticks[i].t;  // it never left
+  }
+}
+
 namespace {
 
 bool inside_soles_hull(const Eigen::Vector2d& point_world, const TickSample& tick,
@@ -189,6 +219,8 @@ Summary summarize(const std::vector<TickSample>& ticks, const scenario::Scenario
     s.fall_time = end.fall_time;
   s.fall_reason = end.fall_reason;
   s.pushes = pushes;
+  if (scenario.hand_target)
+    hand_recovery(ticks, *scenario.hand_target, s.pushes);
 
   s.footsteps = detect_footsteps(ticks);
   s.steps = static_cast<int>(s.footsteps.size());
@@ -303,7 +335,9 @@ nlohmann::json to_json(const Summary& s) {
     pushes.push_back({{"t", p.t},
                       {"applied_t", p.applied_t >= 0.0 ? json(p.applied_t) : json(nullptr)},
                       {"impulse", vec(p.impulse_world)},
-                      {"site", p.site}});
+                      {"site", p.site},
+                      {"hand_error_at_push", optional_json(p.hand_error_at_push)},
+                      {"hand_back_time", optional_json(p.hand_back_time)}});
   }
   out["pushes"] = pushes;
   return out;

@@ -28,14 +28,15 @@ std::filesystem::path plot_script() {
   return POISE_PLOT_SCRIPT;
 }
 
-PlotOutcome make_plots(const std::filesystem::path& run_dir) {
-  const std::filesystem::path script = plot_script();
+namespace {
+
+// Exit status 127: the shell found no python3; 3: the script found no matplotlib.
+PlotOutcome run_plot_script(const std::filesystem::path& script, const std::filesystem::path& dir) {
   if (!std::filesystem::exists(script)) {
     return {false, "plot script '" + script.string() + "' not found"};
   }
-  // Exit status 127: the shell found no python3; 3: plot_run.py found no matplotlib.
   const std::string command = python_interpreter() + " " + shell_quote(script.string()) + " " +
-                              shell_quote(run_dir.string()) + " >/dev/null";
+                              shell_quote(dir.string()) + " >/dev/null";
   const int status = std::system(command.c_str());
   if (status == -1 || !WIFEXITED(status))
     return {false, "could not run python3"};
@@ -47,9 +48,23 @@ PlotOutcome make_plots(const std::filesystem::path& run_dir) {
     case 3:
       return {false, "matplotlib missing (install python3-matplotlib)"};
     default:
-      return {false,
-              "tools/plot_run.py failed with exit status " + std::to_string(WEXITSTATUS(status))};
+      return {false, script.filename().string() + " failed with exit status " +
+                         std::to_string(WEXITSTATUS(status))};
   }
+}
+
+}  // namespace
+
+PlotOutcome make_plots(const std::filesystem::path& run_dir) {
+  return run_plot_script(plot_script(), run_dir);
+}
+
+std::filesystem::path pushmap_plot_script() {
+  return POISE_PUSHMAP_PLOT_SCRIPT;
+}
+
+PlotOutcome make_pushmap_plots(const std::filesystem::path& map_dir) {
+  return run_plot_script(pushmap_plot_script(), map_dir);
 }
 
 }  // namespace poise::experiment

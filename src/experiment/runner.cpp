@@ -191,8 +191,10 @@ RunResult run(const scenario::Scenario& scenario, const RunOptions& options) {
   std::unique_ptr<sim::TickLog> log;
   if (!options.out_dir.empty()) {
     prepare_dir(options.out_dir, "output");
-    result.log_path = options.out_dir / "log.csv";
-    log = std::make_unique<sim::TickLog>(result.log_path.string(), model, extra_columns());
+    if (options.write_log) {
+      result.log_path = options.out_dir / "log.csv";
+      log = std::make_unique<sim::TickLog>(result.log_path.string(), model, extra_columns());
+    }
   }
   if (!options.record_problems_dir.empty())
     prepare_dir(options.record_problems_dir, "problem");
@@ -205,7 +207,8 @@ RunResult run(const scenario::Scenario& scenario, const RunOptions& options) {
 
   std::vector<PushRecord> pushes;
   for (const auto& push : scenario.pushes) {
-    pushes.push_back({push.t, -1.0, push.impulse_world, scenario::to_string(push.site)});
+    pushes.push_back({push.t, -1.0, push.impulse_world, scenario::to_string(push.site),
+                      std::nullopt, std::nullopt});
   }
   std::size_t next_push = 0;
   wbc::ContactState held;  // soles the controller held at the previous tick (both at the start)

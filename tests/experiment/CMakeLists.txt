@@ -3,7 +3,7 @@
 set(_poise_experiment_no_false_warnings -Wno-error=maybe-uninitialized -Wno-maybe-uninitialized)
 
 # Summary metrics on synthetic logs (fast, label experiment).
-add_executable(poise_experiment_tests metrics_test.cpp)
+add_executable(poise_experiment_tests metrics_test.cpp pushmap_test.cpp)
 target_link_libraries(poise_experiment_tests PRIVATE poise_experiment poise_warnings GTest::gtest_main)
 target_compile_options(poise_experiment_tests PRIVATE ${_poise_experiment_no_false_warnings})
 gtest_discover_tests(poise_experiment_tests PROPERTIES LABELS experiment)
@@ -24,6 +24,16 @@ if(TARGET poise_sim AND TARGET poise_wbc AND TARGET poise_hls_io)
                         PRIVATE poise_experiment poise_warnings GTest::gtest_main)
   target_compile_options(poise_experiment_runner_tests PRIVATE ${_poise_experiment_no_false_warnings})
   gtest_discover_tests(poise_experiment_runner_tests PROPERTIES LABELS experiment)
+
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  # `poise pushmap` end to end on a tiny grid (2 short ideal runs): map.json, table, heat maps,
+  # --emit-jobs then --collect.
+  if(TARGET poise)
+    add_test(NAME poise_pushmap_cli
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_pushmap_cli.py
+                     $<TARGET_FILE:poise> ${CMAKE_SOURCE_DIR}/scenarios)
+    set_tests_properties(poise_pushmap_cli PROPERTIES LABELS experiment TIMEOUT 300)
+  endif()
 
   foreach(mode IN ITEMS Physics Ideal)
     string(TOLOWER ${mode} mode_lower)

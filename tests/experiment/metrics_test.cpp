@@ -171,6 +171,43 @@ TEST(Support, ConvexHullOfTheHeldSoles) {
   EXPECT_FALSE(inside_feet({0.0, 0.17}, tick, half));
 }
 
+TEST(HandRecovery, TimeBackWithinToleranceAfterEachPush) {
+  // The hand holds the first target (x = 1) from 2 s on; pushes at 2.5 s and 2.6 s throw it
+  // 0.1 m off, it comes back linearly over 1 s. A third push at 3.5 s, after the target moved.
+  const auto scenario = two_waypoint_scenario();
+  auto ticks = hand_ramp_log(0.5, 6.0);
+  for (auto& tick : ticks) {
+    if (tick.t >= 2.5 - 1e-9 && tick.t < 3.5)
+      tick.hand_world.y() = 0.1 * std::max(0.0, 1.0 - (tick.t - 2.5));
+  }
+  std::vector<PushRecord> pushes = {
+      {2.5, 2.5, Eigen::Vector3d(0, 15, 0), "torso", std::nullopt, std::nullopt},
+      {3.5, 3.5, Eigen::Vector3d(0, 15, 0), "torso", std::nullopt, std::nullopt},
+      {9.0, -1.0, Eigen::Vector3d(0, 15, 0), "torso", std::nullopt, std::nullopt}};
+  hand_recovery(ticks, *scenario.hand_target, pushes);
+  // Error 0.1 (1 - (t - 2.5)) <= 0.03 from t = 3.2 s: but the target moves at 3 s first.
+  EXPECT_NEAR(*pushes[0].hand_error_at_push, 0.1, 1e-9);
+  EXPECT_FALSE(pushes[0].hand_back_time.has_value());
+  // Target 2 (x = 1.2) is 0.2 m away and never reached.
+  EXPECT_NEAR(*pushes[1].hand_error_at_push, 0.2, 1e-9);
+  EXPECT_FALSE(pushes[1].hand_back_time.has_value());
+  EXPECT_FALSE(pushes[2].hand_error_at_push.has_value());  // never applied
+
+  // Without the target change the hand is back at 3.2 s; a push that does not move it: at once.
+  scenario::HandTarget still;
+  still.waypoints = {{0.0, Eigen::Vector3d(1.0, 0.0, 0.8)}};
+  for (auto& tick : ticks)
+    tick.waypoint = 0;
+  pushes = {{2.5, 2.5, Eigen::Vector3d(0, 15, 0), "torso", std::nullopt, std::nullopt},
+            {4.0, 4.0, Eigen::Vector3d(0, 15, 0), "torso", std::nullopt, std::nullopt}};
+  hand_recovery(ticks, still, pushes);
+  ASSERT_TRUE(pushes[0].hand_back_time.has_value());
+  EXPECT_NEAR(*pushes[0].hand_back_time, 3.2, kDt + 1e-9);
+  EXPECT_GE(*pushes[0].hand_back_time, 3.2 - 1e-9);
+  ASSERT_TRUE(pushes[1].hand_back_time.has_value());
+  EXPECT_DOUBLE_EQ(*pushes[1].hand_back_time, 4.0);
+}
+
 TEST(Summary, CombinesTimingProblemSizeAndCom) {
   auto ticks = walking_log(3);
   const int n = static_cast<int>(ticks.size());
@@ -186,7 +223,8 @@ TEST(Summary, CombinesTimingProblemSizeAndCom) {
   scenario::Scenario s;
   s.name = "walk";
   const RunEnd end{true, 2.0, "pelvis below 0.4 m"};
-  const std::vector<PushRecord> pushes = {{2.5, 2.5, Eigen::Vector3d(0, 15, 0), "torso"}};
+  const std::vector<PushRecord> pushes = {
+      {2.5, 2.5, Eigen::Vector3d(0, 15, 0), "torso", std::nullopt, std::nullopt}};
   const Summary summary =
       summarize(ticks, s, scenario::SimulationMode::kPhysics, end, pushes, {0.1086, 0.069});
   EXPECT_EQ(summary.ticks, n);

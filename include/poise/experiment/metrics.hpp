@@ -85,7 +85,18 @@ struct PushRecord {
   double applied_t = 0.0;  // s, tick at which it was applied (first tick >= t); <0 if never
   Eigen::Vector3d impulse_world = Eigen::Vector3d::Zero();
   std::string site;
+  // Filled by summarize() from the ticks (empty without a hand target or if never applied):
+  // the hand's distance to its active target at the push tick, and the first tick after the
+  // push at which the hand is back within kReachTolerance of that same waypoint after having
+  // left it (the push tick itself when it never left; empty if it never came back or the
+  // waypoint changed first).
+  std::optional<double> hand_error_at_push;
+  std::optional<double> hand_back_time;
 };
+
+// Fills each push's hand_error_at_push and hand_back_time (see PushRecord) from the ticks.
+void hand_recovery(const std::vector<TickSample>& ticks, const scenario::HandTarget& target,
+                   std::vector<PushRecord>& pushes);
 
 // How the run ended, as the simulator saw it.
 struct RunEnd {

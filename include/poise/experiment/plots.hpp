@@ -1,4 +1,5 @@
-// The run folder's figures, drawn by tools/plot_run.py (matplotlib) in a child process.
+// The figures of a run folder (tools/plot_run.py) and of a push map (tools/plot_pushmap.py),
+// drawn by matplotlib in a child process.
 #pragma once
 
 #include <filesystem>
@@ -18,5 +19,13 @@ struct PlotOutcome {
 // if the python3 on PATH lacks matplotlib). Never throws: a missing python3 or matplotlib is
 // reported in the outcome so that a run still succeeds without plots.
 PlotOutcome make_plots(const std::filesystem::path& run_dir);
+
+// tools/plot_pushmap.py of this source tree.
+std::filesystem::path pushmap_plot_script();
+
+// Runs `python3 tools/plot_pushmap.py map_dir`: one heat map per magnitude
+// (map_dir/pushmap_<magnitude>.png) and all of them in one figure (map_dir/pushmap.png), from
+// map_dir/map.json. Never throws, like make_plots.
+PlotOutcome make_pushmap_plots(const std::filesystem::path& map_dir);
 
 }  // namespace poise::experiment

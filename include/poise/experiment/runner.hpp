@@ -24,6 +24,8 @@ struct RunOptions {
   std::filesystem::path record_problems_dir;
   // A progress bar on stderr, drawn only if stderr is a terminal.
   bool progress = false;
+  // With out_dir set: also write log.csv (false: summary.json only, e.g. for push maps).
+  bool write_log = true;
 };
 
 struct RunResult {
