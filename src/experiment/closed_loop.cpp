@@ -160,8 +160,9 @@ ClosedLoop::ClosedLoop(const scenario::Scenario& scenario, const robot::Model& m
   disturbance_config_ = disturbance_config(scenario_.imperfections);
   if (scenario_.hand_target)
     target_.site = to_robot_site(scenario_.hand_target->site);
-  if (!options_.out_dir.empty()) {
+  if (!options_.out_dir.empty())
     prepare_dir(options_.out_dir, "output");
+  if (!options_.out_dir.empty() && options_.write_log) {
     log_path_ = options_.out_dir / "log.csv";
     recorder_->log = std::make_unique<sim::TickLog>(log_path_.string(), model_, extra_columns());
     recorder_->extra.resize(static_cast<Eigen::Index>(extra_columns().size()));
@@ -190,7 +191,8 @@ void ClosedLoop::build() {
   held_ = wbc::ContactState{};
   pushes_.clear();
   for (const auto& push : scenario_.pushes)
-    pushes_.push_back({push.t, -1.0, push.impulse_world, scenario::to_string(push.site)});
+    pushes_.push_back({push.t, -1.0, push.impulse_world, scenario::to_string(push.site),
+                       std::nullopt, std::nullopt});
   samples_.clear();
   if (options_.keep_samples)
     samples_.reserve(static_cast<std::size_t>(num_ticks_) + 1);
