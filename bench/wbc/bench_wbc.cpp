@@ -17,12 +17,14 @@ using namespace poise;
 
 void run_ticks(benchmark::State& state, bool with_target) {
   const robot::Model model = robot::Model::load(POISE_HRP2LIKE_MODEL);
-  wbc::Controller controller(model, wbc::ControllerConfig{});
+  // The paper's hierarchy; the hand task with the paper's target, or without a target (its rows
+  // inert) for stepping in place.
+  wbc::ControllerConfig config;
+  if (with_target)
+    config.hierarchy.at("hand").params["target"] = {1.0, -0.3, 0.8};
+  wbc::Controller controller(model, config);
   const double dt = 0.005;
   wbc::testing::IdealLoop loop(model, dt);
-  wbc::HandTarget target;
-  target.p_world = Eigen::Vector3d(1.0, -0.3, 0.8);
-  const wbc::HandTarget* t = with_target ? &target : nullptr;
   controller.reset(0.0, loop.q(), loop.v());
   int tick = 0;
   std::vector<double> tick_ms;
@@ -31,7 +33,7 @@ void run_ticks(benchmark::State& state, bool with_target) {
   long iterations = 0;
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
-    const wbc::TickReport& r = controller.tick(tick * dt, loop.q(), loop.v(), t);
+    const wbc::TickReport& r = controller.tick(tick * dt, loop.q(), loop.v());
     benchmark::DoNotOptimize(controller.tau().data());
     const double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

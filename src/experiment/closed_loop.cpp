@@ -81,15 +81,15 @@ struct ClosedLoop::Recorder {
   Eigen::VectorXd extra;
   std::filesystem::path problems_dir;
 
-  void log_row(const sim::Simulator& sim, const wbc::Controller& controller, int waypoint,
-               const wbc::HandTarget& target, const TickSample& sample) {
+  void log_row(const sim::Simulator& sim, const wbc::Controller& controller,
+               const std::optional<Eigen::Vector3d>& target, const TickSample& sample) {
     const wbc::TickReport& report = controller.report();
     const walk::Footstep& support = controller.footholds().of(report.phase.support);
     const auto& planned = report.planned_footsteps;
     int i = 0;
     for (int axis = 0; axis < 3; ++axis)
-      extra[i++] = waypoint >= 0 ? target.p_world[axis] : kNaN;
-    extra[i++] = waypoint;
+      extra[i++] = target ? (*target)[axis] : kNaN;
+    extra[i++] = sample.waypoint;
     for (int axis = 0; axis < 3; ++axis)
       extra[i++] = sample.com_velocity_world[axis];
     extra[i++] = sample.left_held ? 1.0 : 0.0;
@@ -105,7 +105,7 @@ struct ClosedLoop::Recorder {
       extra[i++] = j < planned.size() ? planned[j].p_world.x() : kNaN;
       extra[i++] = j < planned.size() ? planned[j].p_world.y() : kNaN;
     }
-    extra[i++] = waypoint >= 0 ? report.hand_error_world.norm() : kNaN;
+    extra[i++] = target ? (*target - sample.hand_world).norm() : kNaN;
     extra[i++] = report.solve_ms;
     extra[i++] = report.iterations;
     extra[i++] = report.iteration_limit ? 1.0 : 0.0;
@@ -144,7 +144,7 @@ ClosedLoop::ClosedLoop(const scenario::Scenario& scenario, const robot::Model& m
       recorder_(std::make_unique<Recorder>()) {
   num_ticks_ = static_cast<int>(std::lround(scenario_.duration / sim_config_.control_period));
   if (scenario_.hand_target)
-    target_.site = to_robot_site(scenario_.hand_target->site);
+    hand_site_ = to_robot_site(scenario_.hand_target->site);
   if (!options_.out_dir.empty()) {
     prepare_dir(options_.out_dir, "output");
     log_path_ = options_.out_dir / "log.csv";
@@ -200,7 +200,7 @@ void ClosedLoop::push(const Eigen::Vector3d& impulse_world, robot::Site site) {
 }
 
 void ClosedLoop::set_hand_target(const Eigen::Vector3d& target_world) {
-  if (scenario_.hand_target)
+  if (scenario_.hand_target && controller_->set_target("hand", target_world))
     target_override_ = target_world;
 }
 
@@ -223,20 +223,17 @@ void ClosedLoop::step() {
   const Eigen::VectorXd& q = sim_->q();
   const Eigen::VectorXd& v = sim_->v();
 
-  const int waypoint =
-      scenario_.hand_target ? scenario_.hand_target->active_index(t + kTimeSlack) : -1;
-  const std::optional<Eigen::Vector3d> target = hand_target();
-  if (target)
-    target_.p_world = *target;
-
-  // Control: the whole tick, the controller's robot-model update and its hierarchy solve.
+  // Control: the whole tick, the controller's robot-model update and its hierarchy solve. The
+  // hand target is the controller's own `hand` task reference (controller_config()).
   const auto start = std::chrono::steady_clock::now();
-  const wbc::TickReport& report = controller_->tick(t, q, v, target ? &target_ : nullptr);
+  const wbc::TickReport& report = controller_->tick(t, q, v);
   const auto stop = std::chrono::steady_clock::now();
   held_ = controller_->contacts();
 
-  record(t, target_override_ ? -1 : waypoint, report,
-         std::chrono::duration<double, std::milli>(stop - start).count());
+  const int waypoint = scenario_.hand_target && !target_override_
+                           ? scenario_.hand_target->active_index(t + kTimeSlack)
+                           : -1;
+  record(t, waypoint, report, std::chrono::duration<double, std::milli>(stop - start).count());
   actuate();
   ++ticks_done_;
 }
@@ -249,7 +246,7 @@ void ClosedLoop::record(double t, int waypoint, const wbc::TickReport& report, d
   sample.t = t;
   sample.com_world = data.com();
   sample.com_velocity_world = data.com_velocity();
-  sample.hand_world = data.frame(target_.site).p_world;
+  sample.hand_world = data.frame(hand_site_).p_world;
   sample.waypoint = waypoint;
   sample.left_held = held_.left;
   sample.right_held = held_.right;
@@ -268,7 +265,7 @@ void ClosedLoop::record(double t, int waypoint, const wbc::TickReport& report, d
   if (options_.keep_samples)
     samples_.push_back(sample);
   if (recorder_->log)
-    recorder_->log_row(*sim_, *controller_, waypoint, target_, sample);
+    recorder_->log_row(*sim_, *controller_, hand_target(), sample);
   if (!recorder_->problems_dir.empty())
     recorder_->problem_file(*controller_, scenario_.name, ticks_done_, t);
 }

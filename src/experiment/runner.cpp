@@ -58,8 +58,35 @@ void assign_if(const std::optional<T>& value, U& field) {
 
 }  // namespace
 
+namespace {
+
+// The task a controller key sets something of; the hierarchy must hold it.
+wbc::TaskSpec& task_of_key(wbc::ControllerConfig& c, const char* key, const char* task) {
+  wbc::TaskSpec* spec = c.hierarchy.find(task);
+  if (spec == nullptr) {
+    throw std::invalid_argument(std::string("controller.") + key + ": the hierarchy has no task '" +
+                                task + "' to set");
+  }
+  return *spec;
+}
+
+void set_param(wbc::ControllerConfig& c, const std::optional<double>& value, const char* key,
+               const char* task, const char* param) {
+  if (value)
+    task_of_key(c, key, task).params[param] = *value;
+}
+
+void set_weight(wbc::ControllerConfig& c, const std::optional<double>& value, const char* key,
+                const char* task) {
+  if (value)
+    task_of_key(c, key, task).weight = *value;
+}
+
+}  // namespace
+
 void apply_overrides(const scenario::ControllerOverrides& o, wbc::ControllerConfig& c) {
-  assign_if(o.capturability, c.capturability);
+  if (o.capturability)
+    task_of_key(c, "capturability", "capturability").enabled = *o.capturability;
   assign_if(o.preview_intervals, c.preview.intervals);
   assign_if(o.preview_interval, c.preview.interval);
   assign_if(o.tds_duration, c.gait.transitional_double_support);
@@ -80,22 +107,40 @@ void apply_overrides(const scenario::ControllerOverrides& o, wbc::ControllerConf
     c.preview.com_height = *o.com_height;
     c.com_height_from_state = false;
   }
-  assign_if(o.hand_kp, c.gains.hand_kp);
-  assign_if(o.posture_kp, c.gains.posture_kp);
-  assign_if(o.torso_kp, c.gains.torso_kp);
-  assign_if(o.swing_kp, c.gains.swing_kp);
-  assign_if(o.com_height_kp, c.gains.com_height_kp);
-  assign_if(o.hand_weight, c.levels.hand.weight);
-  assign_if(o.posture_weight, c.levels.posture.weight);
-  assign_if(o.swing_jerk_weight, c.levels.swing_jerk.weight);
-  assign_if(o.cop_centering_weight, c.levels.cop_centering.weight);
-  assign_if(o.cop_velocity_weight, c.levels.cop_velocity.weight);
+  set_param(c, o.hand_kp, "hand_kp", "hand", "kp");
+  set_param(c, o.posture_kp, "posture_kp", "posture", "kp");
+  set_param(c, o.torso_kp, "torso_kp", "torso_orientation", "kp");
+  set_param(c, o.swing_kp, "swing_kp", "swing_orientation", "kp");
+  set_param(c, o.com_height_kp, "com_height_kp", "com_height", "kp");
+  set_weight(c, o.hand_weight, "hand_weight", "hand");
+  set_weight(c, o.posture_weight, "posture_weight", "posture");
+  set_weight(c, o.swing_jerk_weight, "swing_jerk_weight", "swing_jerk");
+  set_weight(c, o.cop_centering_weight, "cop_centering_weight", "cop_centering");
+  set_weight(c, o.cop_velocity_weight, "cop_velocity_weight", "cop_velocity");
   assign_if(o.max_iterations, c.solver.max_iterations);
+}
+
+wbc::TaskParams hand_target_reference(const scenario::HandTarget& target) {
+  wbc::TaskParams waypoints = wbc::TaskParams::array();
+  for (const scenario::Waypoint& w : target.waypoints) {
+    waypoints.push_back(
+        {{"t", w.t},
+         {"position", {w.position_world.x(), w.position_world.y(), w.position_world.z()}}});
+  }
+  return {{"waypoints", waypoints}, {"interpolation", "step"}};
 }
 
 wbc::ControllerConfig controller_config(const scenario::Scenario& scenario) {
   wbc::ControllerConfig config;
-  config.hand_objective = scenario.hand_target.has_value();
+  // The scenario's hand target is the `hand` task's reference; without one there is no hand
+  // objective at all.
+  wbc::TaskSpec& hand = config.hierarchy.at("hand");
+  if (scenario.hand_target) {
+    hand.params["site"] = scenario::to_string(scenario.hand_target->site);
+    hand.params["target"] = hand_target_reference(*scenario.hand_target);
+  } else {
+    hand.enabled = false;
+  }
   apply_overrides(scenario.controller, config);
   try {
     config.validate();

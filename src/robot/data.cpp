@@ -15,8 +15,11 @@ Data::Data(const Model& model) : model_(model) {
   v_ = Eigen::VectorXd::Zero(nv);
   M_ = Eigen::MatrixXd::Zero(nv, nv);
   h_ = Eigen::VectorXd::Zero(nv);
-  for (Frame& f : frames_)
-    f.J = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, nv);
+  for (Site site : kAllSites) {
+    frames_.emplace_back();
+    frames_.back().J = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, nv);
+    frame_site_ids_.push_back(model_.site_id(site));
+  }
   J_com_ = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, nv);
   jacp_ = Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor>::Zero(3, nv);
   jacr_ = Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor>::Zero(3, nv);
@@ -36,6 +39,7 @@ Data::Data(Data&& other) noexcept
       M_(std::move(other.M_)),
       h_(std::move(other.h_)),
       frames_(std::move(other.frames_)),
+      frame_site_ids_(std::move(other.frame_site_ids_)),
       com_(other.com_),
       com_velocity_(other.com_velocity_),
       J_com_(std::move(other.J_com_)),
@@ -43,6 +47,23 @@ Data::Data(Data&& other) noexcept
       jacp_(std::move(other.jacp_)),
       jacr_(std::move(other.jacr_)) {
   other.d_ = nullptr;
+}
+
+int Data::track_site(int site_id) {
+  if (site_id < 0 || site_id >= model_.mj()->nsite) {
+    throw std::invalid_argument("robot::Data::track_site: no site with id " +
+                                std::to_string(site_id) + " (the model has " +
+                                std::to_string(model_.mj()->nsite) + ")");
+  }
+  for (std::size_t k = 0; k < frame_site_ids_.size(); ++k) {
+    if (frame_site_ids_[k] == site_id)
+      return static_cast<int>(k);
+  }
+  frames_.emplace_back();
+  frames_.back().J = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, model_.nv());
+  frame_site_ids_.push_back(site_id);
+  update(q_, v_);  // the new frame is valid at once
+  return static_cast<int>(frames_.size()) - 1;
 }
 
 void Data::update(const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
@@ -79,9 +100,9 @@ void Data::update(const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
   mj_rnePostConstraint(m, d_);
   const Eigen::Vector3d g = model_.gravity();
 
-  for (Site site : kAllSites) {
-    Frame& f = frames_[static_cast<int>(site)];
-    const int id = model_.site_id(site);
+  for (std::size_t k = 0; k < frames_.size(); ++k) {
+    Frame& f = frames_[k];
+    const int id = frame_site_ids_[k];
     f.p_world = Eigen::Map<const Eigen::Vector3d>(d_->site_xpos + 3 * id);
     f.R_world =
         Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d_->site_xmat + 9 * id);

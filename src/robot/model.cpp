@@ -101,7 +101,7 @@ Model Model::load(const std::string& path, const SiteMap& sites) {
                      "': expected hinge or slide (only the root may be free)");
     }
   }
-  const int n = m->nv - 6;
+  const int n = m->nv - kBaseDofs;
   if (m->nu != n) {
     fail(path, "expected one actuator per joint: nu = " + std::to_string(m->nu) +
                    ", nv - 6 = " + std::to_string(n));
@@ -116,9 +116,10 @@ Model Model::load(const std::string& path, const SiteMap& sites) {
     std::string act = act_name ? act_name : "";
     if (act.empty())
       act.append("index ").append(std::to_string(i));
-    if (m->actuator_trntype[i] != mjTRN_JOINT || joint < 0 || m->jnt_dofadr[joint] != 6 + i) {
+    if (m->actuator_trntype[i] != mjTRN_JOINT || joint < 0 ||
+        m->jnt_dofadr[joint] != kBaseDofs + i) {
       fail(path, "actuator '" + act + "' (index " + std::to_string(i) +
-                     "): must drive the joint of dof " + std::to_string(6 + i) +
+                     "): must drive the joint of dof " + std::to_string(kBaseDofs + i) +
                      " (actuator order = dof order)");
     }
     if (m->actuator_gear[6 * i] != 1.0 || m->actuator_gainprm[mjNGAIN * i] != 1.0 ||

@@ -46,7 +46,7 @@ const std::vector<ControllerKeySpec>& controller_key_specs() {
   using C = ControllerOverrides;
   static const std::vector<ControllerKeySpec> specs = {
       {"capturability", &C::capturability, Range::kAny,
-       "terminal capturability constraint (level 3) on/off"},
+       "terminal capturability constraint (eq. 14, level 2) on/off"},
       {"preview_intervals", &C::preview_intervals, Range::kPositive,
        "number N of preview intervals"},
       {"preview_interval", &C::preview_interval, Range::kPositive,

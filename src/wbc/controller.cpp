@@ -8,9 +8,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "poise/wbc/units.hpp"
-
 #include "poise/wbc/feet.hpp"
+#include "poise/wbc/registry.hpp"
 
 namespace poise::wbc {
 
@@ -20,40 +19,6 @@ constexpr double kInf = hls::kInfinity;
 
 double yaw_of(const Eigen::Matrix3d& R) {
   return std::atan2(R(1, 0), R(0, 0));
-}
-
-Eigen::Matrix3d yaw_rotation(double yaw) {
-  return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-}
-
-// True if `ancestor` is `body` or one of its parents.
-bool is_ancestor_or_self(const mjModel* m, int ancestor, int body) {
-  for (int b = body; b > 0; b = m->body_parentid[b]) {
-    if (b == ancestor)
-      return true;
-  }
-  return ancestor == 0;
-}
-
-void check_placement(const Placement& p, const char* name) {
-  if (p.level < 0) {
-    throw std::invalid_argument(std::string("ControllerConfig.levels.") + name +
-                                ".level: expected >= 0, got " + std::to_string(p.level));
-  }
-  if (!(p.weight >= 0.0) || !std::isfinite(p.weight)) {
-    throw std::invalid_argument(std::string("ControllerConfig.levels.") + name +
-                                ".weight: expected a finite value >= 0, got " +
-                                std::to_string(p.weight));
-  }
-}
-
-void check_gain(double value, const char* name, bool allow_negative = false) {
-  if (!std::isfinite(value) || (!allow_negative && value < 0.0)) {
-    throw std::invalid_argument(std::string("ControllerConfig.") + name +
-                                ": expected a finite value" +
-                                (allow_negative ? " (< 0: critically damped)" : " >= 0") +
-                                ", got " + std::to_string(value));
-  }
 }
 
 bool all_finite(const Eigen::VectorXd& v) {
@@ -69,79 +34,74 @@ constexpr std::string_view kStatusNonFiniteSolution =
     "fallback: non-finite solution, previous torques kept";
 constexpr std::string_view kStatusBadInput = "fallback: bad input, previous torques kept";
 
+void check_placement(const std::string& task, double level, double weight) {
+  if (!(level >= 0.0) || !std::isfinite(level)) {
+    throw TaskError(task, "level", "expected a finite number >= 0, got " + std::to_string(level));
+  }
+  if (!(weight >= 0.0) || !std::isfinite(weight)) {
+    throw TaskError(task, "weight", "expected a finite number >= 0, got " + std::to_string(weight));
+  }
+}
+
+// Runs f, naming `task` in any TaskError it throws.
+template <class F>
+auto for_task(const std::string& task, F&& f) {
+  try {
+    return f();
+  } catch (const TaskError& e) {
+    throw e.with_task(task);
+  }
+}
+
 }  // namespace
 
 // ---- configuration ------------------------------------------------------------------------
 
 ControllerConfig::ControllerConfig() {
-  // Weighted level: the CoP centring dominates the preview's shape, the hand drives the walk,
-  // the posture and the jerk only regularise (docs/wbc.md explains the choice).
-  levels.hand.weight = 1.0;
-  levels.posture.weight = 0.05;
-  levels.swing_jerk.weight = 1e-5;
-  levels.cop_centering.weight = 100.0;
-  levels.cop_velocity.weight = 0.01;
-  levels.contact_forces.weight = 1e-7;
   solver.max_iterations = 200;
 }
 
 void ControllerConfig::validate() const {
-  const LevelMap& m = levels;
-  check_placement(m.joint_limits, "joint_limits");
-  check_placement(m.contact_bounds, "contact_bounds");
-  check_placement(m.cop_bounds, "cop_bounds");
-  check_placement(m.step_bounds, "step_bounds");
-  check_placement(m.dynamics, "dynamics");
-  check_placement(m.torque_limits, "torque_limits");
-  check_placement(m.contacts_held, "contacts_held");
-  check_placement(m.cop_in_sole, "cop_in_sole");
-  check_placement(m.torsional_friction, "torsional_friction");
-  check_placement(m.com_height, "com_height");
-  check_placement(m.com_coupling, "com_coupling");
-  check_placement(m.swing_coupling, "swing_coupling");
-  check_placement(m.current_cop, "current_cop");
-  check_placement(m.capturability, "capturability");
-  check_placement(m.torso_orientation, "torso_orientation");
-  check_placement(m.swing_orientation, "swing_orientation");
-  check_placement(m.hand, "hand");
-  check_placement(m.posture, "posture");
-  check_placement(m.swing_jerk, "swing_jerk");
-  check_placement(m.cop_centering, "cop_centering");
-  check_placement(m.cop_velocity, "cop_velocity");
-  check_placement(m.contact_forces, "contact_forces");
-  if (!m.contact_bounds.enabled) {
-    throw std::invalid_argument(
-        "ControllerConfig.levels.contact_bounds.enabled: expected true (it fixes the contact "
-        "variables of a foot in the air)");
+  const TaskRegistry& registry = TaskRegistry::global();
+  const auto& tasks = hierarchy.tasks();
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    const TaskSpec& spec = tasks[i];
+    if (spec.name.empty())
+      throw TaskError("", "name", "task " + std::to_string(i) + " of the hierarchy has no name");
+    for (std::size_t j = 0; j < i; ++j) {
+      if (tasks[j].name == spec.name)
+        throw TaskError(spec.name, "name", "two tasks of the hierarchy have this name");
+    }
+    const TaskType* type = registry.find(spec.type);
+    if (type == nullptr) {
+      std::string list;
+      for (const auto& n : registry.names())
+        list += (list.empty() ? "" : ", ") + n;
+      throw TaskError(spec.name, "type",
+                      "unknown task type '" + spec.type + "'; registered types: " + list);
+    }
+    check_placement(spec.name, spec.level, spec.weight);
+    for_task(spec.name, [&] { return type->complete(spec.params); });
   }
-  const Gains& g = gains;
-  check_gain(g.hand_kp, "gains.hand_kp");
-  check_gain(g.hand_kd, "gains.hand_kd", true);
-  if (!(g.hand_max_error > 0.0)) {
-    throw std::invalid_argument("ControllerConfig.gains.hand_max_error: expected > 0, got " +
-                                std::to_string(g.hand_max_error));
-  }
-  check_gain(g.posture_kp, "gains.posture_kp");
-  check_gain(g.posture_kd, "gains.posture_kd", true);
-  check_gain(g.joint_damping_kd, "gains.joint_damping_kd");
-  check_gain(g.torso_kp, "gains.torso_kp");
-  check_gain(g.torso_kd, "gains.torso_kd", true);
-  check_gain(g.swing_kp, "gains.swing_kp");
-  check_gain(g.swing_kd, "gains.swing_kd", true);
-  check_gain(g.com_height_kp, "gains.com_height_kp");
-  check_gain(g.com_height_kd, "gains.com_height_kd", true);
-  if (!(limits.joint_limit_horizon > 0.0) || !std::isfinite(limits.joint_limit_horizon)) {
-    throw std::invalid_argument(
-        "ControllerConfig.limits.joint_limit_horizon: expected a finite value > 0, got " +
-        std::to_string(limits.joint_limit_horizon));
+  for (const std::string& name : registry.names()) {
+    const TaskType& type = registry.at(name);
+    if (type.required.empty())
+      continue;
+    bool present = false;
+    for (const TaskSpec& spec : tasks)
+      present = present || (spec.enabled && spec.type == name);
+    if (!present) {
+      const TaskSpec* off = hierarchy.find(name);
+      if (off != nullptr && off->type == name)
+        throw TaskError(name, "enabled", "expected true (" + type.required + ")");
+      throw TaskError(
+          "", "",
+          "the hierarchy needs an enabled task of type " + name + " (" + type.required + ")");
+    }
   }
   if (!(limits.sole_margin >= 0.0)) {
     throw std::invalid_argument("ControllerConfig.limits.sole_margin: expected >= 0, got " +
                                 std::to_string(limits.sole_margin));
-  }
-  if (!(limits.torque_scale > 0.0)) {
-    throw std::invalid_argument("ControllerConfig.limits.torque_scale: expected > 0, got " +
-                                std::to_string(limits.torque_scale));
   }
   if (solver.max_iterations < 1) {
     throw std::invalid_argument("ControllerConfig.solver.max_iterations: expected >= 1, got " +
@@ -155,9 +115,13 @@ void ControllerConfig::validate() const {
 
 // ---- the controller -----------------------------------------------------------------------
 
+struct PlacedTask {
+  TaskInfo info;
+  std::unique_ptr<Task> task;
+};
+
 struct Controller::Impl {
-  std::vector<PlacedUnit> units;
-  std::vector<int> level_of_unit;  // compacted level index, -1 if disabled
+  std::vector<PlacedTask> tasks;  // enabled, in hierarchy order
   TickInputs in;
   hls::Solver solver;
   bool solver_reserved = false;
@@ -167,15 +131,10 @@ struct Controller::Impl {
   bool have_guess = false;
   Eigen::VectorXd w_scratch;
   Eigen::VectorXd cop_scratch;
-  // Posture gains per target arm: [no target, right hand target, left hand target].
-  std::array<Eigen::VectorXd, 3> posture_kp;
-  std::array<Eigen::VectorXd, 3> posture_kd;
   double t0 = 0.0;
   int steps_landed = 0;
   double ground_height = 0.0;
-  int cop_bound_unit = -1, step_bound_unit = -1;
   bool has_tau = false;
-  const HandTarget* reported_target = nullptr;  // this tick's target, even if the objective is off
 };
 
 Controller::Controller(const robot::Model& model, const ControllerConfig& config)
@@ -192,59 +151,22 @@ Controller::Controller(const robot::Model& model, const ControllerConfig& config
       ContactGeometry::make(config_.limits.friction, config_.limits.torsional_friction, cop_half);
   impl_->in.resize(model_.nv());
   impl_->in.layout = &layout_;
-  impl_->in.config = &config_;
   impl_->in.robot = data_.get();
   impl_->in.preview = preview_.get();
   impl_->in.footholds = &footholds_;
 
-  // Reference posture and per-joint PD gains: kp = 0 for the legs and the hand's arm.
-  const int na = model_.num_actuated();
-  const Eigen::VectorXd key = model_.keyframe(config_.posture_keyframe);
-  impl_->in.q_ref = key.segment(7, na);
-  const mjModel* m = model_.mj();
-  const int left_sole_body = m->site_bodyid[model_.site_id(robot::Site::kLeftSole)];
-  const int right_sole_body = m->site_bodyid[model_.site_id(robot::Site::kRightSole)];
-  const int head_body = m->site_bodyid[model_.site_id(robot::Site::kHead)];
-  const int hand_body[2] = {m->site_bodyid[model_.site_id(robot::Site::kRightHand)],
-                            m->site_bodyid[model_.site_id(robot::Site::kLeftHand)]};
-  const Gains& g = config_.gains;
-  const double posture_kd = derivative_gain(g.posture_kp, g.posture_kd);
-  for (int c = 0; c < 3; ++c) {
-    impl_->posture_kp[c] = Eigen::VectorXd::Constant(na, g.posture_kp);
-    impl_->posture_kd[c] = Eigen::VectorXd::Constant(na, posture_kd);
-  }
-  for (int i = 0; i < na; ++i) {
-    const int body = m->jnt_bodyid[m->dof_jntid[6 + i]];
-    const bool leg = is_ancestor_or_self(m, body, left_sole_body) ||
-                     is_ancestor_or_self(m, body, right_sole_body);
-    for (int c = 0; c < 3; ++c) {
-      bool free = leg;
-      if (c > 0) {
-        free = free || (is_ancestor_or_self(m, body, hand_body[c - 1]) &&
-                        !is_ancestor_or_self(m, body, head_body));
-      }
-      if (free) {
-        impl_->posture_kp[c][i] = 0.0;
-        impl_->posture_kd[c][i] = g.joint_damping_kd;
-      }
-    }
-  }
-  impl_->in.posture_kp = impl_->posture_kp[0];
-  impl_->in.posture_kd = impl_->posture_kd[0];
+  build_tasks();
+  layout_problem();
 
-  build_units();
-
-  tau_ = Eigen::VectorXd::Zero(na);
+  tau_ = Eigen::VectorXd::Zero(model_.num_actuated());
   qdd_ = Eigen::VectorXd::Zero(model_.nv());
   impl_->x_guess = Eigen::VectorXd::Zero(layout_.num_variables);
   impl_->w_scratch = Eigen::VectorXd::Zero(layout_.preview.size);
   impl_->cop_scratch = Eigen::VectorXd::Zero(2 * preview_->intervals());
   report_.planned_footsteps.reserve(walk::kMaxSteps);
   report_.previewed_cop.assign(preview_->intervals(), Eigen::Vector2d::Zero());
-  report_.level_violation = Eigen::VectorXd::Zero(problem_.num_levels());
   footstep_record_.reserve(4096);
-  hls::Options options = config_.solver;
-  impl_->solver.set_options(options);
+  impl_->solver.set_options(config_.solver);
 }
 
 Controller::~Controller() = default;
@@ -253,59 +175,155 @@ const hls::Solution& Controller::solution() const {
   return impl_->solver.solution();
 }
 
-void Controller::build_units() {
-  impl_->units = make_units(config_);
-  auto& units = impl_->units;
-  // Compact the configured levels: empty levels are dropped, the order is kept.
-  int max_level = -1;
-  for (const auto& u : units) {
-    if (u.placement.enabled)
-      max_level = std::max(max_level, u.placement.level);
-  }
-  std::vector<int> general(max_level + 1, 0), bounds(max_level + 1, 0);
-  for (auto& u : units) {
-    u.num_rows = u.unit->rows(layout_, *preview_);
-    if (!u.placement.enabled)
+void Controller::build_tasks() {
+  const TaskRegistry& registry = TaskRegistry::global();
+  TaskContext context{&model_, data_.get(), &layout_, preview_.get()};
+  for (const TaskSpec& spec : config_.hierarchy.tasks()) {
+    if (!spec.enabled)
       continue;
-    auto& count = u.unit->is_bounds() ? bounds : general;
-    u.first_row = count[u.placement.level];
-    count[u.placement.level] += u.num_rows;
-  }
-  std::vector<int> compact(max_level + 1, -1);
-  int levels = 0;
-  for (int k = 0; k <= max_level; ++k) {
-    if (general[k] + bounds[k] > 0)
-      compact[k] = levels++;
-  }
-  problem_.num_variables = layout_.num_variables;
-  problem_.levels.assign(levels, hls::Level{});
-  for (int k = 0; k <= max_level; ++k) {
-    if (compact[k] < 0)
-      continue;
-    problem_.levels[compact[k]].resize(general[k], layout_.num_variables, bounds[k]);
-  }
-  if (levels > 0)
-    problem_.levels.back().damping = config_.last_level_damping;
-  impl_->level_of_unit.assign(units.size(), -1);
-  for (std::size_t i = 0; i < units.size(); ++i) {
-    if (units[i].placement.enabled)
-      impl_->level_of_unit[i] = compact[units[i].placement.level];
-    const std::string_view name = units[i].unit->name();
-    if (name == "cop_bounds")
-      impl_->cop_bound_unit = static_cast<int>(i);
-    if (name == "step_bounds")
-      impl_->step_bound_unit = static_cast<int>(i);
+    const TaskType& type = registry.at(spec.type);
+    PlacedTask placed;
+    placed.info.name = spec.name;
+    placed.info.type = spec.type;
+    placed.info.configured_level = spec.level;
+    placed.info.weight = spec.weight;
+    placed.info.params = for_task(spec.name, [&] { return type.complete(spec.params); });
+    placed.task = for_task(spec.name, [&] { return type.make(placed.info.params, context); });
+    placed.info.kind = placed.task->kind();
+    impl_->tasks.push_back(std::move(placed));
   }
 }
 
-std::string_view Controller::row_owner(int level, int row) const {
-  const auto& units = impl_->units;
-  for (std::size_t i = 0; i < units.size(); ++i) {
-    if (impl_->level_of_unit[i] != level || units[i].unit->is_bounds())
+void Controller::layout_problem() {
+  auto& tasks = impl_->tasks;
+  // The distinct configured levels, in increasing order; those without rows are dropped.
+  std::vector<double> keys;
+  for (PlacedTask& t : tasks) {
+    t.info.rows = t.task->rows(layout_, *preview_);
+    if (t.info.rows > 0)
+      keys.push_back(t.info.configured_level);
+  }
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  std::vector<int> general(keys.size(), 0), bounds(keys.size(), 0);
+  for (PlacedTask& t : tasks) {
+    const auto at = std::lower_bound(keys.begin(), keys.end(), t.info.configured_level);
+    if (t.info.rows == 0 || at == keys.end() || *at != t.info.configured_level) {
+      t.info.level = -1;
       continue;
-    if (row >= units[i].first_row && row < units[i].first_row + units[i].num_rows) {
-      return units[i].unit->name();
     }
+    const int k = static_cast<int>(at - keys.begin());
+    auto& count = t.task->is_bounds() ? bounds : general;
+    t.info.level = k;
+    t.info.first_row = count[k];
+    count[k] += t.info.rows;
+  }
+  problem_.num_variables = layout_.num_variables;
+  problem_.levels.assign(keys.size(), hls::Level{});
+  for (std::size_t k = 0; k < keys.size(); ++k)
+    problem_.levels[k].resize(general[k], layout_.num_variables, bounds[k]);
+  if (!problem_.levels.empty())
+    problem_.levels.back().damping = config_.last_level_damping;
+  report_.level_violation = Eigen::VectorXd::Zero(problem_.num_levels());
+  impl_->solver_reserved = false;
+  impl_->have_guess = false;
+}
+
+void Controller::add_task(std::string name, std::unique_ptr<Task> task, double level, double weight,
+                          std::string type) {
+  if (!task)
+    throw std::invalid_argument("wbc::Controller::add_task: '" + name + "': no task given");
+  if (name.empty() || find_task(name) >= 0 || config_.hierarchy.find(name) != nullptr) {
+    throw std::invalid_argument("wbc::Controller::add_task: the name '" + name +
+                                "' is empty or taken");
+  }
+  check_placement(name, level, weight);
+  PlacedTask placed;
+  placed.info.name = std::move(name);
+  placed.info.type = std::move(type);
+  placed.info.configured_level = level;
+  placed.info.weight = weight;
+  placed.info.params = TaskParams::object();
+  placed.info.kind = task->kind();
+  placed.task = std::move(task);
+  impl_->tasks.push_back(std::move(placed));
+  layout_problem();
+}
+
+int Controller::num_tasks() const {
+  return static_cast<int>(impl_->tasks.size());
+}
+
+const TaskInfo& Controller::task_info(int i) const {
+  return impl_->tasks.at(static_cast<std::size_t>(i)).info;
+}
+
+int Controller::find_task(std::string_view name) const {
+  for (std::size_t i = 0; i < impl_->tasks.size(); ++i) {
+    if (impl_->tasks[i].info.name == name)
+      return static_cast<int>(i);
+  }
+  return -1;
+}
+
+Task& Controller::task(int i) {
+  return *impl_->tasks.at(static_cast<std::size_t>(i)).task;
+}
+
+const Task& Controller::task(int i) const {
+  return *impl_->tasks.at(static_cast<std::size_t>(i)).task;
+}
+
+TaskStatus Controller::task_status(int i) const {
+  return task(i).status(impl_->in);
+}
+
+bool Controller::set_target(std::string_view name, const Eigen::Vector3d& p_world) {
+  const int i = find_task(name);
+  return i >= 0 && p_world.allFinite() && task(i).set_target(p_world);
+}
+
+TaskParams Controller::hierarchy_description() const {
+  TaskParams levels = TaskParams::array();
+  for (int k = 0; k < problem_.num_levels(); ++k) {
+    TaskParams tasks = TaskParams::array();
+    double configured = 0.0;
+    for (const PlacedTask& t : impl_->tasks) {
+      if (t.info.level != k)
+        continue;
+      configured = t.info.configured_level;
+      tasks.push_back({{"name", t.info.name},
+                       {"type", t.info.type},
+                       {"kind", to_string(t.info.kind)},
+                       {"rows", t.info.rows},
+                       {"first_row", t.info.first_row},
+                       {"weight", t.info.weight},
+                       {"params", t.info.params}});
+    }
+    levels.push_back({{"level", k},
+                      {"configured_level", configured},
+                      {"rows", problem_.levels[k].rows()},
+                      {"bounds", problem_.levels[k].bounds.size()},
+                      {"tasks", tasks}});
+  }
+  TaskParams disabled = TaskParams::array();
+  for (const TaskSpec& spec : config_.hierarchy.tasks()) {
+    if (!spec.enabled)
+      disabled.push_back({{"name", spec.name}, {"type", spec.type}, {"level", spec.level}});
+  }
+  for (const PlacedTask& t : impl_->tasks) {
+    if (t.info.level < 0)
+      disabled.push_back({{"name", t.info.name}, {"type", t.info.type}, {"reason", "no rows"}});
+  }
+  return {{"variables", layout_.num_variables}, {"levels", levels}, {"disabled", disabled}};
+}
+
+std::string_view Controller::row_owner(int level, int row) const {
+  for (const PlacedTask& t : impl_->tasks) {
+    if (t.info.level != level || t.task->is_bounds())
+      continue;
+    if (row >= t.info.first_row && row < t.info.first_row + t.info.rows)
+      return t.info.name;
   }
   return "";
 }
@@ -341,7 +359,9 @@ void Controller::reset(double t, const Eigen::VectorXd& q, const Eigen::VectorXd
     preview_ = std::make_unique<walk::Preview>(pc, *timeline_);
     impl_->in.preview = preview_.get();
   }
-  impl_->in.R_torso_ref = yaw_rotation(yaw_of(data_->frame(robot::Site::kTorso).R_world));
+  impl_->in.t = t;
+  for (PlacedTask& task : impl_->tasks)
+    task.task->reset(impl_->in);
   impl_->have_guess = false;
   impl_->has_tau = false;
   tau_.setZero();
@@ -365,17 +385,15 @@ void Controller::update_contacts_and_footholds(double t_rel) {
   }
 }
 
-void Controller::fill_problem(const HandTarget* target) {
+void Controller::fill_problem(double t) {
   TickInputs& in = impl_->in;
+  in.t = t;
   in.contacts = contacts_;
-  in.target = config_.hand_objective ? target : nullptr;
-  impl_->reported_target = target;
-  const int arm = in.target == nullptr ? 0 : in.target->site == robot::Site::kLeftHand ? 2 : 1;
-  in.posture_kp = impl_->posture_kp[arm];
-  in.posture_kd = impl_->posture_kd[arm];
   in.compute_contact_maps();
-  if (preview_->swing_active()) {
-    in.R_swing_ref = yaw_rotation(preview_->reference_foot().yaw + config_.preview.turn_per_step);
+  in.released.setConstant(false);
+  for (const PlacedTask& task : impl_->tasks) {
+    if (task.info.level >= 0)
+      task.task->release_joints(in, in.released);
   }
 
   for (hls::Level& level : problem_.levels) {
@@ -386,26 +404,24 @@ void Controller::fill_problem(const HandTarget* target) {
     level.bounds.lower.setConstant(-kInf);
     level.bounds.upper.setConstant(kInf);
   }
-  auto& units = impl_->units;
-  for (std::size_t i = 0; i < units.size(); ++i) {
-    const int k = impl_->level_of_unit[i];
-    if (k < 0)
+  for (const PlacedTask& task : impl_->tasks) {
+    const TaskInfo& u = task.info;
+    if (u.level < 0)
       continue;
-    hls::Level& level = problem_.levels[k];
-    const PlacedUnit& u = units[i];
-    if (u.unit->is_bounds()) {
-      u.unit->fill_bounds(in, BoundRows{level.bounds.index.segment(u.first_row, u.num_rows),
-                                        level.bounds.lower.segment(u.first_row, u.num_rows),
-                                        level.bounds.upper.segment(u.first_row, u.num_rows)});
+    hls::Level& level = problem_.levels[u.level];
+    if (task.task->is_bounds()) {
+      task.task->fill_bounds(in, BoundRows{level.bounds.index.segment(u.first_row, u.rows),
+                                           level.bounds.lower.segment(u.first_row, u.rows),
+                                           level.bounds.upper.segment(u.first_row, u.rows)});
       continue;
     }
-    u.unit->fill(in, Rows{level.A.middleRows(u.first_row, u.num_rows),
-                          level.lower.segment(u.first_row, u.num_rows),
-                          level.upper.segment(u.first_row, u.num_rows)});
-    if (u.placement.weight != 1.0) {
-      const double s = std::sqrt(u.placement.weight);
-      level.A.middleRows(u.first_row, u.num_rows) *= s;
-      for (int r = u.first_row; r < u.first_row + u.num_rows; ++r) {
+    task.task->fill(
+        in, Rows{level.A.middleRows(u.first_row, u.rows), level.lower.segment(u.first_row, u.rows),
+                 level.upper.segment(u.first_row, u.rows)});
+    if (u.weight != 1.0) {
+      const double s = std::sqrt(u.weight);
+      level.A.middleRows(u.first_row, u.rows) *= s;
+      for (int r = u.first_row; r < u.first_row + u.rows; ++r) {
         if (std::isfinite(level.lower[r]))
           level.lower[r] *= s;
         if (std::isfinite(level.upper[r]))
@@ -429,8 +445,7 @@ void shift_states(std::vector<hls::ActiveState>& states, int first, int rows, in
 
 }  // namespace
 
-const TickReport& Controller::tick(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
-                                   const HandTarget* target) {
+const TickReport& Controller::tick(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
   TickReport& rep = report_;
   rep.iteration_limit = false;
   rep.iterations = 0;
@@ -439,8 +454,7 @@ const TickReport& Controller::tick(double t, const Eigen::VectorXd& q, const Eig
     fallback(kStatusBadInput);
     return rep;
   }
-  if (!all_finite(q) || !all_finite(v) || !std::isfinite(t) ||
-      (target != nullptr && !target->p_world.allFinite())) {
+  if (!all_finite(q) || !all_finite(v) || !std::isfinite(t)) {
     fallback(kStatusNonFinite);
     return rep;
   }
@@ -461,7 +475,7 @@ const TickReport& Controller::tick(double t, const Eigen::VectorXd& q, const Eig
   }
   preview_->update(t_rel, data_->com().head<2>(), data_->com_velocity().head<2>(), footholds_,
                    single ? &swing : nullptr);
-  fill_problem(target);
+  fill_problem(t);
 
   hls::Solver& solver = impl_->solver;
   if (!impl_->solver_reserved) {
@@ -473,14 +487,12 @@ const TickReport& Controller::tick(double t, const Eigen::VectorXd& q, const Eig
     impl_->w_scratch = impl_->x_guess.segment(layout_.preview.offset, layout_.preview.size);
     preview_->shift_guess(impl_->w_scratch);
     impl_->x_guess.segment(layout_.preview.offset, layout_.preview.size) = impl_->w_scratch;
-    for (const int ui : {impl_->cop_bound_unit, impl_->step_bound_unit}) {
-      const int k = impl_->level_of_unit[ui];
-      if (k < 0 || k >= static_cast<int>(impl_->active_guess.size()))
+    for (const PlacedTask& task : impl_->tasks) {
+      const int k = task.info.level;
+      if (k < 0 || !task.task->is_bounds() || k >= static_cast<int>(impl_->active_guess.size()))
         continue;
-      const PlacedUnit& u = impl_->units[ui];
-      const int shift =
-          ui == impl_->cop_bound_unit ? preview_->cop_shift() : preview_->step_shift();
-      shift_states(impl_->active_guess[k].bounds, u.first_row, u.num_rows, shift);
+      shift_states(impl_->active_guess[k].bounds, task.info.first_row, task.info.rows,
+                   task.task->warm_start_shift(*preview_));
     }
   }
   const auto start = std::chrono::steady_clock::now();
@@ -535,8 +547,8 @@ void Controller::extract_solution() {
   Eigen::Vector3d F = Eigen::Vector3d::Zero(), M_origin = Eigen::Vector3d::Zero();
   for (int f = 0; f < 2; ++f) {
     const walk::Foot foot = kFeet[f];
-    const Eigen::Matrix<double, 7, 1> c =
-        x.segment<kGeneratorsPerFoot + kMomentsPerFoot>(layout_.lambda(foot).offset);
+    const Eigen::Matrix<double, kContactVariablesPerFoot, 1> c =
+        x.segment<kContactVariablesPerFoot>(layout_.contact(foot).all.offset);
     tau_.noalias() -= impl_->in.map(foot).bottomRows(na) * c;
     const robot::Frame& sole = data_->frame(sole_site(foot));
     ContactWrench& w = rep.wrenches[f];
@@ -578,10 +590,6 @@ void Controller::extract_solution() {
     rep.level_violation.resize(sol.level_violation.size());
   }
   rep.level_violation = sol.level_violation;
-  rep.hand_error_world.setZero();
-  if (impl_->in.target != nullptr) {
-    rep.hand_error_world = impl_->in.target->p_world - data_->frame(impl_->in.target->site).p_world;
-  }
 
   // Problem size, as documented in the header.
   int fixed = 0, equalities = 0, inequalities = 0;

@@ -1,12 +1,14 @@
 #include "poise/wbc/layout.hpp"
 
+#include "poise/robot/model.hpp"
+
 #include <stdexcept>
 #include <string>
 
 namespace poise::wbc {
 
 VariableLayout VariableLayout::make(int nv, int preview_size) {
-  if (nv < 7) {
+  if (nv < robot::kBaseDofs + 1) {
     throw std::invalid_argument(
         "wbc::VariableLayout: nv: expected >= 7 (floating base + joints), got " +
         std::to_string(nv));
@@ -22,11 +24,16 @@ VariableLayout VariableLayout::make(int nv, int preview_size) {
     offset += size;
     return b;
   };
+  auto foot = [&take] {
+    FootVariables f;
+    f.lambda = take(kGeneratorsPerFoot);
+    f.mu = take(kMomentsPerFoot);
+    f.all = Block{f.lambda.offset, kContactVariablesPerFoot};
+    return f;
+  };
   l.qdd = take(nv);
-  l.lambda_left = take(kGeneratorsPerFoot);
-  l.mu_left = take(kMomentsPerFoot);
-  l.lambda_right = take(kGeneratorsPerFoot);
-  l.mu_right = take(kMomentsPerFoot);
+  l.left = foot();
+  l.right = foot();
   l.preview = take(preview_size);
   l.num_variables = offset;
   return l;

@@ -16,6 +16,7 @@
 
 #include "poise/experiment/runner.hpp"
 #include "poise/scenario/scenario.hpp"
+#include "poise/wbc/registry.hpp"
 
 namespace poise::experiment {
 namespace {
@@ -27,11 +28,22 @@ struct Expected {
   Check holds;
 };
 
+// A parameter of a task as the configuration holds it (the task's default when not given).
+double param(const wbc::ControllerConfig& c, const char* task, const char* name) {
+  const wbc::TaskSpec& spec = c.hierarchy.at(task);
+  const wbc::TaskParams complete = wbc::TaskRegistry::global().at(spec.type).complete(spec.params);
+  return complete.at(name).get<double>();
+}
+double weight(const wbc::ControllerConfig& c, const char* task) {
+  return c.hierarchy.at(task).weight;
+}
+
 // An independent table: for each key, a value different from the default and where it must go.
 std::map<std::string, Expected> expected_fields() {
   using C = wbc::ControllerConfig;
   return {
-      {"capturability", {"false", [](const C& c) { return !c.capturability; }}},
+      {"capturability",
+       {"false", [](const C& c) { return !c.hierarchy.at("capturability").enabled; }}},
       {"preview_intervals", {"12", [](const C& c) { return c.preview.intervals == 12; }}},
       {"preview_interval", {"0.05", [](const C& c) { return c.preview.interval == 0.05; }}},
       {"step_duration",
@@ -47,19 +59,18 @@ std::map<std::string, Expected> expected_fields() {
       {"com_height",
        {"0.75",
         [](const C& c) { return c.preview.com_height == 0.75 && !c.com_height_from_state; }}},
-      {"hand_kp", {"3.5", [](const C& c) { return c.gains.hand_kp == 3.5; }}},
-      {"posture_kp", {"3.5", [](const C& c) { return c.gains.posture_kp == 3.5; }}},
-      {"torso_kp", {"3.5", [](const C& c) { return c.gains.torso_kp == 3.5; }}},
-      {"swing_kp", {"3.5", [](const C& c) { return c.gains.swing_kp == 3.5; }}},
-      {"com_height_kp", {"3.5", [](const C& c) { return c.gains.com_height_kp == 3.5; }}},
-      {"hand_weight", {"0.125", [](const C& c) { return c.levels.hand.weight == 0.125; }}},
-      {"posture_weight", {"0.125", [](const C& c) { return c.levels.posture.weight == 0.125; }}},
-      {"swing_jerk_weight",
-       {"0.125", [](const C& c) { return c.levels.swing_jerk.weight == 0.125; }}},
+      {"hand_kp", {"3.5", [](const C& c) { return param(c, "hand", "kp") == 3.5; }}},
+      {"posture_kp", {"3.5", [](const C& c) { return param(c, "posture", "kp") == 3.5; }}},
+      {"torso_kp", {"3.5", [](const C& c) { return param(c, "torso_orientation", "kp") == 3.5; }}},
+      {"swing_kp", {"3.5", [](const C& c) { return param(c, "swing_orientation", "kp") == 3.5; }}},
+      {"com_height_kp", {"3.5", [](const C& c) { return param(c, "com_height", "kp") == 3.5; }}},
+      {"hand_weight", {"0.125", [](const C& c) { return weight(c, "hand") == 0.125; }}},
+      {"posture_weight", {"0.125", [](const C& c) { return weight(c, "posture") == 0.125; }}},
+      {"swing_jerk_weight", {"0.125", [](const C& c) { return weight(c, "swing_jerk") == 0.125; }}},
       {"cop_centering_weight",
-       {"0.125", [](const C& c) { return c.levels.cop_centering.weight == 0.125; }}},
+       {"0.125", [](const C& c) { return weight(c, "cop_centering") == 0.125; }}},
       {"cop_velocity_weight",
-       {"0.125", [](const C& c) { return c.levels.cop_velocity.weight == 0.125; }}},
+       {"0.125", [](const C& c) { return weight(c, "cop_velocity") == 0.125; }}},
       {"max_iterations", {"17", [](const C& c) { return c.solver.max_iterations == 17; }}},
   };
 }
@@ -85,8 +96,11 @@ TEST(ControllerOverrides, EveryKeyReachesItsField) {
 TEST(ControllerOverrides, HandObjectiveFollowsTheHandTarget) {
   const auto with =
       scenario::parse("hand_target: {waypoints: [{t: 0, position: [1, 0, 1]}]}\n", "with.yaml");
-  EXPECT_TRUE(controller_config(with).hand_objective);
-  EXPECT_FALSE(controller_config(scenario::parse("{}", "without.yaml")).hand_objective);
+  const wbc::ControllerConfig config = controller_config(with);
+  EXPECT_TRUE(config.hierarchy.at("hand").enabled);
+  EXPECT_EQ(config.hierarchy.at("hand").params["target"]["waypoints"][0]["position"][0], 1.0);
+  EXPECT_FALSE(
+      controller_config(scenario::parse("{}", "without.yaml")).hierarchy.at("hand").enabled);
 }
 
 TEST(ControllerOverrides, StepNotLongerThanItsDoubleSupportIsRejected) {

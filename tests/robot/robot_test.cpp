@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <random>
 #include <string>
 
@@ -229,6 +230,57 @@ TEST(RobotData, SiteJdotVMatchesFiniteDifferencesOfJv) {
           << fd.head<3>().transpose();
       EXPECT_LE((jdv.tail<3>() - fd.tail<3>()).norm(), kTol) << site_role_name(site);
     }
+  }
+}
+
+// The model with one more site on the right forearm (not a role): any site of a model can be
+// tracked by robot::Data.
+std::string model_with_extra_site() {
+  std::ifstream in(kModelPath);
+  std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string anchor = "<site name=\"right_hand\"";
+  const std::size_t at = xml.find(anchor);
+  EXPECT_NE(at, std::string::npos);
+  xml.insert(at, "<site name=\"probe_site\" pos=\"0.03 -0.02 -0.05\" euler=\"10 20 30\"/>");
+  const std::string path = testing::TempDir() + "poise_extra_site.xml";
+  std::ofstream(path) << xml;
+  return path;
+}
+
+TEST(RobotData, TrackedSiteMatchesFiniteDifferencesAndMujoco) {
+  const std::string path = model_with_extra_site();
+  const Model m = Model::load(path);
+  std::remove(path.c_str());
+  Data data(m), probe(m);
+  const int id = m.site_id("probe_site");
+  const int index = data.track_site(id);
+  EXPECT_EQ(index, kSiteCount);
+  EXPECT_EQ(probe.track_site(id), index);
+  EXPECT_EQ(data.track_site(id), index) << "tracked twice: the same frame";
+  EXPECT_EQ(data.track_site(m.site_id(Site::kHead)), static_cast<int>(Site::kHead));
+  EXPECT_THROW(data.track_site(m.mj()->nsite), std::invalid_argument);
+  std::mt19937 rng(4);
+  for (int trial = 0; trial < 3; ++trial) {
+    const State s = random_state(m, rng);
+    data.update(s.q, s.v);
+    const Frame& f = data.frame(index);
+    // Position and orientation: MuJoCo's own site pose.
+    mjData* d = mj_makeData(m.mj());
+    Eigen::Map<Eigen::VectorXd>(d->qpos, m.nq()) = s.q;
+    mj_kinematics(m.mj(), d);
+    EXPECT_LE((f.p_world - Eigen::Map<const Eigen::Vector3d>(d->site_xpos + 3 * id)).norm(), 1e-12);
+    mj_deleteData(d);
+    // Jacobian and J̇v against finite differences, as for the roles.
+    probe.update(integrate(m, s.q, s.v, kEps), s.v);
+    const Frame plus = probe.frame(index);
+    probe.update(integrate(m, s.q, s.v, -kEps), s.v);
+    const Frame minus = probe.frame(index);
+    EXPECT_LE((f.J.topRows<3>() * s.v - (plus.p_world - minus.p_world) / (2 * kEps)).norm(), kTol);
+    EXPECT_LE(
+        (f.J.bottomRows<3>() * s.v - rotation_difference(plus.R_world, minus.R_world) / (2 * kEps))
+            .norm(),
+        kTol);
+    EXPECT_LE((f.Jdot_v - (plus.velocity - minus.velocity) / (2 * kEps)).norm(), kTol);
   }
 }
 

@@ -12,11 +12,22 @@
 #include <vector>
 
 #include "poise/experiment/closed_loop.hpp"
+#include "poise/experiment/runner.hpp"
 #include "poise/robot/data.hpp"
 #include "poise/scenario/scenario.hpp"
 #include "poise/wbc/controller.hpp"
 
 using namespace poise;
+
+namespace {
+// Distance of the hand to its target (NaN without one).
+double hand_error(const experiment::ClosedLoop& loop) {
+  const std::optional<Eigen::Vector3d> target = loop.hand_target();
+  if (!target)
+    return std::nan("");
+  return (*target - loop.controller().robot_data().frame(robot::Site::kRightHand).p_world).norm();
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   double duration = 10.0, every = 0.1;
@@ -25,6 +36,7 @@ int main(int argc, char** argv) {
   std::vector<std::pair<double, Eigen::Vector3d>> pushes;
   wbc::ControllerConfig config;
   bool physics = false;
+  bool hand_objective = true;
   double diagnose = -1.0;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
@@ -45,35 +57,35 @@ int main(int argc, char** argv) {
       std::sscanf(val.c_str(), "%lf,%lf,%lf,%lf", &t, &x, &y, &z);
       pushes.push_back({t, Eigen::Vector3d(x, y, z)});
     } else if (key == "current_cop_level")
-      config.levels.current_cop.level = static_cast<int>(num());
+      config.hierarchy.at("current_cop").level = num();
     else if (key == "ids")
       config.gait.initial_double_support = num();
     else if (key == "current_cop")
-      config.levels.current_cop.enabled = num() != 0;
+      config.hierarchy.at("current_cop").enabled = num() != 0;
     else if (key == "diagnose")
       diagnose = num();
     else if (key == "mode")
       physics = val == "physics";
     else if (key == "capture")
-      config.capturability = num() != 0;
+      config.hierarchy.at("capturability").enabled = num() != 0;
     else if (key == "hand")
-      config.hand_objective = num() != 0;
+      hand_objective = num() != 0;
     else if (key == "w_hand")
-      config.levels.hand.weight = num();
+      config.hierarchy.at("hand").weight = num();
     else if (key == "w_posture")
-      config.levels.posture.weight = num();
+      config.hierarchy.at("posture").weight = num();
     else if (key == "w_cop")
-      config.levels.cop_centering.weight = num();
+      config.hierarchy.at("cop_centering").weight = num();
     else if (key == "w_copvel")
-      config.levels.cop_velocity.weight = num();
+      config.hierarchy.at("cop_velocity").weight = num();
     else if (key == "w_jerk")
-      config.levels.swing_jerk.weight = num();
+      config.hierarchy.at("swing_jerk").weight = num();
     else if (key == "w_force")
-      config.levels.contact_forces.weight = num();
+      config.hierarchy.at("contact_forces").weight = num();
     else if (key == "hand_kp")
-      config.gains.hand_kp = num();
+      config.hierarchy.at("hand").params["kp"] = num();
     else if (key == "hand_max")
-      config.gains.hand_max_error = num();
+      config.hierarchy.at("hand").params["max_error"] = num();
     else if (key == "iters")
       config.solver.max_iterations = static_cast<int>(num());
     else {
@@ -94,6 +106,10 @@ int main(int argc, char** argv) {
             [](const auto& a, const auto& b) { return a.first < b.first; });
   for (const auto& [t, impulse] : pushes)
     scenario.pushes.push_back({t, impulse, scenario::SiteName::kTorso});
+  wbc::TaskSpec& hand = config.hierarchy.at("hand");
+  hand.enabled = has_target && hand_objective;
+  if (has_target)
+    hand.params["target"] = experiment::hand_target_reference(*scenario.hand_target);
   experiment::RunOptions options;
   options.controller = config;
   experiment::ClosedLoop loop(scenario, options);
@@ -121,7 +137,7 @@ int main(int argc, char** argv) {
           "err=%5.3f viol=",
           t, std::string(r.status).c_str(), static_cast<int>(r.phase.kind),
           static_cast<int>(r.phase.support), r.iterations, r.solve_ms, d.com().x(), d.com().y(),
-          d.com().z(), r.capture_point.x(), r.capture_point.y(), r.hand_error_world.norm());
+          d.com().z(), r.capture_point.x(), r.capture_point.y(), hand_error(loop));
       for (int k = 0; k < r.level_violation.size(); ++k)
         std::printf("%.1e ", r.level_violation[k]);
       std::printf("steps=");

@@ -72,15 +72,43 @@ extern "C" void* realloc(void* p, std::size_t size) {
 namespace poise::wbc {
 namespace {
 
+// The paper's hierarchy with a hand target that moves, plus one instance of every
+// task type that the paper does not use, with references of every kind (the left hand's target
+// appears only at 0.3 s).
+ControllerConfig config_with_every_task_type() {
+  ControllerConfig config;
+  config.hierarchy.at("hand").params["target"] = {{"waypoints",
+                                                   {{{"t", 0.0}, {"position", {1.0, -0.3, 0.8}}},
+                                                    {{"t", 0.6}, {"position", {1.1, -0.3, 0.8}}}}}};
+  config.hierarchy.at("current_cop").enabled = true;
+  config.hierarchy.add("left_hand", "site_position",
+                       {{"site", "left_hand"},
+                        {"target",
+                         {{"waypoints",
+                           {{{"t", 0.3}, {"position", {0.6, 0.3, 0.9}}},
+                            {{"t", 0.9}, {"position", {0.7, 0.3, 1.0}}}}},
+                          {"interpolation", "linear"}}},
+                        {"axes", {"x", "z"}}});
+  config.hierarchy.add(
+      "gaze", "site_orientation",
+      {{"site", "head"},
+       {"look_at", {{"circle", {{"center", {1.5, 0.0, 1.0}}, {"radius", 0.3}, {"period", 2.0}}}}}});
+  config.hierarchy.add("head_level", "site_orientation",
+                       {{"site", "head"}, {"axes", {"roll", "pitch"}}}, 4.0, 0.1);
+  config.hierarchy.add("above", "site_in_halfspace", {{"point", {0.0, 0.0, 0.3}}});
+  config.hierarchy.add("box", "site_in_box",
+                       {{"site", "left_hand"}, {"lower", {-1, -1, 0.2}}, {"upper", {2, 2, 2}}});
+  config.hierarchy.add("apart", "site_distance", {{"other", "torso"}, {"min_distance", 0.15}});
+  return config;
+}
+
 TEST(Allocation, TickIsAllocationFreeAfterTheFirst) {
   const robot::Model model = robot::Model::load(POISE_HRP2LIKE_MODEL);
-  Controller c(model, ControllerConfig{});
+  Controller c(model, config_with_every_task_type());
   const double dt = 0.005;
   testing::IdealLoop loop(model, dt);
   c.reset(0.0, loop.q(), loop.v());
-  HandTarget target;
-  target.p_world = Eigen::Vector3d(1.0, -0.3, 0.8);
-  c.tick(0.0, loop.q(), loop.v(), &target);
+  c.tick(0.0, loop.q(), loop.v());
   loop.step(c.qdd(), c.contacts());
   // 0.005 .. 1.2 s: initial DS, lift-off, single support, a landing, the next lift-off.
   {  // warm backtrace() (its first call loads libgcc)
@@ -92,7 +120,7 @@ TEST(Allocation, TickIsAllocationFreeAfterTheFirst) {
     g_other_allocations = 0;
     g_solver_allocations = 0;
     g_counting = true;
-    c.tick(i * dt, loop.q(), loop.v(), i % 7 == 0 ? nullptr : &target);
+    c.tick(i * dt, loop.q(), loop.v());
     g_counting = false;
     EXPECT_EQ(g_other_allocations.load(), 0) << "tick " << i << " at t = " << i * dt;
     solver_total += g_solver_allocations.load();
@@ -101,6 +129,8 @@ TEST(Allocation, TickIsAllocationFreeAfterTheFirst) {
   // The solver is another module's; its allocations are reported, not asserted here.
   std::printf("[ info ] hls::Solver allocations during 239 ticks: %ld\n", solver_total);
   EXPECT_GE(c.footstep_record().size(), 3u);
+  // Every task type took part (each of its rows was in the problem).
+  EXPECT_EQ(c.num_tasks(), 28);
 }
 
 }  // namespace

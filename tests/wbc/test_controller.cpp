@@ -50,11 +50,11 @@ TEST(Levels, DefaultHierarchyFollowsTheThesisSplit) {
 
 TEST(Levels, PlacementIsConfiguration) {
   ControllerConfig config;
-  config.capturability = false;               // ablation: level 2 disappears
-  config.levels.torso_orientation.level = 4;  // moved among the weighted objectives
-  config.levels.swing_orientation.enabled = false;
-  config.levels.current_cop.enabled = true;  // optional unit, off by default
-  config.levels.current_cop.level = 1;
+  config.hierarchy.at("capturability").enabled = false;  // ablation: level 2 disappears
+  config.hierarchy.at("torso_orientation").level = 4;    // moved among the weighted objectives
+  config.hierarchy.at("swing_orientation").enabled = false;
+  config.hierarchy.at("current_cop").enabled = true;  // optional task, off by default
+  config.hierarchy.at("current_cop").level = 1;
   Controller c(hrp2(), config);
   ASSERT_EQ(c.problem().num_levels(), 3);
   EXPECT_TRUE(owners_of_level(c, 2).count("torso_orientation"));
@@ -64,15 +64,20 @@ TEST(Levels, PlacementIsConfiguration) {
     EXPECT_FALSE(owners_of_level(c, k).count("capturability"));
 }
 
+// The paper's hierarchy with a fixed hand target.
+ControllerConfig with_hand_target(const Eigen::Vector3d& p) {
+  ControllerConfig config;
+  config.hierarchy.at("hand").params["target"] = {p.x(), p.y(), p.z()};
+  return config;
+}
+
 TEST(Tick, TorquesAgreeWithMujocoInverseDynamics) {
   const robot::Model& model = hrp2();
-  Controller c(model, ControllerConfig{});
+  Controller c(model, with_hand_target(Eigen::Vector3d(1.0, -0.3, 0.8)));
   const Eigen::VectorXd q = model.keyframe("half_sitting");
   const Eigen::VectorXd v = Eigen::VectorXd::Zero(model.nv());
   c.reset(0.0, q, v);
-  HandTarget target;
-  target.p_world = Eigen::Vector3d(1.0, -0.3, 0.8);
-  const TickReport& r = c.tick(0.0, q, v, &target);
+  const TickReport& r = c.tick(0.0, q, v);
   ASSERT_TRUE(r.ok) << r.status;
   ASSERT_TRUE(c.tau().allFinite());
   // Independent: MuJoCo's inverse dynamics at q̈ minus the reported contact wrenches applied at
@@ -112,10 +117,10 @@ TEST(Tick, NonFiniteStateFallsBackWithoutNan) {
   Eigen::VectorXd q = model.keyframe("half_sitting");
   const Eigen::VectorXd v = Eigen::VectorXd::Zero(model.nv());
   c.reset(0.0, q, v);
-  ASSERT_TRUE(c.tick(0.0, q, v, nullptr).ok);
+  ASSERT_TRUE(c.tick(0.0, q, v).ok);
   const Eigen::VectorXd tau_before = c.tau();
   q[10] = std::nan("");
-  const TickReport& r = c.tick(0.005, q, v, nullptr);
+  const TickReport& r = c.tick(0.005, q, v);
   EXPECT_FALSE(r.ok);
   EXPECT_NE(std::string(r.status).find("non-finite"), std::string::npos);
   EXPECT_TRUE(c.tau().allFinite());
@@ -136,8 +141,7 @@ struct Push {
   Eigen::Vector3d impulse_world = Eigen::Vector3d::Zero();
 };
 
-RunResult run_ideal(const ControllerConfig& config, double duration, const HandTarget* target,
-                    const Push& push = {}) {
+RunResult run_ideal(const ControllerConfig& config, double duration, const Push& push = {}) {
   const robot::Model& model = hrp2();
   const double dt = 0.005;
   Controller c(model, config);
@@ -150,7 +154,7 @@ RunResult run_ideal(const ControllerConfig& config, double duration, const HandT
     if (push.t >= 0.0 && std::abs(i * dt - push.t) < 0.5 * dt) {
       loop.push(robot::Site::kTorso, push.impulse_world, c.contacts());
     }
-    const TickReport& r = c.tick(i * dt, loop.q(), loop.v(), target);
+    const TickReport& r = c.tick(i * dt, loop.q(), loop.v());
     if (r.level_violation.size() >= 3)
       out.last_capture_violation = r.level_violation[2];
     out.stats.all_ok = out.stats.all_ok && r.ok;
@@ -177,8 +181,8 @@ RunResult run_ideal(const ControllerConfig& config, double duration, const HandT
 
 TEST(ClosedLoop, StandsStillInDoubleSupport) {
   ControllerConfig config;
-  config.gait.num_steps = 0;  // initial DS, then the final DS forever
-  const RunResult r = run_ideal(config, 1.5, nullptr);
+  config.gait.num_steps = 0;                   // initial DS, then the final DS forever
+  const RunResult r = run_ideal(config, 1.5);  // the hand task has no target: inert rows
   EXPECT_FALSE(r.stats.fell);
   EXPECT_TRUE(r.stats.all_ok);
   EXPECT_TRUE(r.stats.finite);
@@ -187,9 +191,7 @@ TEST(ClosedLoop, StandsStillInDoubleSupport) {
 }
 
 TEST(ClosedLoop, WalksTowardsAnOutOfReachTarget) {
-  HandTarget target;
-  target.p_world = Eigen::Vector3d(1.0, -0.3, 0.8);
-  const RunResult r = run_ideal(ControllerConfig{}, 3.5, &target);
+  const RunResult r = run_ideal(with_hand_target(Eigen::Vector3d(1.0, -0.3, 0.8)), 3.5);
   EXPECT_FALSE(r.stats.fell);
   EXPECT_TRUE(r.stats.finite);
   EXPECT_LT(r.stats.max_violation_l01, 1e-6);
@@ -201,12 +203,10 @@ TEST(ClosedLoop, WalksTowardsAnOutOfReachTarget) {
 
 TEST(ClosedLoop, RecoversFromThePapersSidePush) {
   // Paper, test 2: 15 N·s from the right at 2.5 s while walking to the target.
-  HandTarget target;
-  target.p_world = Eigen::Vector3d(1.0, -0.3, 0.8);
   Push push;
   push.t = 2.5;
   push.impulse_world = Eigen::Vector3d(0.0, 15.0, 0.0);
-  const RunResult r = run_ideal(ControllerConfig{}, 4.5, &target, push);
+  const RunResult r = run_ideal(with_hand_target(Eigen::Vector3d(1.0, -0.3, 0.8)), 4.5, push);
   EXPECT_FALSE(r.stats.fell);
   EXPECT_TRUE(r.stats.finite);
   EXPECT_LT(r.stats.max_violation_l01, 1e-6);
@@ -214,11 +214,9 @@ TEST(ClosedLoop, RecoversFromThePapersSidePush) {
 }
 
 TEST(ClosedLoop, WithoutTheHandObjectiveItStepsInPlace) {
-  ControllerConfig config;
-  config.hand_objective = false;
-  HandTarget target;
-  target.p_world = Eigen::Vector3d(1.0, -0.3, 0.8);
-  const RunResult r = run_ideal(config, 3.5, &target);
+  ControllerConfig config = with_hand_target(Eigen::Vector3d(1.0, -0.3, 0.8));
+  config.hierarchy.at("hand").enabled = false;
+  const RunResult r = run_ideal(config, 3.5);
   EXPECT_FALSE(r.stats.fell);
   ASSERT_GE(r.landed.size(), 5u);
   for (const walk::Footstep& f : r.landed)

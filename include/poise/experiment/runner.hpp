@@ -23,8 +23,12 @@ std::filesystem::path default_robot_model();
 // Throws std::invalid_argument if step_duration is not longer than the TDS.
 void apply_overrides(const scenario::ControllerOverrides& overrides, wbc::ControllerConfig& config);
 
-// The controller configuration a scenario asks for: defaults, hand objective only with a hand
-// target, then the overrides.
+// The `hand` task's reference for a scenario's hand target: its waypoints, each held until the
+// next.
+wbc::TaskParams hand_target_reference(const scenario::HandTarget& target);
+
+// The controller configuration a scenario asks for: defaults, the hand target as the `hand`
+// task's reference (no hand task without one), then the overrides.
 wbc::ControllerConfig controller_config(const scenario::Scenario& scenario);
 
 // Runs the scenario. Throws std::runtime_error / std::invalid_argument for a model that does not

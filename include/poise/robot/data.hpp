@@ -5,7 +5,7 @@
 #include <mujoco/mujoco.h>
 
 #include <Eigen/Core>
-#include <array>
+#include <vector>
 
 #include "poise/robot/model.hpp"
 
@@ -37,9 +37,18 @@ class Data {
 
   const Eigen::MatrixXd& M() const { return M_; }  // nv x nv, armature included
   const Eigen::VectorXd& h() const { return h_; }  // Coriolis + centrifugal + gravity, nv
-  // Floating-base rows (Newton-Euler equations, eq. 2 of the paper): M().topRows(6), h().head(6).
+  // Floating-base rows (Newton-Euler equations, eq. 2 of the paper): M().topRows(kBaseDofs),
+  // h().head(kBaseDofs).
 
   const Frame& frame(Site s) const { return frames_[static_cast<int>(s)]; }
+  // Any other site of the model, by MuJoCo site id: track it once (before the ticks that read
+  // it; allocates), then read frame(index) after every update(). The six roles are frames
+  // 0 .. kSiteCount-1 (frame(static_cast<int>(Site)) == frame(Site)); tracking a site twice
+  // returns the same index. Throws std::invalid_argument for an id outside the model.
+  int track_site(int site_id);
+  const Frame& frame(int index) const { return frames_[static_cast<std::size_t>(index)]; }
+  int num_frames() const { return static_cast<int>(frames_.size()); }
+  int frame_site_id(int index) const { return frame_site_ids_[static_cast<std::size_t>(index)]; }
   const Eigen::Vector3d& com() const { return com_; }
   const Eigen::Vector3d& com_velocity() const { return com_velocity_; }
   const Eigen::Matrix<double, 3, Eigen::Dynamic>& com_jacobian() const { return J_com_; }
@@ -56,7 +65,8 @@ class Data {
   Eigen::VectorXd q_, v_;
   Eigen::MatrixXd M_;
   Eigen::VectorXd h_;
-  std::array<Frame, kSiteCount> frames_;
+  std::vector<Frame> frames_;        // the roles first, then tracked sites
+  std::vector<int> frame_site_ids_;  // MuJoCo site id of each frame
   Eigen::Vector3d com_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d com_velocity_ = Eigen::Vector3d::Zero();
   Eigen::Matrix<double, 3, Eigen::Dynamic> J_com_;

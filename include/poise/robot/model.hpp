@@ -3,7 +3,7 @@
 //   q = qpos, nq = 7 + n: base position (world), base quaternion (w, x, y, z), joint angles.
 //   v = qvel, nv = 6 + n: base linear velocity in the WORLD frame, base angular velocity in the
 //   BODY (pelvis) frame, then joint velocities. Actuated joints are v[6:nv], in actuator order
-//   (load() checks that actuator i drives dof 6 + i).
+//   (load() checks that actuator i drives dof kBaseDofs + i).
 #pragma once
 
 #include <mujoco/mujoco.h>
@@ -15,6 +15,12 @@
 #include <vector>
 
 namespace poise::robot {
+
+// The floating base in q and v: 7 coordinates (position, quaternion w x y z) and 6 velocities
+// (linear world, angular body). The actuated joints follow: q[kBaseCoordinates + i],
+// v[kBaseDofs + i].
+inline constexpr int kBaseCoordinates = 7;
+inline constexpr int kBaseDofs = 6;
 
 // Names of the sites the controller uses; change them to load another MJCF/URDF model.
 struct SiteMap {
@@ -48,7 +54,7 @@ class Model {
   const std::string& path() const { return path_; }
   int nq() const { return mj_->nq; }
   int nv() const { return mj_->nv; }
-  int num_actuated() const { return mj_->nv - 6; }  // == mj()->nu
+  int num_actuated() const { return mj_->nv - kBaseDofs; }  // == mj()->nu
   double mass() const { return mass_; }
   Eigen::Vector3d gravity() const;  // world frame, m/s^2 (0, 0, -9.81)
   double timestep() const { return mj_->opt.timestep; }
@@ -62,7 +68,7 @@ class Model {
   int sole_body_id(Site sole) const;               // body carrying the sole site
   int sole_geom_id(Site sole) const;               // the box geom whose bottom face is the sole
 
-  // Actuated joints, size num_actuated(), index i <-> v[6 + i] <-> ctrl[i].
+  // Actuated joints, size num_actuated(), index i <-> v[kBaseDofs + i] <-> ctrl[i].
   const Eigen::VectorXd& q_min() const { return q_min_; }
   const Eigen::VectorXd& q_max() const { return q_max_; }
   const Eigen::VectorXd& tau_max() const { return tau_max_; }  // symmetric: |tau| <= tau_max

@@ -19,6 +19,7 @@ namespace poise::wbc {
 
 inline constexpr int kGeneratorsPerFoot = 4;  // edges of the friction pyramid
 inline constexpr int kMomentsPerFoot = 3;
+inline constexpr int kContactVariablesPerFoot = kGeneratorsPerFoot + kMomentsPerFoot;
 
 struct Block {
   int offset = 0;
@@ -26,17 +27,26 @@ struct Block {
   int end() const { return offset + size; }
 };
 
+// One foot's contact variables: [λ (4) | μ (3)], contiguous.
+struct FootVariables {
+  Block all;     // kContactVariablesPerFoot
+  Block lambda;  // the first kGeneratorsPerFoot of `all`
+  Block mu;      // the last kMomentsPerFoot of `all`
+};
+
 struct VariableLayout {
-  Block qdd, lambda_left, mu_left, lambda_right, mu_right, preview;
+  Block qdd, preview;
+  FootVariables left, right;
   int num_variables = 0;
 
   // Throws std::invalid_argument for nv < 7 or preview_size < 1.
   static VariableLayout make(int nv, int preview_size);
 
-  const Block& lambda(walk::Foot foot) const {
-    return foot == walk::Foot::kLeft ? lambda_left : lambda_right;
+  const FootVariables& contact(walk::Foot foot) const {
+    return foot == walk::Foot::kLeft ? left : right;
   }
-  const Block& mu(walk::Foot foot) const { return foot == walk::Foot::kLeft ? mu_left : mu_right; }
+  const Block& lambda(walk::Foot foot) const { return contact(foot).lambda; }
+  const Block& mu(walk::Foot foot) const { return contact(foot).mu; }
 };
 
 }  // namespace poise::wbc

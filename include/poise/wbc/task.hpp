@@ -1,0 +1,184 @@
+// One constraint or objective of the controller's hierarchy: a task (TSID's word). A task type
+// is a class derived from Task plus its registration (registry.hpp), together one file in
+// src/wbc/tasks/ (docs/extending.md). An instance has a fixed row count and writes its rows for
+// the current tick from read-only inputs into a block of its level; where it sits (level,
+// weight) is configuration (hierarchy.hpp).
+//
+// General tasks write rows (a, l, u) of  l <= a x <= u  over the whole variable vector x
+// (layout.hpp). The caller hands over rows that are zero with l = -inf, u = +inf (inert); a task
+// leaves rows it does not need this tick inert (e.g. the contact rows of a foot in the air).
+// Bound tasks write simple bounds l <= x[index] <= u.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <array>
+#include <limits>
+#include <string>
+#include <string_view>
+
+#include "poise/hls/problem.hpp"
+#include "poise/robot/data.hpp"
+#include "poise/robot/model.hpp"
+#include "poise/walk/preview.hpp"
+#include "poise/wbc/layout.hpp"
+#include "poise/wbc/params.hpp"
+
+namespace poise::wbc {
+
+struct ContactState {
+  bool left = true;
+  bool right = true;
+  bool of(walk::Foot foot) const { return foot == walk::Foot::kLeft ? left : right; }
+};
+
+// Contact model of one sole (the same for both feet).
+struct ContactGeometry {
+  Eigen::Matrix<double, 3, kGeneratorsPerFoot> G;  // unit pyramid edges, sole frame (eq. 4)
+  Eigen::Vector2d cop_half_size = Eigen::Vector2d::Zero();  // sole box minus margin (eq. 7)
+  double torsional_friction = 0.0;                          // γ (eq. 6)
+
+  static ContactGeometry make(double friction, double torsional_friction,
+                              const Eigen::Vector2d& cop_half_size);
+  // Force component along the sole normal as a row over λ: f_z = normal_row() λ.
+  Eigen::Matrix<double, 1, kGeneratorsPerFoot> normal_row() const { return G.row(2); }
+};
+
+// Actuated joints (index i <-> v[kBaseDofs + i]) a task moves on its own this tick.
+using JointMask = Eigen::Array<bool, Eigen::Dynamic, 1>;
+
+// Everything a task may read in one tick. Filled by the controller (or a test).
+struct TickInputs {
+  double t = 0.0;  // s, the controller's clock (Controller::tick's t); moving references read it
+  const robot::Data* robot = nullptr;
+  const walk::Preview* preview = nullptr;  // update()d this tick
+  const VariableLayout* layout = nullptr;
+  ContactGeometry contact;
+  ContactState contacts;                       // soles held this tick
+  const walk::Footholds* footholds = nullptr;  // the feet on the ground (the preview input)
+  double com_height_ref = 0.0;                 // world z of the CoM to hold (set at reset)
+  // Joints that tasks with an active target move on their own this tick (release_joints); the
+  // posture task leaves them free (no stiffness, damping only), as the paper does for the arm
+  // that reaches.
+  JointMask released;
+  // Generalised force of each foot's contact variables: Jᵀ-map S_foot (nv x 7) such that the
+  // contact's generalised force is S_foot [λ; μ]. Call compute_contact_maps() after robot update.
+  std::array<Eigen::MatrixXd, 2> contact_map;  // [left, right]
+
+  void resize(int nv);  // sizes the joint mask and the contact maps
+  void compute_contact_maps();
+  const Eigen::MatrixXd& map(walk::Foot foot) const {
+    return contact_map[foot == walk::Foot::kLeft ? 0 : 1];
+  }
+};
+
+struct Rows {
+  Eigen::Ref<Eigen::MatrixXd> A;
+  Eigen::Ref<Eigen::VectorXd> lower;
+  Eigen::Ref<Eigen::VectorXd> upper;
+  // Sets row i to the equality a x = value.
+  void equal(int i, double value) { lower[i] = upper[i] = value; }
+};
+
+struct BoundRows {
+  Eigen::Ref<Eigen::VectorXi> index;
+  Eigen::Ref<Eigen::VectorXd> lower;
+  Eigen::Ref<Eigen::VectorXd> upper;
+};
+
+enum class RowKind { kEquality, kInequality, kBounds };
+const char* to_string(RowKind kind);  // "equalities" | "inequalities" | "bounds"
+
+// How well a task is met at the state of this tick (metrics, overlays, reports).
+struct TaskStatus {
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  bool active = false;     // has a reference (target) this tick, or constrains
+  double error = kNaN;     // objectives: norm of the error (m or rad) at this state
+  double violation = 0.0;  // inequalities: how far the state is beyond the limit (m), >= 0
+  int waypoint = -1;       // the waypoint in force (waypoint references)
+  Eigen::Vector3d target = Eigen::Vector3d::Constant(kNaN);  // the point in force, world
+};
+
+// What a task may use while it is built: the model, the controller's robot data (to track the
+// sites it reads), the layout and the preview's sizes.
+struct TaskContext {
+  const robot::Model* model = nullptr;
+  robot::Data* robot = nullptr;
+  const VariableLayout* layout = nullptr;
+  const walk::Preview* preview = nullptr;
+
+  // Frame index (robot::Data::frame(int)) of a site: a model site name, or one of the six role
+  // names of robot::SiteMap. Throws TaskError naming `field` and listing the model's sites.
+  int site(const std::string& name, const std::string& field) const;
+  // Index (0 .. num_actuated-1) of an actuated joint by name; throws TaskError naming `field`.
+  int joint(const std::string& name, const std::string& field) const;
+  // Actuated joints whose bodies lie on the chain from the site's body up to, not including, the
+  // first body that also carries the head (the arm of a hand site, nothing for the head itself).
+  JointMask chain_below_head(int frame) const;
+};
+
+class Task {
+ public:
+  virtual ~Task() = default;
+  virtual RowKind kind() const { return RowKind::kEquality; }
+  bool is_bounds() const { return kind() == RowKind::kBounds; }
+  // Fixed: the problem is sized once.
+  virtual int rows(const VariableLayout& layout, const walk::Preview& preview) const = 0;
+  // Controller::reset: `in` holds the robot data at the initial state (references taken from
+  // it, such as the initial torso yaw).
+  virtual void reset(const TickInputs& in) { (void)in; }
+  // Sets the joints this task moves on its own this tick (called before any fill).
+  virtual void release_joints(const TickInputs& in, JointMask& released) const {
+    (void)in;
+    (void)released;
+  }
+  // General tasks override this one ...
+  virtual void fill(const TickInputs& in, Rows rows) const;
+  // ... bound tasks this one.
+  virtual void fill_bounds(const TickInputs& in, BoundRows rows) const;
+  // Bound tasks on the preview's CoPs/footsteps: the number of (x, y) row pairs the warm start's
+  // bound states move up this tick as the horizon shifts (walk::Preview::cop_shift/step_shift).
+  virtual int warm_start_shift(const walk::Preview& preview) const {
+    (void)preview;
+    return 0;
+  }
+  // Replaces the task's point reference at run time (a dragged target); false if it has none.
+  virtual bool set_target(const Eigen::Vector3d& p_world) {
+    (void)p_world;
+    return false;
+  }
+  // Tasks whose status means something (targets, constraints) say so.
+  virtual bool has_status() const { return false; }
+  virtual TaskStatus status(const TickInputs& in) const {
+    (void)in;
+    return {};
+  }
+  // The point reference, for per-waypoint metrics (nullptr: none).
+  virtual const PointReference* reference() const { return nullptr; }
+};
+
+// Rows value = A w + b of the preview (walk::AffineRows over the preview block w) as the
+// equalities A w = −b: the preview's objectives and constraints.
+void preview_equality(const TickInputs& in, const walk::AffineRows& affine, Rows& rows);
+
+// Critically damped derivative gain when kd < 0.
+double derivative_gain(double kp, double kd);
+// Rotation vector e with exp([e]) R_current = R_target (world frame).
+Eigen::Vector3d orientation_error(const Eigen::Matrix3d& R_target,
+                                  const Eigen::Matrix3d& R_current);
+
+// Velocity damper for a distance d that must stay >= d_min (Faverjon and Tournassoud's damper,
+// without an influence distance): the approach speed is limited to (d − d_min)/approach_time,
+// and that velocity bound is reached within response_time, so the acceleration bound is
+//   d̈ >= (−(d − d_min)/approach_time − ḋ) / response_time.
+// Far from the limit it never binds; near it the distance converges to d_min exponentially.
+struct Damper {
+  double min_distance = 0.0;    // m
+  double approach_time = 0.2;   // s
+  double response_time = 0.02;  // s
+  double lower_acceleration(double d, double d_dot) const {
+    return (-(d - min_distance) / approach_time - d_dot) / response_time;
+  }
+};
+
+}  // namespace poise::wbc

@@ -1,0 +1,112 @@
+#include "poise/wbc/hierarchy.hpp"
+
+#include <stdexcept>
+
+#include "poise/wbc/registry.hpp"
+
+namespace poise::wbc {
+
+Hierarchy Hierarchy::paper() {
+  // Levels of the thesis' split of the paper's hierarchy (docs/wbc.md): 0 simple bounds,
+  // 1 whole-body constraints, 2 capturability, 3 orientations, 4 weighted objectives. The order
+  // within a level is the order of the rows in the problem.
+  // clang-format off
+  static const std::vector<TaskSpec> table = {
+    // name                  type                 enabled level weight  parameters
+    {"joint_limits",         "joint_limits",       true,  0,    1.0},   // eq. 9
+    {"contact_bounds",       "contact_bounds",     true,  0,    1.0},   // eq. 5
+    {"cop_bounds",           "cop_bounds",         true,  0,    1.0},   // eq. 11
+    {"step_bounds",          "step_bounds",        true,  0,    1.0},   // eq. 12
+    {"dynamics",             "dynamics",           true,  1,    1.0},   // eq. 2
+    {"torque_limits",        "torque_limits",      true,  1,    1.0},
+    {"contacts_held",        "contacts_held",      true,  1,    1.0},   // eq. 8
+    {"cop_in_sole",          "cop_in_sole",        true,  1,    1.0},   // eq. 7
+    {"torsional_friction",   "torsional_friction", true,  1,    1.0},   // eq. 6
+    {"com_height",           "com_height",         true,  1,    1.0,   {{"kp", 30.0}}},
+    {"com_coupling",         "com_coupling",       true,  1,    1.0},   // eq. 15
+    {"swing_coupling",       "swing_coupling",     true,  1,    1.0},   // eq. 16, translation
+    // Not in the paper, off: keeps c̈₀ physical after hard pushes, but the first step then lands
+    // at the lateral bound and the robot walks sideways (docs/wbc.md).
+    {"current_cop",          "current_cop",        false, 3,    1.0},
+    {"capturability",        "capturability",      true,  2,    1.0},   // eq. 14
+    {"torso_orientation",    "site_orientation",   true,  3,    1.0,    // eq. 18
+     {{"site", "torso"}, {"reference", "initial_yaw"}, {"kp", 30.0}}},
+    {"swing_orientation",    "swing_orientation",  true,  3,    1.0,   {{"kp", 100.0}}},  // eq. 16
+    {"hand",                 "site_position",      true,  4,    1.0,    // eq. 17
+     {{"site", "right_hand"}, {"kp", 10.0}, {"max_error", 0.15}}},
+    {"posture",              "posture",            true,  4,    0.05,   // eq. 19
+     {{"keyframe", "half_sitting"}, {"kp", 10.0}, {"released_kd", 4.0}}},
+    {"swing_jerk",           "swing_jerk",         true,  4,    1e-5},  // eq. 20
+    {"cop_centering",        "cop_centering",      true,  4,    100.0}, // eq. 21
+    {"cop_velocity",         "cop_velocity",       true,  4,    0.01},  // eq. 22
+    {"contact_forces",       "contact_forces",     true,  4,    1e-7},
+  };
+  // clang-format on
+  Hierarchy h;
+  for (const TaskSpec& spec : table)
+    h.add(spec);
+  return h;
+}
+
+TaskSpec& Hierarchy::add(std::string name, std::string type, TaskParams params,
+                         std::optional<double> level, std::optional<double> weight) {
+  const TaskType& t = TaskRegistry::global().at(type);
+  TaskSpec spec;
+  spec.name = std::move(name);
+  spec.type = std::move(type);
+  spec.level = level.value_or(t.level);
+  spec.weight = weight.value_or(t.weight);
+  spec.params = params.is_null() ? TaskParams::object() : std::move(params);
+  return add(std::move(spec));
+}
+
+TaskSpec& Hierarchy::add(TaskSpec spec) {
+  if (spec.name.empty())
+    throw std::invalid_argument("wbc::Hierarchy::add: a task needs a name");
+  if (find(spec.name) != nullptr) {
+    throw std::invalid_argument("wbc::Hierarchy::add: a task named '" + spec.name +
+                                "' is already in the hierarchy");
+  }
+  if (spec.params.is_null())
+    spec.params = TaskParams::object();
+  tasks_.push_back(std::move(spec));
+  return tasks_.back();
+}
+
+TaskSpec* Hierarchy::find(std::string_view name) {
+  for (TaskSpec& t : tasks_) {
+    if (t.name == name)
+      return &t;
+  }
+  return nullptr;
+}
+
+const TaskSpec* Hierarchy::find(std::string_view name) const {
+  return const_cast<Hierarchy*>(this)->find(name);
+}
+
+TaskSpec& Hierarchy::at(std::string_view name) {
+  if (TaskSpec* t = find(name))
+    return *t;
+  std::string list;
+  for (const TaskSpec& t : tasks_)
+    list += (list.empty() ? "" : ", ") + t.name;
+  throw std::invalid_argument("no task named '" + std::string(name) +
+                              "' in the hierarchy; its tasks: " + list);
+}
+
+const TaskSpec& Hierarchy::at(std::string_view name) const {
+  return const_cast<Hierarchy*>(this)->at(name);
+}
+
+bool Hierarchy::remove(std::string_view name) {
+  for (auto it = tasks_.begin(); it != tasks_.end(); ++it) {
+    if (it->name == name) {
+      tasks_.erase(it);
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace poise::wbc
