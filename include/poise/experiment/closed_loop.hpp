@@ -44,6 +44,8 @@ struct RunOptions {
   // Keep one TickSample per tick (needed by summary()/finish()). An interactive loop that runs
   // past the scenario's duration turns this off so that nothing grows without bound.
   bool keep_samples = true;
+  // With out_dir set: also write log.csv (false: summary.json only, e.g. for push maps).
+  bool write_log = true;
   // Use this controller configuration instead of controller_config(scenario) (tools, tests).
   std::optional<wbc::ControllerConfig> controller;
 };
