@@ -29,18 +29,19 @@ const robot::Model& hrp2() {
   return model;
 }
 
-// The closed loop of experiment::run, reduced: the test decides what the controller sees.
+// The closed loop of experiment::ClosedLoop, reduced: the test decides what the controller sees.
+// The controller is the one a scenario with a right-hand target asks for.
+wbc::ControllerConfig config_with_hand_target() {
+  return controller_config(scenario::parse(
+      "hand_target: {waypoints: [{t: 0.0, position: [0.5, -0.2, 0.8]}]}\n", "/x/hand.yaml"));
+}
+
 struct Loop {
   sim::Simulator sim{hrp2()};
-  wbc::Controller controller{hrp2(), [] {
-                               wbc::ControllerConfig c;
-                               c.hand_objective = true;
-                               return c;
-                             }()};
+  wbc::Controller controller{hrp2(), config_with_hand_target()};
   Loop() { controller.reset(sim.time(), sim.q(), sim.v()); }
-  const wbc::TickReport& tick(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
-                              const wbc::HandTarget* target = nullptr) {
-    const wbc::TickReport& report = controller.tick(sim.time(), q, v, target);
+  const wbc::TickReport& tick(const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
+    const wbc::TickReport& report = controller.tick(sim.time(), q, v);
     const wbc::ContactState held = controller.contacts();
     sim.step(controller.tau(), controller.qdd(), sim::ContactSet{held.left, held.right});
     return report;
@@ -73,20 +74,20 @@ TEST(Faults, NanInTheMeasuredStateKeepsThePreviousTorquesAndTheRobotStands) {
   EXPECT_FALSE(loop.sim.fall().fell) << loop.sim.fall().reason;
 }
 
-TEST(Faults, TargetAtInfinityFallsBackAndIsRejectedInScenarios) {
+TEST(Faults, TargetAtInfinityIsRefusedAndIsRejectedInScenarios) {
   Loop loop;
   for (int k = 0; k < 20; ++k)
     ASSERT_TRUE(loop.tick().ok);
-  wbc::HandTarget target;
-  target.p_world = Eigen::Vector3d(kInf, 0.0, 0.8);
-  const Eigen::VectorXd tau_before = loop.controller.tau();
-  const wbc::TickReport& r = loop.tick(loop.sim.q(), loop.sim.v(), &target);
-  EXPECT_FALSE(r.ok);
-  EXPECT_NE(std::string(r.status).find("non-finite"), std::string::npos) << r.status;
-  EXPECT_EQ(loop.controller.tau(), tau_before);
-  // A finite target again: back to normal.
-  target.p_world = Eigen::Vector3d(0.5, -0.2, 0.8);
-  EXPECT_TRUE(loop.tick(loop.sim.q(), loop.sim.v(), &target).ok);
+  // The controller refuses a non-finite target (Controller::set_target returns false) and keeps
+  // the one it had; the ticks go on normally.
+  EXPECT_FALSE(loop.controller.set_target("hand", Eigen::Vector3d(kInf, 0.0, 0.8)));
+  EXPECT_FALSE(loop.controller.set_target("hand", Eigen::Vector3d(0.5, std::nan(""), 0.8)));
+  for (int k = 0; k < 20; ++k) {
+    ASSERT_TRUE(loop.tick().ok) << k;
+    ASSERT_TRUE(loop.controller.tau().allFinite());
+  }
+  EXPECT_TRUE(loop.controller.set_target("hand", Eigen::Vector3d(0.5, -0.25, 0.8)));
+  EXPECT_TRUE(loop.tick().ok);
   // Scenarios cannot even say it: the reader names the field.
   try {
     scenario::parse("hand_target: {waypoints: [{t: 0, position: [.inf, 0, 0.8]}]}\n",
@@ -111,7 +112,7 @@ hand_target: {waypoints: [{t: 0.0, position: [100.0, 0.0, 0.8]}]}
   EXPECT_EQ(summary.fallback_ticks, 0);
   EXPECT_EQ(summary.nonfinite_torque_ticks, 0);
   EXPECT_GT(summary.steps, 2);
-  // The hand error is clipped in the controller (Gains::hand_max_error): a far target pulls like
+  // The hand error is clipped (the site_position task's max_error): a far target pulls like
   // a near one, so the robot walks towards it at its usual pace.
   EXPECT_GT(summary.com_final_world.x() - summary.com_initial_world.x(), 0.1);
   EXPECT_LT(summary.com_final_world.x() - summary.com_initial_world.x(), 1.5);
