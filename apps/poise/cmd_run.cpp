@@ -1,7 +1,7 @@
 // `poise run SCENARIO [--out DIR] [--simulation physics|ideal] [--record-problems DIR]
-// [--no-plots] [--summary-only] [--duration S] [--push T:X,Y,Z[:SITE]]...`: runs one scenario in
-// closed loop and writes summary.json, log.csv and the plots into DIR (default
-// runs/<scenario name>/). docs/experiment.md.
+// [--no-plots] [--summary-only] [--duration S] [--push T:X,Y,Z[:SITE]]... [--print-hierarchy]`:
+// runs one scenario in closed loop and writes summary.json, log.csv and the plots into DIR
+// (default runs/<scenario name>/). docs/experiment.md.
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -27,6 +27,7 @@ struct RunArgs {
   std::string simulation;  // empty: the scenario's
   std::string record_problems;
   bool no_plots = false;
+  bool print_hierarchy = false;
   bool summary_only = false;        // summary.json only: no log.csv, no plots
   std::optional<double> duration;   // overrides the scenario's
   std::vector<std::string> pushes;  // added to the scenario's, T:X,Y,Z[:SITE]
@@ -84,6 +85,8 @@ int run_command(const RunArgs& args) {
   if (args.summary_only && (!args.video.empty() || !args.frames.empty()))
     throw std::invalid_argument(
         "--summary-only writes no log.csv to replay: drop --video/--frames");
+  if (args.print_hierarchy)
+    std::cout << experiment::format_hierarchy(experiment::describe_hierarchy(scenario)) << "\n";
   experiment::RunOptions options;
   options.out_dir = args.out.empty() ? std::filesystem::path("runs") / scenario.name
                                      : std::filesystem::path(args.out);
@@ -144,6 +147,8 @@ const bool registered = register_command(
        sub.add_option("--record-problems", args->record_problems,
                       "Write each tick's hierarchy as DIR/tick_NNNNNN.json (hls JSON format)");
        sub.add_flag("--no-plots", args->no_plots, "Do not call tools/plot_run.py");
+       sub.add_flag("--print-hierarchy", args->print_hierarchy,
+                    "Print the hierarchy as solved (levels, tasks, rows) before running");
        sub.add_flag("--summary-only", args->summary_only,
                     "Write summary.json only (no log.csv, no plots, no progress bar)");
        sub.add_option("--duration", args->duration, "Override the scenario's duration (s)");

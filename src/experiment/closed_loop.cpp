@@ -39,7 +39,7 @@ int phase_code(walk::Phase::Kind kind) {
 }
 
 // Extra log.csv columns after the simulator's own (docs/experiment.md). The order here is the
-// order of Recorder::log_row's writes below.
+// order of Recorder::log_row's writes below; the tracked tasks' columns follow.
 const std::vector<std::string>& extra_columns() {
   static const std::vector<std::string> columns = {
       "target_x", "target_y",  "target_z",   "waypoint",     "com_vx",       "com_vy",
@@ -64,6 +64,11 @@ sim::SimConfig sim_config_for(scenario::SimulationMode mode) {
   config.mode =
       mode == scenario::SimulationMode::kPhysics ? sim::Mode::kPhysics : sim::Mode::kIdeal;
   return config;
+}
+
+// What counts as reaching a waypoint, by the kind of error a task type measures.
+double reach_tolerance(const std::string& type) {
+  return type == "site_orientation" ? kGazeTolerance : kReachTolerance;
 }
 
 robot::Model load_model(const scenario::Scenario& scenario) {
@@ -114,8 +119,14 @@ struct ClosedLoop::Recorder {
     extra[i++] = report.equalities;
     extra[i++] = report.inequalities;
     extra[i++] = report.ok ? 1.0 : 0.0;
+    for (const TaskTrack& track : *tracks) {
+      const TaskSample& t = track.samples.back();
+      extra[i++] = t.active ? t.error : kNaN;
+      extra[i++] = t.violation;
+    }
     log->record(sim, extra);
   }
+  const std::vector<TaskTrack>* tracks = nullptr;
 
   void problem_file(const wbc::Controller& controller, const std::string& scenario, int tick,
                     double t) const {
@@ -145,26 +156,58 @@ ClosedLoop::ClosedLoop(const scenario::Scenario& scenario, const robot::Model& m
   num_ticks_ = static_cast<int>(std::lround(scenario_.duration / sim_config_.control_period));
   if (scenario_.hand_target)
     hand_site_ = to_robot_site(scenario_.hand_target->site);
+  build();
+  recorder_->tracks = &tracks_;
   if (!options_.out_dir.empty())
     prepare_dir(options_.out_dir, "output");
   if (!options_.out_dir.empty() && options_.write_log) {
     log_path_ = options_.out_dir / "log.csv";
-    recorder_->log = std::make_unique<sim::TickLog>(log_path_.string(), model_, extra_columns());
-    recorder_->extra.resize(static_cast<Eigen::Index>(extra_columns().size()));
+    std::vector<std::string> columns = extra_columns();
+    for (const TaskTrack& track : tracks_) {
+      columns.push_back("task." + track.name + ".error");
+      columns.push_back("task." + track.name + ".violation");
+    }
+    recorder_->log = std::make_unique<sim::TickLog>(log_path_.string(), model_, columns);
+    recorder_->extra.resize(static_cast<Eigen::Index>(columns.size()));
   }
   if (!options_.record_problems_dir.empty()) {
     prepare_dir(options_.record_problems_dir, "problem");
     recorder_->problems_dir = options_.record_problems_dir;
   }
-  build();
 }
 
 ClosedLoop::~ClosedLoop() = default;
 
 void ClosedLoop::build() {
   sim_ = std::make_unique<sim::Simulator>(model_, sim_config_);
-  controller_ = std::make_unique<wbc::Controller>(model_, controller_config_);
+  try {
+    controller_ = std::make_unique<wbc::Controller>(model_, controller_config_);
+  } catch (const wbc::TaskError& e) {
+    throw std::invalid_argument(scenario_error(scenario_, e));  // a site the model lacks, ...
+  }
   controller_->reset(sim_->time(), sim_->q(), sim_->v());
+  tracks_.clear();
+  tracked_tasks_.clear();
+  for (int i = 0; i < controller_->num_tasks(); ++i) {
+    if (!controller_->task(i).has_status())
+      continue;
+    TaskTrack track;
+    track.name = controller_->task_info(i).name;
+    track.type = controller_->task_info(i).type;
+    track.tolerance = reach_tolerance(track.type);
+    if (const wbc::PointReference* ref = controller_->task(i).reference()) {
+      if (ref->kind == wbc::PointReference::Kind::kWaypoints) {
+        for (const auto& w : ref->waypoints) {
+          track.waypoint_times.push_back(w.t);
+          track.waypoint_positions.push_back(w.p_world);
+        }
+      }
+    }
+    if (options_.keep_samples)
+      track.samples.reserve(static_cast<std::size_t>(num_ticks_) + 1);
+    tracks_.push_back(std::move(track));
+    tracked_tasks_.push_back(i);
+  }
   ticks_done_ = 0;
   next_push_ = 0;
   target_override_.reset();
@@ -266,6 +309,19 @@ void ClosedLoop::record(double t, int waypoint, const wbc::TickReport& report, d
   sample.controller_ok = report.ok;
   if (options_.keep_samples)
     samples_.push_back(sample);
+  for (std::size_t j = 0; j < tracks_.size(); ++j) {
+    const wbc::TaskStatus status = controller_->task_status(tracked_tasks_[j]);
+    TaskSample ts;
+    ts.active = status.active;
+    ts.error = status.error;
+    ts.violation = status.violation;
+    ts.waypoint = status.waypoint;
+    std::vector<TaskSample>& series = tracks_[j].samples;
+    if (options_.keep_samples || series.empty())
+      series.push_back(ts);
+    else
+      series.back() = ts;  // interactive: the latest only
+  }
   if (recorder_->log)
     recorder_->log_row(*sim_, *controller_, hand_target(), sample);
   if (!recorder_->problems_dir.empty())
@@ -279,8 +335,9 @@ void ClosedLoop::actuate() {
 Summary ClosedLoop::summary() const {
   const sim::FallState fall = sim_->fall();
   const RunEnd end{fall.fell, fall.time, fall.reason};
-  Summary s = summarize(samples_, scenario_, mode_, end, pushes_, model_.sole_half_size());
+  Summary s = summarize(samples_, scenario_, mode_, end, pushes_, model_.sole_half_size(), tracks_);
   s.torque_clamped_ticks = sim_->total_clamped_ticks();
+  s.hierarchy = controller_->hierarchy_description();
   return s;
 }
 
@@ -296,7 +353,9 @@ RunResult ClosedLoop::finish() {
     write_summary(result.summary_path, result.summary);
   }
   result.ticks = std::move(samples_);
+  result.tasks = std::move(tracks_);
   samples_.clear();
+  tracks_.clear();
   return result;
 }
 

@@ -144,6 +144,48 @@ void hand_recovery(const std::vector<TickSample>& ticks, const scenario::HandTar
   }
 }
 
+TaskResult task_result(const std::vector<TickSample>& ticks, const TaskTrack& track) {
+  TaskResult r;
+  r.name = track.name;
+  r.type = track.type;
+  r.targets.resize(track.waypoint_times.size());
+  for (std::size_t i = 0; i < r.targets.size(); ++i) {
+    r.targets[i].t = track.waypoint_times[i];
+    if (i < track.waypoint_positions.size())
+      r.targets[i].position_world = track.waypoint_positions[i];
+    r.targets[i].min_error = kInf;
+  }
+  double error_sum = 0.0;
+  int error_count = 0;
+  const std::size_t n = std::min(ticks.size(), track.samples.size());
+  for (std::size_t k = 0; k < n; ++k) {
+    const TaskSample& sample = track.samples[k];
+    if (sample.violation > r.max_violation) {
+      r.max_violation = sample.violation;
+      r.max_violation_time = ticks[k].t;
+    }
+    if (!sample.active)
+      continue;
+    ++r.active_ticks;
+    if (std::isfinite(sample.error)) {
+      error_sum += sample.error;
+      ++error_count;
+    }
+    if (sample.waypoint >= 0 && sample.waypoint < static_cast<int>(r.targets.size()) &&
+        std::isfinite(sample.error)) {
+      TargetResult& t = r.targets[static_cast<std::size_t>(sample.waypoint)];
+      t.min_error = std::min(t.min_error, sample.error);
+      if (!t.reached_time && sample.error <= track.tolerance)
+        t.reached_time = ticks[k].t;
+    }
+  }
+  if (error_count > 0)
+    r.mean_error = error_sum / error_count;
+  if (n > 0 && track.samples[n - 1].active && std::isfinite(track.samples[n - 1].error))
+    r.final_error = track.samples[n - 1].error;
+  return r;
+}
+
 namespace {
 
 bool inside_soles_hull(const Eigen::Vector2d& point_world, const TickSample& tick,
@@ -205,8 +247,11 @@ bool inside_feet(const Eigen::Vector2d& point_world, const TickSample& tick,
 
 Summary summarize(const std::vector<TickSample>& ticks, const scenario::Scenario& scenario,
                   scenario::SimulationMode simulation, const RunEnd& end,
-                  const std::vector<PushRecord>& pushes, const Eigen::Vector2d& sole_half_size) {
+                  const std::vector<PushRecord>& pushes, const Eigen::Vector2d& sole_half_size,
+                  const std::vector<TaskTrack>& tasks) {
   Summary s;
+  for (const TaskTrack& track : tasks)
+    s.tasks.push_back(task_result(ticks, track));
   s.scenario = scenario.name;
   s.simulation = scenario::to_string(simulation);
   s.hand_site = scenario.hand_target ? scenario::to_string(scenario.hand_target->site) : "";
@@ -340,6 +385,26 @@ nlohmann::json to_json(const Summary& s) {
                       {"hand_back_time", optional_json(p.hand_back_time)}});
   }
   out["pushes"] = pushes;
+  json tasks = json::array();
+  for (const TaskResult& t : s.tasks) {
+    json waypoints = json::array();
+    for (const TargetResult& w : t.targets) {
+      waypoints.push_back({{"t", w.t},
+                           {"position", vec(w.position_world)},
+                           {"reached_time", optional_json(w.reached_time)},
+                           {"min_error", finite_or_null(w.min_error)}});
+    }
+    tasks.push_back({{"name", t.name},
+                     {"type", t.type},
+                     {"active_ticks", t.active_ticks},
+                     {"max_violation", t.max_violation},
+                     {"max_violation_time", optional_json(t.max_violation_time)},
+                     {"final_error", optional_json(t.final_error)},
+                     {"mean_error", optional_json(t.mean_error)},
+                     {"targets", waypoints}});
+  }
+  out["tasks"] = tasks;
+  out["hierarchy"] = s.hierarchy.is_null() ? json(nullptr) : s.hierarchy;
   return out;
 }
 

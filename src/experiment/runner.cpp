@@ -1,9 +1,14 @@
 #include "poise/experiment/runner.hpp"
 
+#include "poise/wbc/controller.hpp"
+#include "poise/wbc/registry.hpp"
+
 #include <unistd.h>
 
 #include <cstdio>
 #include <fstream>
+#include <set>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -70,23 +75,93 @@ wbc::TaskSpec& task_of_key(wbc::ControllerConfig& c, const char* key, const char
   return *spec;
 }
 
+// Task settings made by the controller keys, "task.field", so that controller.tasks cannot set
+// them a second time.
+using SetFields = std::set<std::string>;
+
 void set_param(wbc::ControllerConfig& c, const std::optional<double>& value, const char* key,
-               const char* task, const char* param) {
-  if (value)
-    task_of_key(c, key, task).params[param] = *value;
+               const char* task, const char* param, SetFields& set) {
+  if (!value)
+    return;
+  task_of_key(c, key, task).params[param] = *value;
+  set.insert(std::string(task) + "." + param);
 }
 
 void set_weight(wbc::ControllerConfig& c, const std::optional<double>& value, const char* key,
-                const char* task) {
-  if (value)
-    task_of_key(c, key, task).weight = *value;
+                const char* task, SetFields& set) {
+  if (!value)
+    return;
+  task_of_key(c, key, task).weight = *value;
+  set.insert(std::string(task) + ".weight");
+}
+
+[[noreturn]] void set_twice(const std::string& task, const std::string& field) {
+  throw wbc::TaskError(task, field,
+                       "set twice: also by a controller key of the same scenario (give one)");
+}
+
+// A task of the hierarchy changed by an entry, or a new one from it.
+void apply_entry(const scenario::TaskEntry& e, wbc::ControllerConfig& c, const SetFields& set) {
+  const wbc::TaskRegistry& registry = wbc::TaskRegistry::global();
+  wbc::TaskSpec* spec = c.hierarchy.find(e.name);
+  if (spec == nullptr) {
+    const std::string type = e.type.value_or(e.name);
+    if (registry.find(type) == nullptr) {
+      std::string list;
+      for (const auto& n : registry.names())
+        list += (list.empty() ? "" : ", ") + n;
+      throw wbc::TaskError(e.name, "type",
+                           e.type ? "unknown task type '" + type + "'; registered types: " + list
+                                  : "missing: a new task needs a type; registered types: " + list);
+    }
+    spec = &c.hierarchy.add(e.name, type);
+  } else if (e.type && *e.type != spec->type) {
+    throw wbc::TaskError(e.name, "type",
+                         "task '" + e.name + "' is a " + spec->type +
+                             "; a task of another type needs a name of its own");
+  }
+  spec->enabled = e.enabled.value_or(true);
+  if (e.level)
+    spec->level = *e.level;
+  if (e.weight) {
+    if (set.count(e.name + ".weight"))
+      set_twice(e.name, "weight");
+    spec->weight = *e.weight;
+  }
+  for (auto it = e.params.begin(); it != e.params.end(); ++it) {
+    if (set.count(e.name + "." + it.key()))
+      set_twice(e.name, it.key());
+    spec->params[it.key()] = it.value();
+  }
 }
 
 }  // namespace
 
+void apply_hierarchy(const scenario::ControllerOverrides& o, wbc::ControllerConfig& c) {
+  if (!o.hierarchy)
+    return;
+  const wbc::Hierarchy defaults = c.hierarchy;
+  c.hierarchy = wbc::Hierarchy{};
+  for (const auto& level : *o.hierarchy) {
+    for (const scenario::TaskEntry& e : level) {
+      const wbc::TaskSpec* known = defaults.find(e.name);
+      if (known != nullptr && (!e.type || *e.type == known->type)) {
+        wbc::TaskSpec spec = *known;
+        spec.level = e.level.value_or(0.0);
+        c.hierarchy.add(spec);
+      }
+      apply_entry(e, c, {});
+      c.hierarchy.at(e.name).level = e.level.value_or(0.0);
+    }
+  }
+}
+
 void apply_overrides(const scenario::ControllerOverrides& o, wbc::ControllerConfig& c) {
-  if (o.capturability)
+  SetFields set;
+  if (o.capturability) {
     task_of_key(c, "capturability", "capturability").enabled = *o.capturability;
+    set.insert("capturability.enabled");
+  }
   assign_if(o.preview_intervals, c.preview.intervals);
   assign_if(o.preview_interval, c.preview.interval);
   assign_if(o.tds_duration, c.gait.transitional_double_support);
@@ -107,17 +182,23 @@ void apply_overrides(const scenario::ControllerOverrides& o, wbc::ControllerConf
     c.preview.com_height = *o.com_height;
     c.com_height_from_state = false;
   }
-  set_param(c, o.hand_kp, "hand_kp", "hand", "kp");
-  set_param(c, o.posture_kp, "posture_kp", "posture", "kp");
-  set_param(c, o.torso_kp, "torso_kp", "torso_orientation", "kp");
-  set_param(c, o.swing_kp, "swing_kp", "swing_orientation", "kp");
-  set_param(c, o.com_height_kp, "com_height_kp", "com_height", "kp");
-  set_weight(c, o.hand_weight, "hand_weight", "hand");
-  set_weight(c, o.posture_weight, "posture_weight", "posture");
-  set_weight(c, o.swing_jerk_weight, "swing_jerk_weight", "swing_jerk");
-  set_weight(c, o.cop_centering_weight, "cop_centering_weight", "cop_centering");
-  set_weight(c, o.cop_velocity_weight, "cop_velocity_weight", "cop_velocity");
+  set_param(c, o.hand_kp, "hand_kp", "hand", "kp", set);
+  set_param(c, o.posture_kp, "posture_kp", "posture", "kp", set);
+  set_param(c, o.torso_kp, "torso_kp", "torso_orientation", "kp", set);
+  set_param(c, o.swing_kp, "swing_kp", "swing_orientation", "kp", set);
+  set_param(c, o.com_height_kp, "com_height_kp", "com_height", "kp", set);
+  set_weight(c, o.hand_weight, "hand_weight", "hand", set);
+  set_weight(c, o.posture_weight, "posture_weight", "posture", set);
+  set_weight(c, o.swing_jerk_weight, "swing_jerk_weight", "swing_jerk", set);
+  set_weight(c, o.cop_centering_weight, "cop_centering_weight", "cop_centering", set);
+  set_weight(c, o.cop_velocity_weight, "cop_velocity_weight", "cop_velocity", set);
   assign_if(o.max_iterations, c.solver.max_iterations);
+  for (const scenario::TaskEntry& e : o.tasks) {
+    if (e.enabled == std::optional<bool>(false) || !set.count(e.name + ".enabled"))
+      apply_entry(e, c, set);
+    else
+      set_twice(e.name, "enabled");
+  }
 }
 
 wbc::TaskParams hand_target_reference(const scenario::HandTarget& target) {
@@ -130,24 +211,135 @@ wbc::TaskParams hand_target_reference(const scenario::HandTarget& target) {
   return {{"waypoints", waypoints}, {"interpolation", "step"}};
 }
 
+namespace {
+
+bool names_task(const scenario::ControllerOverrides& o, const std::string& name) {
+  for (const scenario::TaskEntry& e : o.tasks) {
+    if (e.name == name)
+      return true;
+  }
+  if (o.hierarchy) {
+    for (const auto& level : *o.hierarchy) {
+      for (const scenario::TaskEntry& e : level) {
+        if (e.name == name)
+          return true;
+      }
+    }
+  }
+  return false;
+}
+
+// The entry of the file that last configures `task` (controller.tasks wins over hierarchy).
+const scenario::TaskEntry* entry_of(const scenario::ControllerOverrides& o,
+                                    const std::string& task) {
+  const scenario::TaskEntry* found = nullptr;
+  if (o.hierarchy) {
+    for (const auto& level : *o.hierarchy) {
+      for (const scenario::TaskEntry& e : level) {
+        if (e.name == task)
+          found = &e;
+      }
+    }
+  }
+  for (const scenario::TaskEntry& e : o.tasks) {
+    if (e.name == task)
+      found = &e;
+  }
+  return found;
+}
+
+}  // namespace
+
+std::string scenario_error(const scenario::Scenario& scenario, const wbc::TaskError& error) {
+  std::ostringstream out;
+  out << (scenario.source.empty() ? std::string("<scenario>") : scenario.source.string());
+  const scenario::TaskEntry* entry =
+      error.task().empty() ? nullptr : entry_of(scenario.controller, error.task());
+  if (entry == nullptr) {
+    out << ": controller: " << error.what();
+    return out.str();
+  }
+  const int line = entry->line_of(error.field());
+  if (line > 0)
+    out << ":" << line;
+  out << ": " << entry->field << (error.field().empty() ? "" : "." + error.field()) << ": "
+      << error.detail();
+  return out.str();
+}
+
 wbc::ControllerConfig controller_config(const scenario::Scenario& scenario) {
   wbc::ControllerConfig config;
-  // The scenario's hand target is the `hand` task's reference; without one there is no hand
-  // objective at all.
-  wbc::TaskSpec& hand = config.hierarchy.at("hand");
-  if (scenario.hand_target) {
-    hand.params["site"] = scenario::to_string(scenario.hand_target->site);
-    hand.params["target"] = hand_target_reference(*scenario.hand_target);
-  } else {
-    hand.enabled = false;
-  }
-  apply_overrides(scenario.controller, config);
   try {
+    apply_hierarchy(scenario.controller, config);
+    // The scenario's hand target is the `hand` task's reference; without one (and without the
+    // file naming the task) there is no hand objective at all.
+    wbc::TaskSpec* hand = config.hierarchy.find("hand");
+    if (scenario.hand_target) {
+      if (hand == nullptr) {
+        throw std::invalid_argument(
+            scenario.source.string() +
+            ": hand_target: the controller's hierarchy has no task named 'hand' to take it");
+      }
+      for (const scenario::TaskEntry& e : scenario.controller.tasks) {
+        if (e.name == "hand" && (e.params.contains("target") || e.params.contains("site")))
+          throw wbc::TaskError("hand", e.params.contains("target") ? "target" : "site",
+                               "set twice: also by hand_target (give one)");
+      }
+      hand->params["site"] = scenario::to_string(scenario.hand_target->site);
+      hand->params["target"] = hand_target_reference(*scenario.hand_target);
+    } else if (hand != nullptr && !names_task(scenario.controller, "hand")) {
+      hand->enabled = false;
+    }
+    apply_overrides(scenario.controller, config);
     config.validate();
+  } catch (const wbc::TaskError& e) {
+    throw std::invalid_argument(scenario_error(scenario, e));
   } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(scenario.source.string() + ": controller: " + e.what());
+    const std::string message = e.what();
+    if (message.rfind(scenario.source.string(), 0) == 0 && !scenario.source.empty())
+      throw;
+    throw std::invalid_argument(scenario.source.string() + ": controller: " + message);
   }
   return config;
+}
+
+wbc::TaskParams describe_hierarchy(const scenario::Scenario& scenario) {
+  const std::filesystem::path model_path =
+      scenario.robot.empty() ? default_robot_model() : scenario.robot;
+  const robot::Model model = robot::Model::load(model_path.string());
+  try {
+    const wbc::Controller controller(model, controller_config(scenario));
+    return controller.hierarchy_description();
+  } catch (const wbc::TaskError& e) {
+    throw std::invalid_argument(scenario_error(scenario, e));
+  }
+}
+
+std::string format_hierarchy(const wbc::TaskParams& d) {
+  std::ostringstream out;
+  char line[256];
+  for (const auto& level : d.at("levels")) {
+    std::snprintf(line, sizeof line, "level %d (configured %g): %d rows, %d bounds\n",
+                  level.at("level").get<int>(), level.at("configured_level").get<double>(),
+                  level.at("rows").get<int>(), level.at("bounds").get<int>());
+    out << line;
+    for (const auto& t : level.at("tasks")) {
+      std::snprintf(line, sizeof line, "  %-20s %-18s %3d %-12s weight %g",
+                    t.at("name").get<std::string>().c_str(),
+                    t.at("type").get<std::string>().c_str(), t.at("rows").get<int>(),
+                    t.at("kind").get<std::string>().c_str(), t.at("weight").get<double>());
+      out << line;
+      const auto& params = t.at("params");
+      if (!params.empty())
+        out << "  " << params.dump();
+      out << "\n";
+    }
+  }
+  for (const auto& t : d.at("disabled"))
+    out << "off: " << t.at("name").get<std::string>() << " (" << t.at("type").get<std::string>()
+        << ")\n";
+  out << d.at("variables").get<int>() << " variables\n";
+  return out.str();
 }
 
 void write_summary(const std::filesystem::path& path, const Summary& summary) {

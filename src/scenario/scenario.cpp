@@ -3,7 +3,9 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -303,12 +305,183 @@ std::vector<Push> read_pushes(const Reader& r, const YAML::Node& node) {
   return pushes;
 }
 
+// A YAML value as JSON, with the line of every value by its path. Plain scalars follow YAML 1.2's
+// core schema (true/false, null/~, integers, floats; anything else is text: "y" and "on" stay
+// texts, so `axes: [x, y]` means what it says); quoted scalars are texts.
+nlohmann::json to_json(const Reader& r, const YAML::Node& node, const std::string& path,
+                       const std::string& field, std::map<std::string, int>& lines) {
+  if (node.Mark().line >= 0)
+    lines[path] = node.Mark().line + 1;
+  switch (node.Type()) {
+    case YAML::NodeType::Null:
+      return nullptr;
+    case YAML::NodeType::Sequence: {
+      nlohmann::json out = nlohmann::json::array();
+      for (std::size_t i = 0; i < node.size(); ++i) {
+        const std::string index = "[" + std::to_string(i) + "]";
+        out.push_back(to_json(r, node[i], path + index, field + index, lines));
+      }
+      return out;
+    }
+    case YAML::NodeType::Map: {
+      nlohmann::json out = nlohmann::json::object();
+      for (const auto& entry : node) {
+        if (!entry.first.IsScalar())
+          r.expected(entry.first, field, "a map with text keys");
+        const std::string key = entry.first.Scalar();
+        if (out.contains(key))
+          r.fail(entry.first, Reader::join_field(field, key), "given twice");
+        out[key] = to_json(r, entry.second, Reader::join_field(path, key),
+                           Reader::join_field(field, key), lines);
+      }
+      return out;
+    }
+    case YAML::NodeType::Scalar:
+      break;
+    default:
+      r.expected(node, field, "a value");
+  }
+  const std::string& text = node.Scalar();
+  if (node.Tag() == "!")  // quoted
+    return text;
+  if (text == "true")
+    return true;
+  if (text == "false")
+    return false;
+  if (text == "null" || text == "~")
+    return nullptr;
+  if (!text.empty()) {
+    const char* begin = text.c_str();
+    char* end = nullptr;
+    errno = 0;
+    const long long integer = std::strtoll(begin, &end, 10);
+    if (*end == '\0' && errno == 0)
+      return integer;
+    errno = 0;
+    const double number = std::strtod(begin, &end);
+    if (*end == '\0' && errno == 0 && std::isfinite(number))
+      return number;
+  }
+  return text;
+}
+
+const std::vector<std::string> kTaskKeys = {"type", "enabled", "level", "weight"};
+
+// A task entry's map: the task keys, the rest as parameters. `in_hierarchy`: the level is the
+// list's index and the name may be given as `name:`.
+TaskEntry read_task_entry(const Reader& r, const YAML::Node& node, TaskEntry entry,
+                          bool in_hierarchy) {
+  entry.line = node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
+  if (node.IsNull())
+    return entry;
+  if (!node.IsMap()) {
+    r.expected(node, entry.field,
+               "a map of the task's keys (type, enabled, level, weight) and parameters");
+  }
+  for (const auto& item : node) {
+    if (!item.first.IsScalar())
+      r.expected(item.first, entry.field, "a map with text keys");
+    const std::string key = item.first.Scalar();
+    const std::string field = Reader::join_field(entry.field, key);
+    const YAML::Node& value = item.second;
+    if (value.Mark().line >= 0)
+      entry.lines[key] = value.Mark().line + 1;
+    if (key == "name" && in_hierarchy) {
+      continue;  // read by the caller
+    } else if (key == "type") {
+      entry.type = r.text(value, field);
+    } else if (key == "enabled") {
+      entry.enabled = r.boolean(value, field);
+    } else if (key == "level") {
+      if (in_hierarchy) {
+        r.fail(item.first, field,
+               "not in a hierarchy list: a task's level is the place of its list");
+      }
+      entry.level = r.number(value, field, Range::kNonNegative, "number (the level)");
+    } else if (key == "weight") {
+      entry.weight = r.number(value, field, Range::kNonNegative, "number");
+    } else {
+      entry.params[key] = to_json(r, value, key, field, entry.lines);
+    }
+  }
+  return entry;
+}
+
+std::vector<TaskEntry> read_tasks(const Reader& r, const YAML::Node& node) {
+  if (!node.IsMap())
+    r.expected(node, "controller.tasks", "a map {task name: {type, level, weight, ...}}");
+  std::vector<TaskEntry> tasks;
+  for (const auto& item : node) {
+    if (!item.first.IsScalar() || item.first.Scalar().empty())
+      r.expected(item.first, "controller.tasks", "task names as keys");
+    TaskEntry entry;
+    entry.name = item.first.Scalar();
+    entry.field = "controller.tasks." + entry.name;
+    for (const TaskEntry& other : tasks) {
+      if (other.name == entry.name)
+        r.fail(item.first, entry.field, "given twice");
+    }
+    tasks.push_back(read_task_entry(r, item.second, entry, false));
+    if (tasks.back().line == 0 && item.first.Mark().line >= 0)
+      tasks.back().line = item.first.Mark().line + 1;
+  }
+  return tasks;
+}
+
+std::vector<std::vector<TaskEntry>> read_hierarchy(const Reader& r, const YAML::Node& node) {
+  const std::string what =
+      "a list of levels, each a list of tasks (a name, or a map {name, type, weight, ...})";
+  if (!node.IsSequence() || node.size() == 0)
+    r.expected(node, "controller.hierarchy", what);
+  std::vector<std::vector<TaskEntry>> levels;
+  std::vector<std::string> names;
+  for (std::size_t k = 0; k < node.size(); ++k) {
+    const std::string level_field = "controller.hierarchy[" + std::to_string(k) + "]";
+    const YAML::Node& level = node[k];
+    if (!level.IsSequence() || level.size() == 0)
+      r.expected(level, level_field, "a non-empty list of tasks");
+    std::vector<TaskEntry> tasks;
+    for (std::size_t i = 0; i < level.size(); ++i) {
+      const YAML::Node& item = level[i];
+      const std::string item_field = level_field + "[" + std::to_string(i) + "]";
+      TaskEntry entry;
+      if (item.IsScalar()) {
+        entry.name = item.Scalar();
+      } else if (item.IsMap()) {
+        if (!item["name"])
+          r.fail(item, item_field + ".name", "missing; expected the task's name");
+        entry.name = r.text(item["name"], item_field + ".name");
+      } else {
+        r.expected(item, item_field, "a task name or a map {name, type, weight, ...}");
+      }
+      if (entry.name.empty())
+        r.expected(item, item_field, "a task name");
+      if (std::find(names.begin(), names.end(), entry.name) != names.end())
+        r.fail(item, level_field + "." + entry.name, "this task is already in the hierarchy");
+      names.push_back(entry.name);
+      entry.field = level_field + "." + entry.name;
+      entry.level = static_cast<double>(k);
+      tasks.push_back(item.IsMap() ? read_task_entry(r, item, entry, true) : entry);
+      if (tasks.back().line == 0 && item.Mark().line >= 0)
+        tasks.back().line = item.Mark().line + 1;
+    }
+    levels.push_back(std::move(tasks));
+  }
+  return levels;
+}
+
 ControllerOverrides read_controller(const Reader& r, const YAML::Node& node) {
   std::vector<std::string> valid;
   for (const auto& spec : controller_key_specs())
     valid.emplace_back(spec.name);
+  valid.emplace_back("hierarchy");
+  valid.emplace_back("tasks");
   r.check_keys(node, "controller", valid);
   ControllerOverrides overrides;
+  if (node["hierarchy"])
+    overrides.hierarchy = read_hierarchy(r, node["hierarchy"]);
+  if (node["tasks"])
+    overrides.tasks = read_tasks(r, node["tasks"]);
   for (const auto& spec : controller_key_specs()) {
     const YAML::Node value = node[spec.name];
     if (!value)
@@ -380,8 +553,25 @@ int HandTarget::active_index(double t) const {
   return index;
 }
 
+int TaskEntry::line_of(const std::string& path) const {
+  for (std::string prefix = path; !prefix.empty();) {
+    const auto found = lines.find(prefix);
+    if (found != lines.end())
+      return found->second;
+    const std::size_t cut = prefix.find_last_of(".[");
+    if (cut == std::string::npos)
+      break;
+    prefix.resize(cut);
+  }
+  return line;
+}
+
+const std::vector<std::string>& task_keys() {
+  return kTaskKeys;
+}
+
 bool ControllerOverrides::empty() const {
-  bool any = false;
+  bool any = hierarchy.has_value() || !tasks.empty();
   for (const auto& spec : controller_key_specs()) {
     std::visit([&](auto member) { any = any || (this->*member).has_value(); }, spec.field);
   }

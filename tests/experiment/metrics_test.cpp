@@ -303,5 +303,53 @@ TEST(Summary, ComLeavingTheFeetIsTimed) {
   EXPECT_NEAR(*summary.com_outside_feet_time, 1.2 + 0.164 / 0.5, kDt + 1e-9);
 }
 
+// A task's results from its own per-tick measurements: waypoints reached (first tick within the
+// tolerance while in force), violations, errors.
+TEST(TaskResults, FromATrack) {
+  std::vector<TickSample> ticks(6);
+  TaskTrack track;
+  track.name = "left_hand";
+  track.type = "site_position";
+  track.waypoint_times = {0.0, 0.3};
+  track.waypoint_positions = {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(2, 0, 0)};
+  track.tolerance = 0.05;
+  const double errors[6] = {0.5, 0.2, 0.04, 0.3, 0.2, 0.1};
+  const double violations[6] = {0.0, 0.002, 0.0, 0.0005, 0.0, 0.0};
+  for (int k = 0; k < 6; ++k) {
+    ticks[k].t = 0.1 * k;
+    TaskSample sample;
+    sample.active = true;
+    sample.error = errors[k];
+    sample.violation = violations[k];
+    sample.waypoint = k < 3 ? 0 : 1;
+    track.samples.push_back(sample);
+  }
+  const TaskResult r = task_result(ticks, track);
+  EXPECT_EQ(r.active_ticks, 6);
+  ASSERT_EQ(r.targets.size(), 2u);
+  ASSERT_TRUE(r.targets[0].reached_time.has_value());
+  EXPECT_NEAR(*r.targets[0].reached_time, 0.2, 1e-12);
+  EXPECT_NEAR(r.targets[0].min_error, 0.04, 1e-12);
+  EXPECT_FALSE(r.targets[1].reached_time.has_value());
+  EXPECT_NEAR(r.targets[1].min_error, 0.1, 1e-12);
+  EXPECT_EQ(r.targets[1].position_world, Eigen::Vector3d(2, 0, 0));
+  EXPECT_NEAR(r.max_violation, 0.002, 1e-15);
+  ASSERT_TRUE(r.max_violation_time.has_value());
+  EXPECT_NEAR(*r.max_violation_time, 0.1, 1e-12);
+  ASSERT_TRUE(r.final_error.has_value());
+  EXPECT_NEAR(*r.final_error, 0.1, 1e-12);
+  EXPECT_NEAR(*r.mean_error, (0.5 + 0.2 + 0.04 + 0.3 + 0.2 + 0.1) / 6, 1e-12);
+  // In the summary and its JSON.
+  scenario::Scenario sc;
+  sc.name = "t";
+  const Summary summary =
+      summarize(ticks, sc, scenario::SimulationMode::kIdeal, {}, {}, {0.1, 0.05}, {track});
+  ASSERT_EQ(summary.tasks.size(), 1u);
+  const nlohmann::json json = to_json(summary);
+  EXPECT_EQ(json["tasks"][0]["name"], "left_hand");
+  EXPECT_EQ(json["tasks"][0]["targets"][1]["reached_time"], nullptr);
+  EXPECT_NEAR(json["tasks"][0]["max_violation"].get<double>(), 0.002, 1e-15);
+}
+
 }  // namespace
 }  // namespace poise::experiment

@@ -114,6 +114,118 @@ TEST(ControllerOverrides, StepNotLongerThanItsDoubleSupportIsRejected) {
   }
 }
 
+TEST(ControllerTasks, TasksChangeAndAddByName) {
+  const auto s = scenario::parse(R"(controller:
+  tasks:
+    torso_orientation: {level: 4, weight: 10}
+    swing_jerk: {enabled: false}
+    current_cop: {}
+    head_level: {type: site_orientation, level: 3.5, site: head, axes: [roll, pitch]}
+    left_hand: {type: site_position, site: left_hand, target: [0.5, 0.3, 0.9]}
+)",
+                                 "t.yaml");
+  const wbc::ControllerConfig c = controller_config(s);
+  const wbc::Hierarchy& h = c.hierarchy;
+  EXPECT_EQ(h.at("torso_orientation").level, 4.0);
+  EXPECT_EQ(h.at("torso_orientation").weight, 10.0);
+  EXPECT_EQ(h.at("torso_orientation").params["site"], "torso") << "the default's parameters stay";
+  EXPECT_FALSE(h.at("swing_jerk").enabled);
+  EXPECT_TRUE(h.at("current_cop").enabled) << "naming a task switches it on";
+  EXPECT_EQ(h.at("head_level").type, "site_orientation");
+  EXPECT_EQ(h.at("head_level").level, 3.5);
+  EXPECT_EQ(h.at("left_hand").level, 4.0) << "the type's default placement";
+  EXPECT_EQ(h.tasks().back().name, "left_hand") << "new tasks come after the table, in file order";
+  EXPECT_FALSE(h.at("hand").enabled) << "no hand target";
+}
+
+TEST(ControllerTasks, HierarchyReplacesTheTable) {
+  const auto s = scenario::parse(R"(
+hand_target: {waypoints: [{t: 0, position: [1, -0.3, 0.8]}]}
+controller:
+  hierarchy:
+    - [joint_limits, contact_bounds, cop_bounds, step_bounds]
+    - [dynamics, torque_limits, contacts_held, cop_in_sole, torsional_friction, com_height,
+       com_coupling, swing_coupling]
+    - [capturability]
+    - [torso_orientation, {name: gaze, type: site_orientation, site: head, look_at: [2, 0, 1]}]
+    - [hand, {name: posture, weight: 0.5}, cop_centering]
+)",
+                                 "h.yaml");
+  const wbc::ControllerConfig c = controller_config(s);
+  const auto& tasks = c.hierarchy.tasks();
+  ASSERT_EQ(tasks.size(), 18u);
+  EXPECT_EQ(tasks[14].name, "gaze");
+  EXPECT_EQ(tasks[14].level, 3.0);
+  EXPECT_EQ(c.hierarchy.at("posture").weight, 0.5);
+  EXPECT_EQ(c.hierarchy.at("cop_centering").weight, 100.0) << "the default entry's weight";
+  EXPECT_EQ(c.hierarchy.at("hand").params["target"]["waypoints"][0]["position"][0], 1.0);
+  EXPECT_EQ(c.hierarchy.find("swing_orientation"), nullptr);
+  const robot::Model model = robot::Model::load(default_robot_model().string());
+  const wbc::Controller controller(model, c);
+  EXPECT_EQ(controller.problem().num_levels(), 5);
+}
+
+// Every error about a task names the file, the line, the task and the field.
+TEST(ControllerTasks, ErrorsNameFileLineTaskAndField) {
+  struct Case {
+    const char* text;
+    const char* where;
+    const char* detail;
+  };
+  const Case cases[] = {
+      {"controller:\n  tasks:\n    hand:\n      kp: -1\n", "e.yaml:4: controller.tasks.hand.kp",
+       ">= 0"},
+      {"controller:\n  tasks:\n    hand:\n      gain: 1\n", "e.yaml:4: controller.tasks.hand.gain",
+       "valid parameters"},
+      {"controller:\n  tasks:\n    x:\n      site: head\n", "e.yaml:4: controller.tasks.x.type",
+       "needs a type"},
+      {"controller:\n  tasks:\n    x: {type: site_pos}\n", "e.yaml:3: controller.tasks.x.type",
+       "unknown task type 'site_pos'"},
+      {"controller:\n  tasks:\n    hand: {type: posture}\n", "controller.tasks.hand.type",
+       "is a site_position"},
+      {"controller:\n  tasks:\n    contact_bounds: {enabled: false}\n",
+       "e.yaml:3: controller.tasks.contact_bounds.enabled", "expected true"},
+      {"controller:\n  hand_weight: 2\n  tasks:\n    hand: {weight: 3}\n",
+       "e.yaml:4: controller.tasks.hand.weight", "set twice"},
+      {"hand_target: {waypoints: [{t: 0, position: [1, 0, 1]}]}\ncontroller:\n  tasks:\n    hand:\n"
+       "      target: [1, 1, 1]\n",
+       "e.yaml:5: controller.tasks.hand.target", "set twice"},
+      {"controller:\n  tasks:\n    g:\n      type: site_orientation\n      look_at:\n        "
+       "circle: "
+       "{center: [1, 0, 1], radius: 1, period: -2}\n",
+       "e.yaml:6: controller.tasks.g.look_at.circle.period", "> 0"},
+      {"controller:\n  hierarchy:\n    - [joint_limits]\n    - [{name: h, type: site_position, "
+       "kd: x}]\n",
+       "e.yaml:4: controller.hierarchy[1].h.kd", "number"},
+      {"controller:\n  hierarchy:\n    - [joint_limits, dynamics]\n", "controller",
+       "contact_bounds"},
+  };
+  for (const auto& c : cases) {
+    try {
+      controller_config(scenario::parse(c.text, "/x/e.yaml"));
+      ADD_FAILURE() << "no error for " << c.text;
+    } catch (const std::invalid_argument& e) {
+      const std::string message = e.what();
+      EXPECT_NE(message.find(c.where), std::string::npos) << c.where << " not in: " << message;
+      EXPECT_NE(message.find(c.detail), std::string::npos) << c.detail << " not in: " << message;
+      EXPECT_EQ(message.rfind("/x/e.yaml", 0), 0u) << message;
+    }
+  }
+  // What needs the model is found when the loop builds the controller, named the same way.
+  try {
+    ClosedLoop loop(
+        scenario::parse("controller:\n  tasks:\n    g:\n      type: site_position\n"
+                        "      site: elbow\n",
+                        "/x/e.yaml"));
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("/x/e.yaml:5: controller.tasks.g.site: unknown site "
+                                         "'elbow'"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 class ShortRun : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -158,6 +270,20 @@ pushes: [{t: 0.052, impulse: [0, 5, 0]}]
   EXPECT_EQ(summary["ticks"], ticks);
   EXPECT_EQ(summary["simulation"], "ideal");
   EXPECT_EQ(summary["targets"].size(), 2u);
+  // The hierarchy as solved and the tasks' results.
+  EXPECT_EQ(summary["hierarchy"]["levels"].size(), 5u);
+  EXPECT_EQ(summary["hierarchy"]["levels"][4]["tasks"][0]["name"], "hand");
+  EXPECT_EQ(summary["hierarchy"]["levels"][4]["tasks"][0]["rows"], 3);
+  EXPECT_EQ(summary["hierarchy"]["disabled"][0]["name"], "current_cop");
+  bool hand_task = false;
+  for (const auto& t : summary["tasks"]) {
+    if (t["name"] == "hand") {
+      hand_task = true;
+      EXPECT_EQ(t["targets"].size(), 2u);
+      EXPECT_EQ(t["active_ticks"], ticks);
+    }
+  }
+  EXPECT_TRUE(hand_task);
 
   // log.csv: a header and one row per tick, the documented columns among them.
   std::ifstream log_file(result.log_path);

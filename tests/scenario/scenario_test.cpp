@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -227,6 +229,114 @@ TEST_F(ScenarioFile, BadContentNamesTheFile) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find(file.string() + ":2: simulation"), std::string::npos)
         << e.what();
+  }
+}
+
+// controller.tasks: task keys apart, the type's parameters as JSON (YAML 1.2 core scalars), the
+// line of every value.
+TEST(Scenario, TasksAreReadWithTheirParametersAndLines) {
+  const Scenario s = parse(R"(controller:
+  tasks:
+    torso_orientation: {level: 4, weight: 10}
+    swing_jerk: {enabled: false}
+    head_level:
+      type: site_orientation
+      level: 3.5
+      site: head
+      axes: [roll, pitch, y]
+      label: "1"
+      on: on
+      gain: 2
+      scale: 0.5e1
+      none: ~
+      target:
+        waypoints:
+          - {t: 1, position: [1, 0, 1]}
+)",
+                           kOrigin);
+  const auto& tasks = s.controller.tasks;
+  ASSERT_EQ(tasks.size(), 3u);
+  EXPECT_FALSE(s.controller.empty());
+  EXPECT_EQ(tasks[0].name, "torso_orientation");
+  EXPECT_EQ(tasks[0].field, "controller.tasks.torso_orientation");
+  EXPECT_EQ(tasks[0].level, 4.0);
+  EXPECT_EQ(tasks[0].weight, 10.0);
+  EXPECT_TRUE(tasks[0].params.empty());
+  EXPECT_EQ(tasks[1].enabled, false);
+  const TaskEntry& h = tasks[2];
+  EXPECT_EQ(h.type, "site_orientation");
+  EXPECT_EQ(h.level, 3.5);
+  EXPECT_EQ(h.line, 6);
+  EXPECT_EQ(h.params["site"], "head");
+  EXPECT_EQ(h.params["axes"], nlohmann::json({"roll", "pitch", "y"})) << "y is a text, not true";
+  EXPECT_EQ(h.params["label"], "1") << "quoted: a text";
+  EXPECT_EQ(h.params["on"], "on");
+  EXPECT_TRUE(h.params["gain"].is_number_integer());
+  EXPECT_EQ(h.params["scale"], 5.0);
+  EXPECT_TRUE(h.params["none"].is_null());
+  EXPECT_EQ(h.params["target"]["waypoints"][0]["position"][2], 1);
+  EXPECT_FALSE(h.params.contains("type")) << "task keys are not parameters";
+  EXPECT_EQ(h.line_of("site"), 8);
+  EXPECT_EQ(h.line_of("type"), 6);
+  EXPECT_EQ(h.line_of("target.waypoints[0].position[1]"), 17);
+  EXPECT_EQ(h.line_of("target.waypoints[3].t"), 17) << "the longest known prefix";
+  EXPECT_EQ(h.line_of("nothing_here"), 6) << "the entry's own line";
+}
+
+TEST(Scenario, HierarchyIsAListOfLevels) {
+  const Scenario s = parse(R"(controller:
+  hierarchy:
+    - [joint_limits, contact_bounds]
+    - - dynamics
+      - {name: gaze, type: site_orientation, look_at: [2, 0, 1]}
+    - [{name: posture, weight: 0.1}]
+)",
+                           kOrigin);
+  ASSERT_TRUE(s.controller.hierarchy.has_value());
+  const auto& levels = *s.controller.hierarchy;
+  ASSERT_EQ(levels.size(), 3u);
+  EXPECT_EQ(levels[0][1].name, "contact_bounds");
+  EXPECT_EQ(levels[0][1].level, 0.0);
+  EXPECT_EQ(levels[1][1].name, "gaze");
+  EXPECT_EQ(levels[1][1].field, "controller.hierarchy[1].gaze");
+  EXPECT_EQ(levels[1][1].level, 1.0);
+  EXPECT_EQ(levels[1][1].type, "site_orientation");
+  EXPECT_EQ(levels[1][1].params["look_at"], nlohmann::json({2, 0, 1}));
+  EXPECT_FALSE(levels[1][1].params.contains("name"));
+  EXPECT_EQ(levels[2][0].weight, 0.1);
+  EXPECT_EQ(levels[2][0].line, 6);
+}
+
+TEST(Scenario, BadTaskEntriesNameTheField) {
+  struct Case {
+    const char* text;
+    const char* where;
+    const char* expected;
+  };
+  const Case cases[] = {
+      {"controller:\n  tasks: [a]\n", "example.yaml:2: controller.tasks", "map"},
+      {"controller:\n  tasks:\n    a: 3\n", "example.yaml:3: controller.tasks.a", "map"},
+      {"controller:\n  tasks:\n    a: {weight: -1}\n", "example.yaml:3: controller.tasks.a.weight",
+       "non-negative"},
+      {"controller:\n  tasks:\n    a:\n      enabled: 2\n",
+       "example.yaml:4: controller.tasks.a.enabled", "true or false"},
+      {"controller:\n  tasks:\n    a: {type: [1]}\n", "controller.tasks.a.type", "text"},
+      {"controller:\n  hierarchy: []\n", "controller.hierarchy", "list of levels"},
+      {"controller:\n  hierarchy:\n    - []\n", "example.yaml:3: controller.hierarchy[0]",
+       "non-empty"},
+      {"controller:\n  hierarchy:\n    - [a, {weight: 1}]\n", "controller.hierarchy[0][1].name",
+       "missing"},
+      {"controller:\n  hierarchy:\n    - [a]\n    - [b, a]\n",
+       "example.yaml:4: controller.hierarchy[1].a", "already"},
+      {"controller:\n  hierarchy:\n    - [{name: a, level: 2}]\n",
+       "controller.hierarchy[0].a.level", "place of its list"},
+      {"controller:\n  tasks:\n    a: {p: {x: 1, x: 2}}\n", "controller.tasks.a.p.x", "twice"},
+  };
+  for (const auto& c : cases) {
+    const std::string message = error_of(c.text);
+    EXPECT_NE(message.find(c.where), std::string::npos) << c.where << " not in: " << message;
+    EXPECT_NE(message.find(c.expected), std::string::npos)
+        << "'" << c.expected << "' not in: " << message;
   }
 }
 

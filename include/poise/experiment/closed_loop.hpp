@@ -53,6 +53,7 @@ struct RunOptions {
 struct RunResult {
   Summary summary;
   std::vector<TickSample> ticks;                 // one per control tick
+  std::vector<TaskTrack> tasks;                  // the controller's tasks with a status
   std::filesystem::path summary_path, log_path;  // empty when nothing was written
 };
 
@@ -98,6 +99,8 @@ class ClosedLoop {
   const wbc::TickReport& report() const { return controller_->report(); }
   bool has_ticked() const { return ticks_done_ > 0; }
   const std::vector<TickSample>& samples() const { return samples_; }
+  // One track per controller task with a status (targets, constraints), samples per tick.
+  const std::vector<TaskTrack>& task_tracks() const { return tracks_; }
 
   // The summary of the ticks so far (needs keep_samples).
   Summary summary() const;
@@ -130,6 +133,8 @@ class ClosedLoop {
   std::optional<Eigen::Vector3d> target_override_;
   wbc::ContactState held_;  // soles the controller held at the previous tick (both at the start)
   std::vector<TickSample> samples_;
+  std::vector<TaskTrack> tracks_;
+  std::vector<int> tracked_tasks_;  // controller task index of each track
   std::filesystem::path log_path_;
 };
 

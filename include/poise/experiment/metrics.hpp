@@ -18,6 +18,8 @@ namespace poise::experiment {
 
 // The hand counts as having reached a waypoint when it comes this close to it.
 inline constexpr double kReachTolerance = 0.03;  // m
+// A gaze (site_orientation with look_at) counts as on its point within this angle.
+inline constexpr double kGazeTolerance = 0.1;  // rad
 
 enum class Foot { kLeft, kRight };
 const char* to_string(Foot foot);  // "left" | "right"
@@ -65,6 +67,35 @@ struct TargetResult {
   // Smallest hand-target distance while this waypoint is the active target (m); +inf if the
   // run ended before the waypoint's time.
   double min_error = 0.0;
+};
+
+// One task of the controller at one tick, as the task itself measures it (wbc::TaskStatus).
+struct TaskSample {
+  bool active = false;     // had a target / constrained at this tick
+  double error = 0.0;      // objectives: error norm (m or rad); NaN when it has none
+  double violation = 0.0;  // inequalities: how far beyond the limit, m
+  int waypoint = -1;       // the waypoint in force
+};
+
+// The ticks of one task with a status (targets, constraints), aligned with the run's ticks.
+struct TaskTrack {
+  std::string name, type;
+  // Its reference's waypoints (times, and positions when they are points), for per-waypoint
+  // results; `tolerance` is what counts as reached (m or rad).
+  std::vector<double> waypoint_times;
+  std::vector<Eigen::Vector3d> waypoint_positions;
+  double tolerance = kReachTolerance;
+  std::vector<TaskSample> samples;
+};
+
+struct TaskResult {
+  std::string name, type;
+  int active_ticks = 0;
+  double max_violation = 0.0;                // m, over the run
+  std::optional<double> max_violation_time;  // s; empty if never violated
+  std::optional<double> final_error;         // at the last tick, if active then
+  std::optional<double> mean_error;          // over the active ticks
+  std::vector<TargetResult> targets;         // per waypoint (reached: error <= tolerance)
 };
 
 struct TimeStats {
@@ -146,6 +177,9 @@ struct Summary {
   std::optional<double> com_outside_feet_time;
 
   std::vector<PushRecord> pushes;
+
+  std::vector<TaskResult> tasks;  // the controller's tasks with a status
+  nlohmann::json hierarchy;  // the hierarchy as solved (wbc::Controller::hierarchy_description)
 };
 
 // Linear interpolation between closest ranks (numpy's default): p in [0, 100].
@@ -167,10 +201,14 @@ bool inside_support(const Eigen::Vector2d& point_world, const TickSample& tick,
 bool inside_feet(const Eigen::Vector2d& point_world, const TickSample& tick,
                  const Eigen::Vector2d& sole_half_size);
 
+// Per-task results from a track (ticks: the run's, for the times).
+TaskResult task_result(const std::vector<TickSample>& ticks, const TaskTrack& track);
+
 // Everything above, for one run. `sole_half_size`: the sole rectangle's half extents (x, y).
 Summary summarize(const std::vector<TickSample>& ticks, const scenario::Scenario& scenario,
                   scenario::SimulationMode simulation, const RunEnd& end,
-                  const std::vector<PushRecord>& pushes, const Eigen::Vector2d& sole_half_size);
+                  const std::vector<PushRecord>& pushes, const Eigen::Vector2d& sole_half_size,
+                  const std::vector<TaskTrack>& tasks = {});
 
 nlohmann::json to_json(const Summary& summary);
 

@@ -17,10 +17,18 @@ namespace poise::experiment {
 // The project's default robot model (used when a scenario has no `robot:`).
 std::filesystem::path default_robot_model();
 
-// The scenario's `controller:` overrides written onto a controller configuration (one line per
-// key of scenario::controller_keys()). step_duration sets the single support to
-// step_duration - transitional double support; com_height disables com_height_from_state.
-// Throws std::invalid_argument if step_duration is not longer than the TDS.
+// `controller.hierarchy`: replaces config.hierarchy by the scenario's levels (a task named like
+// one of the default table starts from that entry). Nothing without one. Throws wbc::TaskError
+// naming the task (scenario_error() locates it in the file).
+void apply_hierarchy(const scenario::ControllerOverrides& overrides, wbc::ControllerConfig& config);
+
+// The scenario's `controller:` overrides written onto a controller configuration: one line per
+// key of scenario::controller_keys() (each a task's setting or a gait/preview/solver field),
+// then `controller.tasks` by name (changed or added; naming a task switches it on unless it says
+// enabled: false). step_duration sets the single support to step_duration - transitional double
+// support; com_height disables com_height_from_state. Throws std::invalid_argument if
+// step_duration is not longer than the TDS, wbc::TaskError for a bad task entry (or a task
+// setting given twice).
 void apply_overrides(const scenario::ControllerOverrides& overrides, wbc::ControllerConfig& config);
 
 // The `hand` task's reference for a scenario's hand target: its waypoints, each held until the
@@ -30,6 +38,17 @@ wbc::TaskParams hand_target_reference(const scenario::HandTarget& target);
 // The controller configuration a scenario asks for: defaults, the hand target as the `hand`
 // task's reference (no hand task without one), then the overrides.
 wbc::ControllerConfig controller_config(const scenario::Scenario& scenario);
+
+// A task's configuration error located in the scenario file:
+//   "<file>:<line>: controller.tasks.<task>.<field>: <detail>"
+// (the line of the field's value, or of its task's entry; "controller: task '...'" when the
+// task is not in the file).
+std::string scenario_error(const scenario::Scenario& scenario, const wbc::TaskError& error);
+
+// The hierarchy the scenario's controller solves (wbc::Controller::hierarchy_description) and a
+// text table of it (`poise run --print-hierarchy`).
+wbc::TaskParams describe_hierarchy(const scenario::Scenario& scenario);
+std::string format_hierarchy(const wbc::TaskParams& description);
 
 // Runs the scenario. Throws std::runtime_error / std::invalid_argument for a model that does not
 // load, a bad configuration, or an output folder that cannot be written.

@@ -9,9 +9,12 @@
 // z up. Times are in s from the start of the run, positions in m, impulses in N*s.
 #pragma once
 
+#include <nlohmann/json.hpp>
+
 #include <Eigen/Core>
 
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -51,6 +54,26 @@ struct Push {
   SiteName site = SiteName::kTorso;
 };
 
+// One task of `controller.tasks` or `controller.hierarchy` as the file gives it: the keys every
+// task has (type, enabled, level, weight) and the rest, the task type's own parameters, as JSON
+// (numbers, true/false, null, texts, lists, maps). The scenario module does not know the task
+// types; the experiment module checks the entries against the controller's registry and names
+// the line of a bad value through `lines`.
+struct TaskEntry {
+  std::string name;
+  std::string field;  // where it is: "controller.tasks.hand", "controller.hierarchy[3].gaze"
+  int line = 0;       // 1-based line of the entry; 0: unknown
+  std::optional<std::string> type;
+  std::optional<bool> enabled;
+  std::optional<double> level;  // controller.tasks only (in the hierarchy: its list's index)
+  std::optional<double> weight;
+  nlohmann::json params = nlohmann::json::object();
+  std::map<std::string, int> lines;  // parameter path ("kp", "target.waypoints[1].t") -> line
+
+  // The line of a parameter path: that of its longest known prefix, else the entry's.
+  int line_of(const std::string& path) const;
+};
+
 // Optional overrides of the controller's configuration. An empty optional keeps the
 // controller's own default (documented in docs/wbc.md and docs/scenarios.md).
 struct ControllerOverrides {
@@ -78,18 +101,25 @@ struct ControllerOverrides {
   std::optional<double> cop_velocity_weight;
   // solver
   std::optional<int> max_iterations;  // active-set changes per solve
+  // The hierarchy: `hierarchy` replaces the controller's default table (a list of levels, each
+  // a list of tasks), then `tasks` changes or adds tasks by name, in file order.
+  std::optional<std::vector<std::vector<TaskEntry>>> hierarchy;
+  std::vector<TaskEntry> tasks;
 
   bool empty() const;
 };
 
 // One documented controller key: its YAML name, value type ("bool", "int", "number") and
-// meaning. This list is the single source of truth for valid `controller:` keys.
+// meaning. With `tasks` and `hierarchy` (task_keys()) these are the valid `controller:` keys.
 struct ControllerKey {
   const char* name;
   const char* type;
   const char* meaning;
 };
 const std::vector<ControllerKey>& controller_keys();
+// The keys every task entry may have besides its type's parameters: type, enabled, level,
+// weight (and name in a hierarchy list).
+const std::vector<std::string>& task_keys();
 
 struct Scenario {
   std::string name;              // `name:` or the file's stem
