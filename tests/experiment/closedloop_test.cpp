@@ -11,6 +11,15 @@
 #include <string>
 #include <utility>
 
+#include <mujoco/mujoco.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <numbers>
+#include <vector>
+
+#include "poise/experiment/closed_loop.hpp"
 #include "poise/experiment/runner.hpp"
 #include "poise/scenario/scenario.hpp"
 
@@ -27,18 +36,32 @@ constexpr double kStepMoved = 0.02;  // m
 constexpr double kStepsDiffer = 0.02;    // m
 constexpr double kWalkInPlaceCom = 0.1;  // m, CoM travel allowed without a hand target
 
-const Summary& summary_of(const std::string& name, SimulationMode mode) {
-  static std::map<std::pair<std::string, SimulationMode>, Summary> cache;
+scenario::Scenario scenario_named(const std::string& name) {
+  return scenario::load(std::filesystem::path(POISE_SCENARIOS_DIR) / (name + ".yaml"));
+}
+
+const RunResult& result_of(const std::string& name, SimulationMode mode) {
+  static std::map<std::pair<std::string, SimulationMode>, RunResult> cache;
   const auto key = std::make_pair(name, mode);
   auto found = cache.find(key);
   if (found == cache.end()) {
-    const scenario::Scenario s =
-        scenario::load(std::filesystem::path(POISE_SCENARIOS_DIR) / (name + ".yaml"));
     RunOptions options;
     options.simulation = mode;
-    found = cache.emplace(key, run(s, options).summary).first;
+    found = cache.emplace(key, run(scenario_named(name), options)).first;
   }
   return found->second;
+}
+
+const Summary& summary_of(const std::string& name, SimulationMode mode) {
+  return result_of(name, mode).summary;
+}
+
+const TaskResult* task_named(const Summary& s, const std::string& name) {
+  for (const TaskResult& t : s.tasks) {
+    if (t.name == name)
+      return &t;
+  }
+  return nullptr;
 }
 
 std::string describe(const Summary& s) {
@@ -179,6 +202,115 @@ TEST_P(ClosedLoop, AblationNoHandWalksInPlace) {
 TEST_P(ClosedLoop, AblationNoCapturabilityLosesBalance) {
   const Summary& s = summary_of("ablation_no_capturability", GetParam());
   EXPECT_TRUE(s.fell || s.com_outside_feet_time.has_value()) << describe(s);
+}
+
+// Each hand to its own target (two site_position tasks on one level): both reached, walking.
+TEST_P(ClosedLoop, TwoHandsReachTheirOwnTargets) {
+  const Summary& s = summary_of("two_hands", GetParam());
+  expect_no_fall(s);
+  expect_every_waypoint_reached(s);  // the right hand: the scenario's hand_target
+  const TaskResult* left = task_named(s, "left_hand");
+  ASSERT_NE(left, nullptr) << describe(s);
+  ASSERT_EQ(left->targets.size(), 2u);
+  for (const TargetResult& t : left->targets) {
+    ASSERT_TRUE(t.reached_time.has_value())
+        << "left waypoint at " << t.t << " s; min error " << t.min_error << "; " << describe(s);
+    EXPECT_LE(*t.reached_time - t.t, kReachDeadline);
+  }
+  // The targets start out of reach of both hands: the robot walks to them.
+  EXPECT_GT(s.steps, 0) << describe(s);
+  EXPECT_GT(s.com_final_world.x() - s.com_initial_world.x(), 0.3) << describe(s);
+  EXPECT_FALSE(s.com_outside_feet_time.has_value()) << describe(s);
+}
+
+// The point the gaze task of scenarios/gaze.yaml looks at: a circle in the plane x = 2 (its
+// `circle` reference, written out independently of wbc::PointReference).
+Eigen::Vector3d gaze_point(double t) {
+  const double phi = 2.0 * std::numbers::pi * t / 5.0;
+  return Eigen::Vector3d(2.0, 0.4 * std::cos(phi), 1.2 + 0.4 * std::sin(phi));
+}
+
+// Reaching while the head looks at a moving point: the hand gets there, and the head's x axis
+// (from MuJoCo's own kinematics of the simulated state) stays on the point.
+TEST_P(ClosedLoop, GazeFollowsAMovingPointWhileReaching) {
+  const scenario::Scenario scenario = scenario_named("gaze");
+  RunOptions options;
+  options.simulation = GetParam();
+  experiment::ClosedLoop loop(scenario, options);  // (the fixture is also named ClosedLoop)
+  const mjModel* m = loop.model().mj();
+  mjData* d = mj_makeData(m);
+  const int head = mj_name2id(m, mjOBJ_SITE, "head");
+  const int gaze = loop.controller().find_task("gaze");
+  ASSERT_GE(gaze, 0);
+  std::vector<double> angles;
+  while (!loop.done()) {
+    const double t = loop.time();
+    Eigen::Map<Eigen::VectorXd>(d->qpos, m->nq) = loop.simulator().q();
+    mj_kinematics(m, d);
+    loop.step();
+    const Eigen::Vector3d p = Eigen::Map<const Eigen::Vector3d>(d->site_xpos + 3 * head);
+    const Eigen::Vector3d x_axis(d->site_xmat[9 * head + 0], d->site_xmat[9 * head + 3],
+                                 d->site_xmat[9 * head + 6]);
+    const Eigen::Vector3d to_point = gaze_point(t) - p;
+    const double angle = std::atan2(x_axis.cross(to_point).norm(), x_axis.dot(to_point));
+    // The task's own measure agrees with this one.
+    EXPECT_NEAR(loop.controller().task_status(gaze).error, angle, 1e-6) << "t = " << t;
+    if (t >= 1.0)
+      angles.push_back(angle);
+  }
+  mj_deleteData(d);
+  const RunResult result = loop.finish();
+  const Summary& s = result.summary;
+  expect_no_fall(s);
+  expect_every_waypoint_reached(s);
+  ASSERT_FALSE(angles.empty());
+  std::sort(angles.begin(), angles.end());
+  EXPECT_LT(angles[angles.size() / 2], 0.05) << "median gaze error after 1 s, rad";
+  EXPECT_LT(angles.back(), 0.1) << "largest gaze error after 1 s, rad";
+  // Looking straight ahead instead would be off by far more: the point circles 0.4 m around
+  // (2, 0, 1.2), i.e. up to 0.2 rad away from any fixed direction.
+}
+
+constexpr double kTableTop = 0.60;             // m, scenarios/table.yaml
+constexpr double kInequalityTolerance = 1e-3;  // m
+
+// Reaching onto a table from above: the waypoints are reached, the hand never goes more than
+// 1 mm below the table top (by the task's measure and by the hand's own height), and it comes down
+// no faster than the damper allows. Without the constraint the same run goes below the top.
+TEST_P(ClosedLoop, TableHandStaysAboveTheTopAndLandsSmoothly) {
+  const RunResult& r = result_of("table", GetParam());
+  const Summary& s = r.summary;
+  expect_no_fall(s);
+  expect_every_waypoint_reached(s);
+  const TaskResult* top = task_named(s, "table_top");
+  ASSERT_NE(top, nullptr);
+  EXPECT_LE(top->max_violation, kInequalityTolerance) << describe(s);
+  double lowest = 1e9, worst_excess = -1e9;
+  for (std::size_t k = 1; k < r.ticks.size(); ++k) {
+    const double z = r.ticks[k].hand_world.z();
+    lowest = std::min(lowest, z);
+    const double clearance = z - kTableTop;
+    if (clearance >= 0.0 && clearance < 0.02) {
+      // Downward speed against the damper's bound (clearance / approach_time, 0.2 s).
+      const double down = (r.ticks[k - 1].hand_world.z() - z) / (r.ticks[k].t - r.ticks[k - 1].t);
+      worst_excess = std::max(worst_excess, down - clearance / 0.2);
+    }
+  }
+  EXPECT_GE(lowest, kTableTop - kInequalityTolerance) << describe(s);
+  EXPECT_LT(worst_excess, 0.03) << "m/s faster than the damper's bound near the table";
+
+  scenario::Scenario without = scenario_named("table");
+  auto& tasks = without.controller.tasks;
+  tasks.erase(std::remove_if(tasks.begin(), tasks.end(),
+                             [](const scenario::TaskEntry& e) { return e.name == "table_top"; }),
+              tasks.end());
+  RunOptions options;
+  options.simulation = GetParam();
+  const RunResult free = run(without, options);
+  double lowest_free = 1e9;
+  for (const TickSample& t : free.ticks)
+    lowest_free = std::min(lowest_free, t.hand_world.z());
+  EXPECT_LT(lowest_free, kTableTop - 0.01) << "the constraint is what holds the hand up";
 }
 
 INSTANTIATE_TEST_SUITE_P(Physics, ClosedLoop, ::testing::Values(SimulationMode::kPhysics));

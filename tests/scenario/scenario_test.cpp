@@ -340,7 +340,8 @@ TEST(Scenario, BadTaskEntriesNameTheField) {
   }
 }
 
-// The project's own scenarios all load and say what the acceptance tests expect of them.
+// The project's own scenarios all load and say what the acceptance tests expect of them (each
+// also runs in tests/experiment/closedloop_test.cpp).
 TEST(ProjectScenarios, AllLoad) {
   const std::filesystem::path dir = POISE_SCENARIOS_DIR;
   const Scenario reach = load(dir / "reach.yaml");
@@ -359,6 +360,16 @@ TEST(ProjectScenarios, AllLoad) {
 
   EXPECT_FALSE(load(dir / "ablation_no_hand.yaml").hand_target.has_value());
   EXPECT_EQ(load(dir / "ablation_no_capturability.yaml").controller.capturability, false);
+  const Scenario two = load(dir / "two_hands.yaml");
+  ASSERT_EQ(two.controller.tasks.size(), 1u);
+  EXPECT_EQ(two.controller.tasks[0].name, "left_hand");
+  EXPECT_EQ(two.controller.tasks[0].params["site"], "left_hand");
+  const Scenario gaze = load(dir / "gaze.yaml");
+  ASSERT_EQ(gaze.controller.tasks.size(), 1u);
+  EXPECT_TRUE(gaze.controller.tasks[0].params.contains("look_at"));
+  const Scenario table = load(dir / "table.yaml");
+  ASSERT_EQ(table.controller.tasks.size(), 1u);
+  EXPECT_EQ(table.controller.tasks[0].type, "site_in_halfspace");
 }
 
 }  // namespace
