@@ -21,6 +21,18 @@ poise::scenario::Scenario without_origins(poise::scenario::Scenario s) {
     c.origin.clear();
   e.friction_origin.clear();
   e.torque_limits_origin.clear();
+  const auto forget_lines = [](poise::scenario::TaskEntry& entry) {
+    entry.line = 0;
+    entry.lines.clear();
+  };
+  for (auto& entry : s.controller.tasks)
+    forget_lines(entry);
+  if (s.controller.hierarchy) {
+    for (auto& level : *s.controller.hierarchy) {
+      for (auto& entry : level)
+        forget_lines(entry);
+    }
+  }
   return s;
 }
 

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -269,6 +271,18 @@ Scenario without_origins(Scenario s) {
     c.origin.clear();
   s.imperfections.model_errors.friction_origin.clear();
   s.imperfections.model_errors.torque_limits_origin.clear();
+  const auto forget_lines = [](TaskEntry& entry) {
+    entry.line = 0;
+    entry.lines.clear();
+  };
+  for (TaskEntry& entry : s.controller.tasks)
+    forget_lines(entry);
+  if (s.controller.hierarchy) {
+    for (auto& level : *s.controller.hierarchy) {
+      for (TaskEntry& entry : level)
+        forget_lines(entry);
+    }
+  }
   return s;
 }
 
@@ -292,6 +306,17 @@ hand_target:
   waypoints: [{t: 0, position: [1, 2, 3]}, {t: 0.1, position: [-0.1, 0.30000000000000004, 1e-300]}]
 pushes: [{t: 2, impulse: [1, 2, 3], site: head}, {t: 1, impulse: [0, 0, 0]}]
 controller: {capturability: false, preview_intervals: 9, hand_kp: 0.1, max_iterations: 3}
+)",
+                           R"(
+controller:
+  hierarchy:
+    - [joint_limits, {name: "odd name", weight: 0.5}]
+    - [{name: gaze, type: site_orientation, look_at: [2, 0, 1.25], on: on, label: "1"}]
+  tasks:
+    hand: {level: 4.5, weight: 2, enabled: true, target: {waypoints: [{t: 0, position: [1, 0, 1]}]}}
+    extra: {type: site_position, none: ~, flag: false, big: 12345678901234567890, neg: -7,
+            text: "true", nested: {a: [[], {}], b: 1e-300}}
+    empty:
 )"}) {
     const Scenario s = parse(text, kOrigin);
     const std::string yaml = to_yaml(s);
@@ -437,7 +462,116 @@ TEST_F(ScenarioFile, BaseErrorsNameTheirFiles) {
   EXPECT_THROW(load(device), std::invalid_argument);  // not a regular file: never read
 }
 
-// The project's own scenarios all load and say what the acceptance tests expect of them.
+// controller.tasks: task keys apart, the type's parameters as JSON (YAML 1.2 core scalars), the
+// line of every value.
+TEST(Scenario, TasksAreReadWithTheirParametersAndLines) {
+  const Scenario s = parse(R"(controller:
+  tasks:
+    torso_orientation: {level: 4, weight: 10}
+    swing_jerk: {enabled: false}
+    head_level:
+      type: site_orientation
+      level: 3.5
+      site: head
+      axes: [roll, pitch, y]
+      label: "1"
+      on: on
+      gain: 2
+      scale: 0.5e1
+      none: ~
+      target:
+        waypoints:
+          - {t: 1, position: [1, 0, 1]}
+)",
+                           kOrigin);
+  const auto& tasks = s.controller.tasks;
+  ASSERT_EQ(tasks.size(), 3u);
+  EXPECT_FALSE(s.controller.empty());
+  EXPECT_EQ(tasks[0].name, "torso_orientation");
+  EXPECT_EQ(tasks[0].field, "controller.tasks.torso_orientation");
+  EXPECT_EQ(tasks[0].level, 4.0);
+  EXPECT_EQ(tasks[0].weight, 10.0);
+  EXPECT_TRUE(tasks[0].params.empty());
+  EXPECT_EQ(tasks[1].enabled, false);
+  const TaskEntry& h = tasks[2];
+  EXPECT_EQ(h.type, "site_orientation");
+  EXPECT_EQ(h.level, 3.5);
+  EXPECT_EQ(h.line, 6);
+  EXPECT_EQ(h.params["site"], "head");
+  EXPECT_EQ(h.params["axes"], nlohmann::json({"roll", "pitch", "y"})) << "y is a text, not true";
+  EXPECT_EQ(h.params["label"], "1") << "quoted: a text";
+  EXPECT_EQ(h.params["on"], "on");
+  EXPECT_TRUE(h.params["gain"].is_number_integer());
+  EXPECT_EQ(h.params["scale"], 5.0);
+  EXPECT_TRUE(h.params["none"].is_null());
+  EXPECT_EQ(h.params["target"]["waypoints"][0]["position"][2], 1);
+  EXPECT_FALSE(h.params.contains("type")) << "task keys are not parameters";
+  EXPECT_EQ(h.line_of("site"), 8);
+  EXPECT_EQ(h.line_of("type"), 6);
+  EXPECT_EQ(h.line_of("target.waypoints[0].position[1]"), 17);
+  EXPECT_EQ(h.line_of("target.waypoints[3].t"), 17) << "the longest known prefix";
+  EXPECT_EQ(h.line_of("nothing_here"), 6) << "the entry's own line";
+}
+
+TEST(Scenario, HierarchyIsAListOfLevels) {
+  const Scenario s = parse(R"(controller:
+  hierarchy:
+    - [joint_limits, contact_bounds]
+    - - dynamics
+      - {name: gaze, type: site_orientation, look_at: [2, 0, 1]}
+    - [{name: posture, weight: 0.1}]
+)",
+                           kOrigin);
+  ASSERT_TRUE(s.controller.hierarchy.has_value());
+  const auto& levels = *s.controller.hierarchy;
+  ASSERT_EQ(levels.size(), 3u);
+  EXPECT_EQ(levels[0][1].name, "contact_bounds");
+  EXPECT_EQ(levels[0][1].level, 0.0);
+  EXPECT_EQ(levels[1][1].name, "gaze");
+  EXPECT_EQ(levels[1][1].field, "controller.hierarchy[1].gaze");
+  EXPECT_EQ(levels[1][1].level, 1.0);
+  EXPECT_EQ(levels[1][1].type, "site_orientation");
+  EXPECT_EQ(levels[1][1].params["look_at"], nlohmann::json({2, 0, 1}));
+  EXPECT_FALSE(levels[1][1].params.contains("name"));
+  EXPECT_EQ(levels[2][0].weight, 0.1);
+  EXPECT_EQ(levels[2][0].line, 6);
+}
+
+TEST(Scenario, BadTaskEntriesNameTheField) {
+  struct Case {
+    const char* text;
+    const char* where;
+    const char* expected;
+  };
+  const Case cases[] = {
+      {"controller:\n  tasks: [a]\n", "example.yaml:2: controller.tasks", "map"},
+      {"controller:\n  tasks:\n    a: 3\n", "example.yaml:3: controller.tasks.a", "map"},
+      {"controller:\n  tasks:\n    a: {weight: -1}\n", "example.yaml:3: controller.tasks.a.weight",
+       "non-negative"},
+      {"controller:\n  tasks:\n    a:\n      enabled: 2\n",
+       "example.yaml:4: controller.tasks.a.enabled", "true or false"},
+      {"controller:\n  tasks:\n    a: {type: [1]}\n", "controller.tasks.a.type", "text"},
+      {"controller:\n  hierarchy: []\n", "controller.hierarchy", "list of levels"},
+      {"controller:\n  hierarchy:\n    - []\n", "example.yaml:3: controller.hierarchy[0]",
+       "non-empty"},
+      {"controller:\n  hierarchy:\n    - [a, {weight: 1}]\n", "controller.hierarchy[0][1].name",
+       "missing"},
+      {"controller:\n  hierarchy:\n    - [a]\n    - [b, a]\n",
+       "example.yaml:4: controller.hierarchy[1].a", "already"},
+      {"controller:\n  hierarchy:\n    - [{name: a, level: 2}]\n",
+       "controller.hierarchy[0].a.level", "place of its list"},
+      {"controller:\n  tasks:\n    a: {p: {x: 1, x: 2}}\n", "controller.tasks.a.p.x", "twice"},
+  };
+  for (const auto& c : cases) {
+    const std::string message = error_of(c.text);
+    EXPECT_NE(message.find(c.where), std::string::npos) << c.where << " not in: " << message;
+    EXPECT_NE(message.find(c.expected), std::string::npos)
+        << "'" << c.expected << "' not in: " << message;
+  }
+}
+
+// The project's own scenarios all load and say what the acceptance tests expect of them (each
+// also runs in tests/experiment/closedloop_test.cpp).
 TEST(ProjectScenarios, AllLoad) {
   const std::filesystem::path dir = POISE_SCENARIOS_DIR;
   const Scenario reach = load(dir / "reach.yaml");
@@ -456,6 +590,16 @@ TEST(ProjectScenarios, AllLoad) {
 
   EXPECT_FALSE(load(dir / "ablation_no_hand.yaml").hand_target.has_value());
   EXPECT_EQ(load(dir / "ablation_no_capturability.yaml").controller.capturability, false);
+  const Scenario two = load(dir / "two_hands.yaml");
+  ASSERT_EQ(two.controller.tasks.size(), 1u);
+  EXPECT_EQ(two.controller.tasks[0].name, "left_hand");
+  EXPECT_EQ(two.controller.tasks[0].params["site"], "left_hand");
+  const Scenario gaze = load(dir / "gaze.yaml");
+  ASSERT_EQ(gaze.controller.tasks.size(), 1u);
+  EXPECT_TRUE(gaze.controller.tasks[0].params.contains("look_at"));
+  const Scenario table = load(dir / "table.yaml");
+  ASSERT_EQ(table.controller.tasks.size(), 1u);
+  EXPECT_EQ(table.controller.tasks[0].type, "site_in_halfspace");
 
   // The robustness scenarios are Test 2 with imperfections.
   int robust = 0;
