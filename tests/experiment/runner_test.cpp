@@ -226,6 +226,33 @@ TEST(ControllerTasks, ErrorsNameFileLineTaskAndField) {
   }
 }
 
+// The worked example of docs/extending.md, as its YAML entry: the joint gets to its angle.
+TEST(ControllerTasks, TheWorkedExampleRunsFromItsYamlEntry) {
+  const auto s = scenario::parse(R"(duration: 2.0
+simulation: ideal
+controller:
+  tasks:
+    nod:
+      type: joint_target
+      joint: head_pitch
+      angle: 0.4
+      level: 3
+)",
+                                 "nod.yaml");
+  const RunResult r = run(s);
+  EXPECT_FALSE(r.summary.fell);
+  bool found = false;
+  for (const TaskResult& t : r.summary.tasks) {
+    if (t.name != "nod")
+      continue;
+    found = true;
+    ASSERT_TRUE(t.final_error.has_value());
+    EXPECT_LT(*t.final_error, 0.01);
+  }
+  EXPECT_TRUE(found);
+  EXPECT_EQ(r.summary.hierarchy["levels"][3]["tasks"].back()["name"], "nod");  // after the table's
+}
+
 class ShortRun : public ::testing::Test {
  protected:
   void SetUp() override {

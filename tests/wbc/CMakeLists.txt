@@ -9,7 +9,8 @@ target_compile_options(wbc_probe PRIVATE ${POISE_WBC_TEST_OPTIONS})
 add_executable(poise_wbc_tests test_tasks.cpp test_registry.cpp test_controller.cpp)
 target_link_libraries(poise_wbc_tests PRIVATE poise_wbc poise_warnings GTest::gtest_main)
 target_compile_options(poise_wbc_tests PRIVATE ${POISE_WBC_TEST_OPTIONS})
-target_compile_definitions(poise_wbc_tests PRIVATE POISE_WBC_TASKS_DIR="${CMAKE_SOURCE_DIR}/src/wbc/tasks")
+target_compile_definitions(poise_wbc_tests PRIVATE POISE_WBC_TASKS_DIR="${CMAKE_SOURCE_DIR}/src/wbc/tasks"
+                                                   POISE_DOCS_DIR="${CMAKE_SOURCE_DIR}/docs")
 gtest_discover_tests(poise_wbc_tests PROPERTIES LABELS wbc DISCOVERY_TIMEOUT 60)
 
 # Counts heap allocations (replaces the global operator new): its own executable.

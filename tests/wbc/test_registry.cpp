@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <set>
 #include <string>
 
@@ -39,6 +41,25 @@ TEST(Registry, EveryTaskFileIsRegistered) {
     EXPECT_EQ(defaults.size(), type.params.size()) << name;
   }
   EXPECT_THROW(TaskRegistry::global().at("no_such_task"), std::invalid_argument);
+}
+
+// docs/extending.md shows src/wbc/tasks/joint_target.cpp verbatim: the worked example compiles,
+// is registered and is tested, so the page cannot drift from working code.
+TEST(Registry, TheWorkedExampleIsTheFile) {
+  auto read = [](const std::filesystem::path& path) {
+    std::ifstream in(path);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  const std::string file = read(std::filesystem::path(POISE_WBC_TASKS_DIR) / "joint_target.cpp");
+  const std::string doc = read(std::filesystem::path(POISE_DOCS_DIR) / "extending.md");
+  const std::string begin = "<!-- begin src/wbc/tasks/joint_target.cpp -->\n```cpp\n";
+  const std::string end = "```\n<!-- end src/wbc/tasks/joint_target.cpp -->";
+  const std::size_t a = doc.find(begin), b = doc.find(end);
+  ASSERT_NE(a, std::string::npos);
+  ASSERT_NE(b, std::string::npos);
+  ASSERT_FALSE(file.empty());
+  EXPECT_EQ(doc.substr(a + begin.size(), b - a - begin.size()), file);
+  EXPECT_NE(TaskRegistry::global().find("joint_target"), nullptr);
 }
 
 TEST(Registry, UnknownParameterListsTheValidOnes) {

@@ -695,6 +695,25 @@ TEST(Posture, PerJointGainsAndReleasedJoints) {
   EXPECT_THROW(b.make("posture", {{"keyframe", "no_key"}}), TaskError);
 }
 
+TEST(JointTarget, OneJointsAccelerationAgainstItsPd) {
+  const State s = generic_state(51);
+  Bench b(s);
+  const int i = hrp2().actuated_index("head_pitch");
+  const auto task = b.make("joint_target", {{"joint", "head_pitch"}, {"angle", 0.4}, {"kp", 9.0}});
+  const auto f = b.fill(task);
+  ASSERT_EQ(f.A.rows(), 1);
+  EXPECT_EQ(f.A.norm(), 1.0);
+  EXPECT_EQ(f.A(0, b.layout.qdd.offset + robot::kBaseDofs + i), 1.0);
+  EXPECT_NEAR(f.lower[0], 9.0 * (0.4 - s.q[7 + i]) - 6.0 * s.v[6 + i], 1e-12);
+  EXPECT_EQ(f.lower[0], f.upper[0]);
+  JointMask released = JointMask::Constant(hrp2().num_actuated(), false);
+  task->release_joints(b.in, released);
+  EXPECT_EQ(released.count(), 1);
+  EXPECT_TRUE(released[i]);
+  EXPECT_NEAR(task->status(b.in).error, std::abs(0.4 - s.q[7 + i]), 1e-12);
+  EXPECT_THROW(b.make("joint_target", {{"joint", "neck"}}), TaskError);
+}
+
 TEST(Sites, AnySiteOfTheModelByName) {
   Bench b(generic_state(50));
   try {
