@@ -1,4 +1,4 @@
-// Solver timing on random 3-level, 90-variable hierarchies shaped like REFERENCE §7: level 0 =
+// Solver timing on random 3-level, 90-variable hierarchies shaped like the controller's: level 0 =
 // 60 equalities + 60 general inequalities + 20 bounds, level 1 = 2 equalities, level 2 = 60
 // equalities. "margin" sets how many inequalities end active (small margin: ~25, large: ~4).
 // Cold solves and warm-started perturbed sequences (2000 steps), with a yardstick: one

@@ -87,8 +87,8 @@ void BM_EncodePng(benchmark::State& state) {
     return;
   }
   const std::vector<std::uint8_t> rgb = renderer->render(loaded().data, demo_overlay(), {});
-  const auto compression = state.range(0) == 0 ? poise::render::PngCompression::kStored
-                                               : poise::render::PngCompression::kFixedHuffman;
+  const auto compression = state.range(0) == 0 ? poise::render::PngCompression::kNone
+                                               : poise::render::PngCompression::kFast;
   std::size_t bytes = 0;
   for (auto _ : state)
     bytes = poise::render::encode_png(rgb, 640, 480, compression).size();

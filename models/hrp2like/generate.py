@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Writes hrp2like.xml: an HRP-2-like humanoid for MuJoCo 2.2.2.
 
-Public HRP-2 numbers (REFERENCE.md §2) fix the kinematics of the legs, chest and head; the arm
+Public HRP-2 numbers (README.md, "What is public and what is estimated") fix the kinematics of the legs, chest and head; the arm
 lengths, link masses, inertias and most joint limits are estimates (see README.md). Every body
 frame is world-aligned at q = 0, so the joint axes are plain x (roll), y (pitch), z (yaw).
 Run:  python3 models/hrp2like/generate.py > models/hrp2like/hrp2like.xml

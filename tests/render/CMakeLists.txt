@@ -1,4 +1,5 @@
 # render tests: headless frames (skip without EGL), PNG, viewer input, a 2 s video checked by ffprobe.
+find_package(PNG REQUIRED)
 set(POISE_RENDER_TEST_MODEL ${CMAKE_CURRENT_SOURCE_DIR}/box_on_plane.xml)
 
 add_executable(poise_render_tests
@@ -6,7 +7,8 @@ add_executable(poise_render_tests
   test_viewer_input.cpp
   test_offscreen.cpp
   test_video.cpp)
-target_link_libraries(poise_render_tests PRIVATE poise_render poise_warnings GTest::gtest_main)
+target_link_libraries(poise_render_tests PRIVATE poise_render poise_warnings GTest::gtest_main
+                                                PNG::PNG)  # its reader decodes what we write
 target_compile_definitions(poise_render_tests PRIVATE
   POISE_RENDER_TEST_MODEL="${POISE_RENDER_TEST_MODEL}")
 gtest_discover_tests(poise_render_tests PROPERTIES LABELS render)

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Independent check of the PNG encoder: decode its output with Python's zlib (not our code).
+"""Independent check of the PNG writer: decode its output with Python's zlib (not libpng).
 
 Usage: check_png.py RENDER_TOOL WORKDIR
 Checks signature, chunk CRCs (zlib.crc32), IHDR fields, zlib stream + Adler-32 (zlib.decompress),
@@ -70,7 +70,7 @@ def main():
     os.makedirs(workdir, exist_ok=True)
     for width, height in [(1, 1), (37, 5), (300, 220)]:
         expected = pattern(width, height)
-        for mode in ["stored", "fixed"]:
+        for mode in ["none", "fast", "best"]:
             path = os.path.join(workdir, f"pattern_{mode}_{width}x{height}.png")
             subprocess.run([tool, "png-pattern", path, mode, str(width), str(height)], check=True)
             with open(path, "rb") as f:

@@ -1,5 +1,5 @@
 // Helper for the scripted render checks (check_png.py, check_video.py):
-//   poise_render_tool png-pattern OUT.png stored|fixed WIDTH HEIGHT
+//   poise_render_tool png-pattern OUT.png none|fast|best WIDTH HEIGHT
 //   poise_render_tool video MODEL.xml OUT.mp4 SECONDS      (model standing still, 640x480, 25 fps)
 //   poise_render_tool frame MODEL.xml OUT.png              (one frame with demo overlay markers)
 // Exit code 77 means "skipped": no EGL or no ffmpeg here.
@@ -118,8 +118,9 @@ int main(int argc, char** argv) {
     if (args.size() == 5 && args[0] == "png-pattern") {
       const int width = std::stoi(args[3]);
       const int height = std::stoi(args[4]);
-      const auto compression = args[2] == "stored" ? poise::render::PngCompression::kStored
-                                                   : poise::render::PngCompression::kFixedHuffman;
+      const auto compression = args[2] == "none"   ? poise::render::PngCompression::kNone
+                               : args[2] == "best" ? poise::render::PngCompression::kBest
+                                                   : poise::render::PngCompression::kFast;
       poise::render::write_png(args[1], pattern(width, height), width, height, compression);
       return 0;
     }
@@ -134,7 +135,7 @@ int main(int argc, char** argv) {
     std::cerr << "poise_render_tool: " << e.what() << "\n";
     return 1;
   }
-  std::cerr << "usage: poise_render_tool png-pattern OUT.png stored|fixed W H\n"
+  std::cerr << "usage: poise_render_tool png-pattern OUT.png none|fast|best W H\n"
                "       poise_render_tool video MODEL.xml OUT.mp4 SECONDS\n"
                "       poise_render_tool frame MODEL.xml OUT.png\n";
   return 2;

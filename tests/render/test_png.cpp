@@ -1,9 +1,13 @@
-// PNG encoder: checksums against independent bitwise implementations and published check values,
-// chunk structure, and a full decode of stored blocks (the fixed-Huffman path is decoded by
-// Python's zlib in check_png.py).
+// PNG writer (libpng): the file structure checked by hand (signature, chunks, their CRCs against
+// a bitwise CRC-32 of our own, the IHDR fields), the pixels decoded again by libpng's reader for
+// every compression (check_png.py decodes them once more with Python's zlib), what compression
+// does to the size, and the errors.
 #include <gtest/gtest.h>
 
+#include <png.h>
+
 #include <cstdint>
+#include <filesystem>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -14,28 +18,14 @@
 namespace poise::render {
 namespace {
 
-std::vector<std::uint8_t> bytes_of(const std::string& s) {
-  return {s.begin(), s.end()};
-}
-
-std::uint32_t crc32_bitwise(const std::vector<std::uint8_t>& bytes) {
+std::uint32_t crc32_bitwise(const std::uint8_t* bytes, std::size_t n) {
   std::uint32_t crc = 0xFFFFFFFFU;
-  for (std::uint8_t b : bytes) {
-    crc ^= b;
+  for (std::size_t i = 0; i < n; ++i) {
+    crc ^= bytes[i];
     for (int k = 0; k < 8; ++k)
       crc = (crc >> 1) ^ (0xEDB88320U & (0U - (crc & 1U)));
   }
   return ~crc;
-}
-
-std::uint32_t adler32_naive(const std::vector<std::uint8_t>& bytes) {
-  std::uint64_t a = 1;
-  std::uint64_t b = 0;
-  for (std::uint8_t byte : bytes) {
-    a += byte;
-    b += a;
-  }
-  return static_cast<std::uint32_t>(((b % 65521) << 16) | (a % 65521));
 }
 
 std::uint32_t read_u32_be(const std::vector<std::uint8_t>& v, std::size_t at) {
@@ -51,65 +41,6 @@ std::vector<std::uint8_t> random_bytes(std::size_t n, unsigned seed) {
   return v;
 }
 
-TEST(PngChecksums, Crc32MatchesCheckValueAndBitwiseReference) {
-  EXPECT_EQ(crc32(bytes_of("123456789")), 0xCBF43926U);  // the CRC-32 catalogue's check value
-  for (unsigned seed = 0; seed < 5; ++seed) {
-    const auto data = random_bytes(1000 + seed * 77, seed);
-    EXPECT_EQ(crc32(data), crc32_bitwise(data));
-  }
-}
-
-TEST(PngChecksums, Crc32CanBeChained) {
-  const auto data = random_bytes(500, 7);
-  const std::span<const std::uint8_t> all(data);
-  EXPECT_EQ(crc32(all.subspan(200), crc32(all.first(200))), crc32(all));
-}
-
-TEST(PngChecksums, Adler32MatchesReference) {
-  EXPECT_EQ(adler32(bytes_of("Wikipedia")), 0x11E60398U);  // the worked example on Wikipedia
-  EXPECT_EQ(adler32({}), 1U);
-  const auto data = random_bytes(200000, 3);  // long enough for the modulus to matter
-  EXPECT_EQ(adler32(data), adler32_naive(data));
-}
-
-// Inflates a zlib stream made only of stored blocks.
-std::vector<std::uint8_t> inflate_stored(const std::vector<std::uint8_t>& z) {
-  EXPECT_EQ((z[0] * 256 + z[1]) % 31, 0) << "zlib header check bits";
-  EXPECT_EQ(z[0] & 0x0F, 8) << "deflate method";
-  std::vector<std::uint8_t> out;
-  std::size_t at = 2;
-  bool final_block = false;
-  while (!final_block) {
-    final_block = (z[at] & 1) != 0;
-    EXPECT_EQ((z[at] >> 1) & 3, 0) << "not a stored block";
-    const unsigned length = z[at + 1] | (z[at + 2] << 8);
-    const unsigned inverse = z[at + 3] | (z[at + 4] << 8);
-    EXPECT_EQ(length ^ 0xFFFFU, inverse);
-    out.insert(out.end(), z.begin() + static_cast<std::ptrdiff_t>(at + 5),
-               z.begin() + static_cast<std::ptrdiff_t>(at + 5 + length));
-    at += 5 + length;
-  }
-  EXPECT_EQ(read_u32_be(z, at), adler32_naive(out));
-  EXPECT_EQ(at + 4, z.size());
-  return out;
-}
-
-TEST(ZlibStored, RoundTripsAcrossSeveralBlocks) {
-  for (std::size_t n : {std::size_t{0}, std::size_t{1}, std::size_t{65535}, std::size_t{65536},
-                        std::size_t{200001}}) {
-    const auto data = random_bytes(n, static_cast<unsigned>(n));
-    EXPECT_EQ(inflate_stored(zlib_compress(data, PngCompression::kStored)), data) << n;
-  }
-}
-
-TEST(ZlibFixed, CompressesRunsAndKeepsAdler) {
-  const std::vector<std::uint8_t> flat(100000, 42);
-  const auto z = zlib_compress(flat, PngCompression::kFixedHuffman);
-  EXPECT_LT(z.size(), flat.size() / 50) << "a constant run must compress";
-  EXPECT_EQ(read_u32_be(z, z.size() - 4), adler32_naive(flat));
-  EXPECT_EQ(z[2] & 0x07, 0x03) << "BFINAL=1, BTYPE=01 (fixed Huffman)";
-}
-
 struct Chunk {
   std::string type;
   std::vector<std::uint8_t> payload;
@@ -120,17 +51,15 @@ std::vector<Chunk> parse_chunks(const std::vector<std::uint8_t>& png) {
   EXPECT_TRUE(std::equal(signature.begin(), signature.end(), png.begin()));
   std::vector<Chunk> chunks;
   std::size_t at = 8;
-  while (at < png.size()) {
+  while (at + 12 <= png.size()) {
     const std::uint32_t length = read_u32_be(png, at);
     Chunk c;
     c.type.assign(png.begin() + static_cast<std::ptrdiff_t>(at + 4),
                   png.begin() + static_cast<std::ptrdiff_t>(at + 8));
     c.payload.assign(png.begin() + static_cast<std::ptrdiff_t>(at + 8),
                      png.begin() + static_cast<std::ptrdiff_t>(at + 8 + length));
-    const std::vector<std::uint8_t> covered(
-        png.begin() + static_cast<std::ptrdiff_t>(at + 4),
-        png.begin() + static_cast<std::ptrdiff_t>(at + 8 + length));
-    EXPECT_EQ(read_u32_be(png, at + 8 + length), crc32_bitwise(covered)) << c.type;
+    EXPECT_EQ(read_u32_be(png, at + 8 + length), crc32_bitwise(png.data() + at + 4, length + 4))
+        << c.type;
     chunks.push_back(std::move(c));
     at += 12 + length;
   }
@@ -138,38 +67,78 @@ std::vector<Chunk> parse_chunks(const std::vector<std::uint8_t>& png) {
   return chunks;
 }
 
-TEST(PngEncoder, StoredImageDecodesToTheSamePixels) {
-  const int width = 23;
-  const int height = 11;
-  const auto rgb = random_bytes(static_cast<std::size_t>(width * height * 3), 11);
-  const auto png = encode_png(rgb, width, height, PngCompression::kStored);
-  const auto chunks = parse_chunks(png);
-  ASSERT_EQ(chunks.size(), 3U);
-  EXPECT_EQ(chunks[0].type, "IHDR");
-  EXPECT_EQ(chunks[1].type, "IDAT");
-  EXPECT_EQ(chunks[2].type, "IEND");
-  EXPECT_EQ(read_u32_be(chunks[0].payload, 0), static_cast<std::uint32_t>(width));
-  EXPECT_EQ(read_u32_be(chunks[0].payload, 4), static_cast<std::uint32_t>(height));
-  EXPECT_EQ(chunks[0].payload[8], 8);  // bit depth
-  EXPECT_EQ(chunks[0].payload[9], 2);  // truecolor RGB
-  const auto raw = inflate_stored(chunks[1].payload);
-  const std::size_t stride = static_cast<std::size_t>(width) * 3;
-  ASSERT_EQ(raw.size(), static_cast<std::size_t>(height) * (stride + 1));
-  for (int y = 0; y < height; ++y) {
-    const std::size_t row_at = static_cast<std::size_t>(y) * (stride + 1);
-    EXPECT_EQ(raw[row_at], 0) << "stored mode uses filter None";
-    EXPECT_TRUE(
-        std::equal(raw.begin() + static_cast<std::ptrdiff_t>(row_at + 1),
-                   raw.begin() + static_cast<std::ptrdiff_t>(row_at + 1 + stride),
-                   rgb.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(y) * stride)))
-        << "row " << y;
+// libpng's own reader (the simplified API), back to 8-bit RGB.
+std::vector<std::uint8_t> decode(const std::vector<std::uint8_t>& png, int& width, int& height) {
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_memory(&image, png.data(), png.size())) {
+    ADD_FAILURE() << image.message;
+    return {};
+  }
+  image.format = PNG_FORMAT_RGB;
+  std::vector<std::uint8_t> rgb(PNG_IMAGE_SIZE(image));
+  if (!png_image_finish_read(&image, nullptr, rgb.data(), 0, nullptr)) {
+    ADD_FAILURE() << image.message;
+    return {};
+  }
+  width = static_cast<int>(image.width);
+  height = static_cast<int>(image.height);
+  return rgb;
+}
+
+TEST(Png, EveryCompressionDecodesToTheSamePixels) {
+  for (const PngCompression c :
+       {PngCompression::kNone, PngCompression::kFast, PngCompression::kBest}) {
+    for (const auto& [width, height] : {std::pair{1, 1}, std::pair{23, 11}, std::pair{640, 3}}) {
+      const auto rgb = random_bytes(static_cast<std::size_t>(width * height * 3),
+                                    static_cast<unsigned>(width + height));
+      const auto png = encode_png(rgb, width, height, c);
+      const auto chunks = parse_chunks(png);
+      ASSERT_GE(chunks.size(), 3U);
+      EXPECT_EQ(chunks.front().type, "IHDR");
+      EXPECT_EQ(chunks.back().type, "IEND");
+      EXPECT_EQ(read_u32_be(chunks[0].payload, 0), static_cast<std::uint32_t>(width));
+      EXPECT_EQ(read_u32_be(chunks[0].payload, 4), static_cast<std::uint32_t>(height));
+      EXPECT_EQ(chunks[0].payload[8], 8);   // bit depth
+      EXPECT_EQ(chunks[0].payload[9], 2);   // truecolor RGB
+      EXPECT_EQ(chunks[0].payload[12], 0);  // not interlaced
+      int w = 0, h = 0;
+      EXPECT_EQ(decode(png, w, h), rgb) << width << "x" << height;
+      EXPECT_EQ(w, width);
+      EXPECT_EQ(h, height);
+    }
   }
 }
 
-TEST(PngEncoder, RejectsWrongSizes) {
+TEST(Png, CompressionShrinksWhatCanShrink) {
+  const int width = 320, height = 240;
+  std::vector<std::uint8_t> smooth(static_cast<std::size_t>(width * height * 3));
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      std::uint8_t* p = &smooth[static_cast<std::size_t>((y * width + x) * 3)];
+      p[0] = static_cast<std::uint8_t>(x / 2);
+      p[1] = static_cast<std::uint8_t>(y);
+      p[2] = 90;
+    }
+  }
+  const std::size_t none = encode_png(smooth, width, height, PngCompression::kNone).size();
+  const std::size_t fast = encode_png(smooth, width, height, PngCompression::kFast).size();
+  const std::size_t best = encode_png(smooth, width, height, PngCompression::kBest).size();
+  EXPECT_GE(none, smooth.size()) << "stored: at least the pixels";
+  EXPECT_LT(fast, none / 10);
+  EXPECT_LE(best, fast);
+}
+
+TEST(Png, RejectsWrongSizesAndNamesAnUnwritablePath) {
   const std::vector<std::uint8_t> rgb(10 * 10 * 3);
   EXPECT_THROW(encode_png(rgb, 10, 11), std::invalid_argument);
   EXPECT_THROW(encode_png(rgb, 0, 10), std::invalid_argument);
+  try {
+    write_png("/nonexistent/dir/x.png", rgb, 10, 10);
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/dir/x.png"), std::string::npos);
+  }
 }
 
 }  // namespace

@@ -20,7 +20,7 @@ TEST(SwingCubic, ReachesTheTargetAtRestFromAnyState) {
     EXPECT_NEAR(cubic.velocity(0.0), v0, 1e-12);
     EXPECT_NEAR(cubic.position(l), target, 1e-9);
     EXPECT_NEAR(cubic.velocity(l), 0.0, 1e-9);
-    // REFERENCE §4 closed forms (the jerk's ṡ₀ coefficient is 6/l²).
+    // The closed forms of docs/walk.md, "Swing foot" (the jerk's ṡ₀ coefficient is 6/l²).
     EXPECT_NEAR(cubic.acceleration(0.0), 6 * (target - s0) / (l * l) - 4 * v0 / l, 1e-9);
     EXPECT_NEAR(cubic.jerk(), -12 * (target - s0) / (l * l * l) + 6 * v0 / (l * l), 1e-6);
   }

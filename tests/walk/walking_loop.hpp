@@ -23,7 +23,8 @@ struct WalkingOptions {
   };
   double push_time = -1.0;  // s; < 0: no push. At this time the CoM velocity jumps by push.
   Eigen::Vector2d push = Eigen::Vector2d::Zero();
-  // Objective gains (rows multiplied by the gain), REFERENCE §3, except the CoM velocity gain:
+  // Objective gains (rows multiplied by the gain) of the authors' walking MPC for HRP-2
+  // (docs/walk.md), except the CoM velocity gain:
   // with 0.707 the CoP centring and velocity terms win and the model walks at about half the
   // reference (0.11 m/s for 0.2 m/s); 3.0 gives 0.18 m/s.
   double centering_gain = 12.25;

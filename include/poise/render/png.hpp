@@ -1,5 +1,4 @@
-// A small PNG encoder (8-bit RGB, no dependency): zlib stream of deflate blocks, either "stored"
-// (no compression) or fixed-Huffman with a greedy LZ77 match finder, plus CRC-32 and Adler-32.
+// PNG files of 8-bit RGB images, through libpng (Debian libpng-dev).
 #pragma once
 
 #include <cstdint>
@@ -9,18 +8,16 @@
 
 namespace poise::render {
 
-enum class PngCompression { kStored, kFixedHuffman };
+// zlib effort: none (stored blocks, the size of the pixels), fast (level 1, the default: frames
+// of a video), best (level 9).
+enum class PngCompression { kNone, kFast, kBest };
 
-// rgb: width*height*3 bytes, rows top-down. Throws std::invalid_argument on size mismatch.
+// rgb: width*height*3 bytes, rows top-down. Throws std::invalid_argument on a size mismatch,
+// std::runtime_error if libpng fails.
 std::vector<std::uint8_t> encode_png(std::span<const std::uint8_t> rgb, int width, int height,
-                                     PngCompression compression = PngCompression::kFixedHuffman);
+                                     PngCompression compression = PngCompression::kFast);
+// Same, written to a file; throws std::runtime_error naming the path if it cannot be written.
 void write_png(const std::filesystem::path& path, std::span<const std::uint8_t> rgb, int width,
-               int height, PngCompression compression = PngCompression::kFixedHuffman);
-
-// Building blocks, exposed for tests.
-std::uint32_t crc32(std::span<const std::uint8_t> bytes, std::uint32_t crc = 0);
-std::uint32_t adler32(std::span<const std::uint8_t> bytes);
-std::vector<std::uint8_t> zlib_compress(std::span<const std::uint8_t> bytes,
-                                        PngCompression compression);
+               int height, PngCompression compression = PngCompression::kFast);
 
 }  // namespace poise::render
