@@ -9,6 +9,10 @@
 #include <set>
 #include <string>
 
+#include <mujoco/mujoco.h>
+
+#include <cstdio>
+
 #include "closed_loop.hpp"
 #include "poise/wbc/controller.hpp"
 #include "poise/wbc/registry.hpp"
@@ -240,6 +244,36 @@ TEST(Hierarchy, TwoInstancesOfOneTypeOnTheirOwnLevel) {
   EXPECT_EQ(last.back()["params"]["site"], "left_hand");
   EXPECT_EQ(last.back()["rows"], 3);
   EXPECT_EQ(description["disabled"][0]["name"], "current_cop");
+}
+
+// A site that is none of the six roles: the model with one more site on the right forearm.
+TEST(Hierarchy, AnySiteOfTheModel) {
+  std::ifstream in(POISE_HRP2LIKE_MODEL);
+  std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t at = xml.find("<site name=\"right_hand\"");
+  ASSERT_NE(at, std::string::npos);
+  xml.insert(at, "<site name=\"wrist_probe\" pos=\"0.02 0 -0.03\"/>");
+  const std::string path = ::testing::TempDir() + "poise_wrist_probe.xml";
+  std::ofstream(path) << xml;
+  const robot::Model model = robot::Model::load(path);
+  std::remove(path.c_str());
+  ControllerConfig config;
+  config.hierarchy.add("wrist", "site_position",
+                       {{"site", "wrist_probe"}, {"target", {0.4, -0.4, 0.9}}});
+  Controller c(model, config);
+  const Eigen::VectorXd q = model.keyframe("half_sitting");
+  const Eigen::VectorXd v = Eigen::VectorXd::Zero(model.nv());
+  c.reset(0.0, q, v);
+  ASSERT_TRUE(c.tick(0.0, q, v).ok);
+  // The task's error against MuJoCo's own position of the site.
+  mjData* d = mj_makeData(model.mj());
+  Eigen::Map<Eigen::VectorXd>(d->qpos, model.nq()) = q;
+  mj_kinematics(model.mj(), d);
+  const int id = mj_name2id(model.mj(), mjOBJ_SITE, "wrist_probe");
+  const Eigen::Vector3d p = Eigen::Map<const Eigen::Vector3d>(d->site_xpos + 3 * id);
+  mj_deleteData(d);
+  EXPECT_NEAR(c.task_status(c.find_task("wrist")).error,
+              (Eigen::Vector3d(0.4, -0.4, 0.9) - p).norm(), 1e-9);
 }
 
 // A task type of the caller's own: the hand's height above a floor level as an equality.
