@@ -2,9 +2,10 @@
 BUILD ?= build
 ASAN_BUILD ?= build-asan
 JOBS ?= 2
+PREFIX ?= /usr/local
 MAKEFLAGS += --no-print-directory
 
-.PHONY: deps configure build test test-sanitize demo bench format clean
+.PHONY: deps configure build test test-sanitize demo bench format clean install
 
 deps:
 	@scripts/install-deps
@@ -17,6 +18,11 @@ build: configure
 
 test: build
 	@ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
+
+# Headers, libraries, `poise`, the model and scenarios, and the CMake package
+# under $(PREFIX) (docs/library.md). The tree is relocatable: move it anywhere afterwards.
+install: build
+	@cmake --install $(BUILD) --prefix $(PREFIX)
 
 # The solver's tests again under AddressSanitizer + UndefinedBehaviorSanitizer.
 test-sanitize: deps

@@ -1,4 +1,4 @@
-// `poise info MODEL`: one JSON object describing a robot model (mass, sizes, standing height,
+// `poise info [MODEL]`: one JSON object describing a robot model (mass, sizes, standing height,
 // CoM and sites in the default keyframe).
 #include <mujoco/mujoco.h>
 
@@ -9,6 +9,7 @@
 
 #include "command.hpp"
 #include "poise/robot/data.hpp"
+#include "poise/robot/data_dir.hpp"
 #include "poise/robot/model.hpp"
 
 namespace {
@@ -41,7 +42,9 @@ double standing_height(const mjModel* m, const mjData* d) {
   return top;
 }
 
-int run_info(const std::string& path, const std::string& keyframe_name) {
+int run_info(const std::string& model_arg, const std::string& keyframe_name) {
+  const std::string path =
+      model_arg.empty() ? poise::robot::default_model_path().string() : model_arg;
   const poise::robot::Model model = poise::robot::Model::load(path);
   const mjModel* m = model.mj();
   const Eigen::VectorXd q =
@@ -89,7 +92,7 @@ const bool registered = poise::app::register_command(
      [](CLI::App& sub) {
        auto path = std::make_shared<std::string>();
        auto key = std::make_shared<std::string>();
-       sub.add_option("model", *path, "MJCF or URDF file")->required();
+       sub.add_option("model", *path, "MJCF or URDF file (default: the HRP-2-like model)");
        sub.add_option("--keyframe", *key, "keyframe to stand in (default: the first one)");
        return [path, key]() { return run_info(*path, *key); };
      }});

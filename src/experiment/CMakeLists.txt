@@ -1,10 +1,9 @@
 # The closed loop: scenario + simulator + controller, per-tick samples, summary.json, log, plots.
 add_library(poise_experiment metrics.cpp plots.cpp)
 target_include_directories(poise_experiment PUBLIC ${CMAKE_SOURCE_DIR}/include)
+# plots.cpp finds tools/plot_run.py through robot::data_dir().
 target_link_libraries(poise_experiment PUBLIC poise_scenario nlohmann_json::nlohmann_json
-                                       PRIVATE poise_warnings)
-target_compile_definitions(poise_experiment
-                           PRIVATE POISE_PLOT_SCRIPT="${CMAKE_SOURCE_DIR}/tools/plot_run.py")
+                                       PRIVATE poise_warnings poise_robot)
 # The closed-loop runner needs the simulator and the controller; until they link, the
 # metrics build alone (the runner and the closed-loop tests are skipped).
 if(TARGET poise_sim AND TARGET poise_wbc AND TARGET poise_hls_io)

@@ -3,6 +3,9 @@
 #include <sys/wait.h>
 
 #include <cstdlib>
+#include <stdexcept>
+
+#include "poise/robot/data_dir.hpp"
 
 namespace poise::experiment {
 
@@ -25,11 +28,16 @@ std::string python_interpreter() {
 }  // namespace
 
 std::filesystem::path plot_script() {
-  return POISE_PLOT_SCRIPT;
+  return robot::data_dir() / "tools" / "plot_run.py";
 }
 
 PlotOutcome make_plots(const std::filesystem::path& run_dir) {
-  const std::filesystem::path script = plot_script();
+  std::filesystem::path script;
+  try {
+    script = plot_script();
+  } catch (const std::runtime_error& e) {
+    return {false, e.what()};
+  }
   if (!std::filesystem::exists(script)) {
     return {false, "plot script '" + script.string() + "' not found"};
   }

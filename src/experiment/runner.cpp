@@ -12,6 +12,7 @@
 #include <string>
 
 #include "poise/hls/io.hpp"
+#include "poise/robot/data_dir.hpp"
 #include "poise/robot/model.hpp"
 #include "poise/sim/logger.hpp"
 #include "poise/sim/simulator.hpp"
@@ -98,7 +99,7 @@ std::filesystem::path prepare_dir(const std::filesystem::path& dir, const char* 
 }  // namespace
 
 std::filesystem::path default_robot_model() {
-  return POISE_HRP2LIKE_MODEL;
+  return robot::default_model_path();
 }
 
 namespace {

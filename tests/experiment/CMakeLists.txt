@@ -21,7 +21,7 @@ if(TARGET poise_sim AND TARGET poise_wbc AND TARGET poise_hls_io)
   # Fast: controller keys onto the configuration; a 0.1 s run writing its folder and problems.
   add_executable(poise_experiment_runner_tests runner_test.cpp)
   target_link_libraries(poise_experiment_runner_tests
-                        PRIVATE poise_experiment poise_warnings GTest::gtest_main)
+                        PRIVATE poise_experiment poise_hls_io poise_warnings GTest::gtest_main)
   target_compile_options(poise_experiment_runner_tests PRIVATE ${_poise_experiment_no_false_warnings})
   gtest_discover_tests(poise_experiment_runner_tests PROPERTIES LABELS experiment)
 

@@ -6,7 +6,7 @@
 
 namespace poise::experiment {
 
-// tools/plot_run.py of this source tree.
+// tools/plot_run.py in Poise's data folder (robot::data_dir()); throws like data_dir().
 std::filesystem::path plot_script();
 
 struct PlotOutcome {

@@ -32,7 +32,8 @@ struct RunResult {
   std::filesystem::path summary_path, log_path;  // empty when nothing was written
 };
 
-// The project's default robot model (used when a scenario has no `robot:`).
+// The project's default robot model (used when a scenario has no `robot:`):
+// robot::default_model_path(), found in the build or the installed tree.
 std::filesystem::path default_robot_model();
 
 // The scenario's `controller:` overrides written onto a controller configuration (one line per

@@ -1,0 +1,12 @@
+# The installed package as a new user meets it: install this build (no rebuild), move the tree,
+# then the moved `poise`, a separate CMake project (examples/consumer) and the Python module.
+add_test(NAME install.consumer
+         COMMAND ${CMAKE_COMMAND}
+                 -DBUILD_DIR=${CMAKE_BINARY_DIR}
+                 -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/work
+                 -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+                 -DPYTHON=${POISE_PYTHON_FOR_TESTS}
+                 -DPYTHON_INSTALL_DIR=${POISE_PYTHON_INSTALL_DIR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
+set_tests_properties(install.consumer PROPERTIES LABELS install TIMEOUT 600)

@@ -1,0 +1,65 @@
+# cmake -DBUILD_DIR=.. -DSOURCE_DIR=.. -DWORK_DIR=.. -DCXX_COMPILER=.. [-DPYTHON=.. -DPYTHON_INSTALL_DIR=..]
+#       -P install_test.cmake
+# Fails (FATAL_ERROR) at the first step that does not do what a user of the installed tree needs.
+cmake_minimum_required(VERSION 3.22)
+
+function(run what)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE status OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT status EQUAL 0)
+    message(FATAL_ERROR "${what} failed (${status}):\n${ARGN}\n${out}\n${err}")
+  endif()
+  set(run_output "${out}" PARENT_SCOPE)
+endfunction()
+
+file(REMOVE_RECURSE ${WORK_DIR})
+set(staged ${WORK_DIR}/staged)
+set(prefix ${WORK_DIR}/prefix)
+# Nothing may lead the installed code back to this tree: no data override, no build libraries.
+set(clean_env ${CMAKE_COMMAND} -E env --unset=POISE_DATA_DIR --unset=LD_LIBRARY_PATH
+              --unset=PYTHONPATH)
+
+run("cmake --install" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${staged})
+# Relocatable: the tree works after a move.
+file(RENAME ${staged} ${prefix})
+
+# No path of the source (or build) tree in any installed file.
+file(GLOB_RECURSE installed LIST_DIRECTORIES false ${prefix}/*)
+foreach(file IN LISTS installed)
+  file(STRINGS ${file} hits REGEX "${SOURCE_DIR}")
+  if(hits)
+    list(GET hits 0 hit)
+    message(FATAL_ERROR "${file} names the source tree: ${hit}")
+  endif()
+endforeach()
+
+# The moved `poise` finds the moved model.
+run("installed poise info" ${clean_env} ${prefix}/bin/poise info)
+string(FIND "${run_output}" "\"model\": \"${prefix}/share/poise/models/hrp2like/hrp2like.xml\""
+       found)
+if(found EQUAL -1)
+  message(FATAL_ERROR "installed `poise info` did not use ${prefix}'s model:\n${run_output}")
+endif()
+
+# A separate project against the package.
+set(consumer ${WORK_DIR}/consumer)
+run("configuring examples/consumer"
+    ${CMAKE_COMMAND} -S ${SOURCE_DIR}/examples/consumer -B ${consumer}
+    -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=${CXX_COMPILER})
+run("building examples/consumer" ${CMAKE_COMMAND} --build ${consumer})
+run("running examples/consumer" ${clean_env} ${consumer}/poise_consumer)
+message(STATUS "${run_output}")
+string(FIND "${run_output}" "data folder: ${prefix}/share/poise" found)
+if(found EQUAL -1)
+  message(FATAL_ERROR "the consumer did not use ${prefix}'s data:\n${run_output}")
+endif()
+
+# The Python module from the installed tree (no ';' in the code: run() gets it as a list).
+if(PYTHON)
+  run("importing the installed Python module"
+      ${clean_env} PYTHONPATH=${prefix}/${PYTHON_INSTALL_DIR} ${PYTHON} -c
+      "import poise\nassert poise.__file__.startswith('${prefix}/'), poise.__file__\nprint(poise.data_dir())")
+  string(STRIP "${run_output}" data_dir)
+  if(NOT data_dir STREQUAL "${prefix}/share/poise")
+    message(FATAL_ERROR "the installed Python module found its data in '${data_dir}'")
+  endif()
+endif()
