@@ -18,6 +18,7 @@ option(POISE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitize
 option(POISE_NATIVE "Optimise for the building machine (-march=native)" ON)
 option(POISE_BUILD_TESTS "Build the tests" ON)
 option(POISE_BUILD_BENCH "Build the benchmarks" ON)
+option(POISE_BUILD_PYTHON "Build the Python module (python/)" ON)
 
 # Warnings are errors for our own code only (interface target linked by every Poise target).
 add_library(poise_warnings INTERFACE)
@@ -53,6 +54,9 @@ endforeach()
 
 add_subdirectory(apps/poise)
 include(cmake/install.cmake)
+if(POISE_BUILD_PYTHON AND NOT POISE_SANITIZE)
+  add_subdirectory(python)
+endif()
 
 if(POISE_BUILD_TESTS)
   enable_testing()
@@ -63,6 +67,7 @@ if(POISE_BUILD_TESTS)
       add_subdirectory(tests/${module})
     endif()
   endforeach()
+  add_subdirectory(tests/python)
   add_subdirectory(tests/install)
 endif()
 

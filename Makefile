@@ -19,7 +19,7 @@ build: configure
 test: build
 	@ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
 
-# Headers, libraries, `poise`, the model and scenarios, and the CMake package
+# Headers, libraries, `poise`, the model and scenarios, the CMake package and the Python module
 # under $(PREFIX) (docs/library.md). The tree is relocatable: move it anywhere afterwards.
 install: build
 	@cmake --install $(BUILD) --prefix $(PREFIX)
