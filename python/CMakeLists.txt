@@ -21,11 +21,13 @@ file(MAKE_DIRECTORY ${_package_dir})
 
 # NO_EXTRAS: no link-time optimisation of the bindings (they only forward to the libraries) to
 # keep the build short.
-pybind11_add_module(poise_python NO_EXTRAS src/module.cpp src/hls.cpp src/experiment.cpp)
+pybind11_add_module(poise_python NO_EXTRAS src/module.cpp src/hls.cpp src/experiment.cpp
+                                             src/control.cpp)
 set_target_properties(poise_python PROPERTIES OUTPUT_NAME _poise
                                               LIBRARY_OUTPUT_DIRECTORY ${_package_dir})
 target_link_libraries(poise_python PRIVATE Poise::hls Poise::hls_io Poise::robot
-                                           Poise::scenario Poise::experiment poise_warnings)
+                                           Poise::scenario Poise::sim Poise::experiment
+                                           poise_warnings)
 # The bindings are glue, not hot code: -O1 compiles pybind11's templates much faster.
 target_compile_options(poise_python PRIVATE -O1 -Wno-maybe-uninitialized)
 file(RELATIVE_PATH _module_to_lib /${POISE_PYTHON_INSTALL_DIR}/poise /${CMAKE_INSTALL_LIBDIR})

@@ -18,12 +18,13 @@ from pathlib import Path
 import numpy as np
 
 from . import _poise
-from ._poise import Scenario, data_dir, default_model_path, hls
+from ._poise import ClosedLoop, Model, Scenario, Simulator, data_dir, default_model_path, hls
 
 # `import poise.hls` and `from poise.hls import Problem` work like for a file module.
 sys.modules[__name__ + ".hls"] = hls
 
-__all__ = ["Run", "Scenario", "data_dir", "default_model_path", "hls", "read_log", "run"]
+__all__ = ["ClosedLoop", "Model", "Run", "Scenario", "Simulator", "data_dir",
+           "default_model_path", "hls", "read_log", "run"]
 
 
 @dataclass
@@ -51,6 +52,14 @@ def run(scenario, simulation=None, out_dir=None, record_problems_dir=None, progr
     summary, log, summary_path, log_path = _poise._run(
         scenario, simulation, out_dir, record_problems_dir, progress)
     return Run(summary, log, summary_path, log_path)
+
+
+def _finish(loop):
+    """Ends the run: flushes log.csv, writes summary.json (with out_dir) and returns the Run."""
+    return Run(*loop._finish())
+
+
+ClosedLoop.finish = _finish
 
 
 def read_log(path):

@@ -40,6 +40,8 @@ py::array_t<double> vector_column(const std::vector<experiment::TickSample>& tic
   return out;
 }
 
+}  // namespace
+
 py::dict tick_columns(const std::vector<experiment::TickSample>& ticks) {
   using S = experiment::TickSample;
   py::dict c;
@@ -70,10 +72,19 @@ py::dict tick_columns(const std::vector<experiment::TickSample>& ticks) {
   return c;
 }
 
-// summary.json's content as Python objects (the same JSON, so the same keys and values).
 py::object summary_object(const experiment::Summary& summary) {
   return py::module_::import("json").attr("loads")(experiment::to_json(summary).dump());
 }
+
+py::tuple run_tuple(const experiment::RunResult& result) {
+  const auto path_or_none = [](const std::filesystem::path& p) {
+    return p.empty() ? py::object(py::none()) : py::cast(p);
+  };
+  return py::make_tuple(summary_object(result.summary), tick_columns(result.ticks),
+                        path_or_none(result.summary_path), path_or_none(result.log_path));
+}
+
+namespace {
 
 py::tuple run(const scenario::Scenario& scenario, const std::optional<std::string>& simulation,
               const std::optional<std::filesystem::path>& out_dir,
@@ -89,11 +100,7 @@ py::tuple run(const scenario::Scenario& scenario, const std::optional<std::strin
     py::gil_scoped_release unlocked;
     result = experiment::run(scenario, options);
   }
-  const auto path_or_none = [](const std::filesystem::path& p) {
-    return p.empty() ? py::object(py::none()) : py::cast(p);
-  };
-  return py::make_tuple(summary_object(result.summary), tick_columns(result.ticks),
-                        path_or_none(result.summary_path), path_or_none(result.log_path));
+  return run_tuple(result);
 }
 
 }  // namespace

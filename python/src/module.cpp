@@ -15,4 +15,5 @@ PYBIND11_MODULE(_poise, m) {
   pybind11::module_ hls = m.def_submodule("hls", "Hierarchical least-squares solver (docs/hls.md)");
   poise::python::bind_hls(hls);
   poise::python::bind_experiment(m);
+  poise::python::bind_control(m);
 }
