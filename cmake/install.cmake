@@ -42,6 +42,7 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/models/hrp2like DESTINATION ${POISE_INST
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/scenarios/ DESTINATION ${POISE_INSTALL_DATADIR}/scenarios
         FILES_MATCHING PATTERN "*.yaml")
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/tools/plot_run.py ${PROJECT_SOURCE_DIR}/tools/plot_walk.py
+                 ${PROJECT_SOURCE_DIR}/tools/plot_pushmap.py
         DESTINATION ${POISE_INSTALL_DATADIR}/tools)
 
 install(EXPORT PoiseTargets NAMESPACE Poise:: DESTINATION ${POISE_INSTALL_CMAKEDIR})

@@ -49,21 +49,25 @@ bool run_controller() {
   poise::sim::Simulator sim(model);
   poise::wbc::Controller controller(model, poise::wbc::ControllerConfig{});
   controller.reset(sim.time(), sim.q(), sim.v());
-  poise::wbc::HandTarget target;
-  target.p_world = Eigen::Vector3d(0.30, -0.30, 0.80);
+  // The paper's hierarchy has a "hand" task (the right hand's position, eq. 17).
+  const int hand = controller.find_task("hand");
+  if (hand < 0 || !controller.set_target("hand", Eigen::Vector3d(0.30, -0.30, 0.80))) {
+    std::fprintf(stderr, "poise_consumer: no \"hand\" task in the default hierarchy\n");
+    return false;
+  }
 
   int ticks = 0, fallbacks = 0;
   double initial_error = 0.0;
   while (sim.time() < 2.0 - 1e-9 && !sim.fall().fell) {
-    const poise::wbc::TickReport& report = controller.tick(sim.time(), sim.q(), sim.v(), &target);
+    const poise::wbc::TickReport& report = controller.tick(sim.time(), sim.q(), sim.v());
     fallbacks += report.ok ? 0 : 1;
     if (ticks == 0)
-      initial_error = report.hand_error_world.norm();
+      initial_error = controller.task_status(hand).error;
     const poise::wbc::ContactState& held = controller.contacts();
     sim.step(controller.tau(), controller.qdd(), poise::sim::ContactSet{held.left, held.right});
     ++ticks;
   }
-  const double hand_error = controller.report().hand_error_world.norm();
+  const double hand_error = controller.task_status(hand).error;
   std::printf(
       "controller: %d ticks, %.3f s, fell %s, %d fallback ticks, hand error %.3f -> %.3f m\n",
       ticks, sim.time(), sim.fall().fell ? sim.fall().reason.c_str() : "no", fallbacks,

@@ -44,6 +44,8 @@ struct RunOptions {
   // Keep one TickSample per tick (needed by summary()/finish()). An interactive loop that runs
   // past the scenario's duration turns this off so that nothing grows without bound.
   bool keep_samples = true;
+  // With out_dir set: also write log.csv (false: summary.json only, e.g. for push maps).
+  bool write_log = true;
   // Use this controller configuration instead of controller_config(scenario) (tools, tests).
   std::optional<wbc::ControllerConfig> controller;
 };
@@ -106,7 +108,6 @@ class ClosedLoop {
  private:
   void build();
   void disturb(double t);
-  const wbc::HandTarget* target_at(double t);
   void record(double t, int waypoint, const wbc::TickReport& report, double tick_ms);
   void actuate();
 
@@ -125,7 +126,7 @@ class ClosedLoop {
   int ticks_done_ = 0;
   std::size_t next_push_ = 0;
   std::vector<PushRecord> pushes_;
-  wbc::HandTarget target_;
+  robot::Site hand_site_ = robot::Site::kRightHand;
   std::optional<Eigen::Vector3d> target_override_;
   wbc::ContactState held_;  // soles the controller held at the previous tick (both at the start)
   std::vector<TickSample> samples_;
