@@ -18,13 +18,14 @@ from pathlib import Path
 import numpy as np
 
 from . import _poise
-from ._poise import ClosedLoop, Model, Scenario, Simulator, data_dir, default_model_path, hls
+from ._poise import (ClosedLoop, Controller, ControllerConfig, Model, Scenario, Simulator,
+                     data_dir, default_model_path, hls)
 
 # `import poise.hls` and `from poise.hls import Problem` work like for a file module.
 sys.modules[__name__ + ".hls"] = hls
 
-__all__ = ["ClosedLoop", "Model", "Run", "Scenario", "Simulator", "data_dir",
-           "default_model_path", "hls", "read_log", "run"]
+__all__ = ["ClosedLoop", "Controller", "ControllerConfig", "Model", "Run", "Scenario",
+           "Simulator", "data_dir", "default_model_path", "hls", "read_log", "run"]
 
 
 @dataclass

@@ -13,12 +13,63 @@
 #include "poise/robot/model.hpp"
 #include "poise/scenario/scenario.hpp"
 #include "poise/sim/simulator.hpp"
+#include "poise/wbc/controller.hpp"
 
 namespace py = pybind11;
 
 namespace poise::python {
 
 namespace {
+
+// JSON (task parameters, descriptions) <-> Python objects, through the json module.
+py::object to_python(const nlohmann::json& value) {
+  return py::module_::import("json").attr("loads")(value.dump());
+}
+
+nlohmann::json to_json(const py::handle& value) {
+  return nlohmann::json::parse(
+      py::module_::import("json").attr("dumps")(value).cast<std::string>());
+}
+
+// A task's parameters from Python: a dict (JSON-compatible values).
+wbc::TaskParams task_params(const py::object& params, const std::string& task) {
+  if (params.is_none())
+    return wbc::TaskParams::object();
+  if (!py::isinstance<py::dict>(params))
+    throw py::value_error("task '" + task + "': params: expected a dict, got " +
+                          py::str(params.get_type().attr("__name__")).cast<std::string>());
+  return to_json(params);
+}
+
+py::dict task_dict(const wbc::TaskSpec& spec) {
+  py::dict out;
+  out["name"] = spec.name;
+  out["type"] = spec.type;
+  out["enabled"] = spec.enabled;
+  out["level"] = spec.level;
+  out["weight"] = spec.weight;
+  out["params"] = to_python(spec.params);
+  return out;
+}
+
+robot::Model model_from(const py::object& model) {
+  if (model.is_none())
+    return robot::Model::load(robot::default_model_path().string());
+  if (py::isinstance<robot::Model>(model))
+    return model.cast<robot::Model>();
+  return robot::Model::load(py::str(model).cast<std::string>());
+}
+
+int task_index(const wbc::Controller& controller, const std::string& name) {
+  const int i = controller.find_task(name);
+  if (i < 0) {
+    std::string names;
+    for (int k = 0; k < controller.num_tasks(); ++k)
+      names += (k ? ", " : "") + controller.task_info(k).name;
+    throw py::value_error("no enabled task named '" + name + "' (tasks: " + names + ")");
+  }
+  return i;
+}
 
 // "torso", "right_hand", ... (the scenario spelling; errors list the valid ones).
 robot::Site to_site(const std::string& name) {
@@ -112,6 +163,139 @@ void bind_control(py::module_& m) {
       .def_property_readonly("q_max", &robot::Model::q_max)
       .def_property_readonly("tau_max", &robot::Model::tau_max)
       .def("keyframe", &robot::Model::keyframe, py::arg("name"), "qpos of a keyframe");
+
+  py::class_<wbc::ControllerConfig>(
+      m, "ControllerConfig",
+      "The controller's configuration: the hierarchy as data (tasks with type, level, weight, "
+      "parameters; docs/wbc.md), solver options, ...")
+      .def(py::init<>(), "The paper's hierarchy and the documented defaults")
+      .def_static("from_scenario", &experiment::controller_config, py::arg("scenario"),
+                  "What a scenario's controller: section and hand_target ask for")
+      .def_property_readonly(
+          "tasks",
+          [](const wbc::ControllerConfig& c) {
+            py::list out;
+            for (const wbc::TaskSpec& spec : c.hierarchy.tasks())
+              out.append(task_dict(spec));
+            return out;
+          },
+          "[{name, type, enabled, level, weight, params}] in hierarchy order (a copy)")
+      .def(
+          "add_task",
+          [](wbc::ControllerConfig& c, std::string name, std::string type, const py::object& params,
+             std::optional<double> level, std::optional<double> weight) {
+            wbc::TaskParams p = task_params(params, name);
+            c.hierarchy.add(std::move(name), std::move(type), std::move(p), level, weight);
+          },
+          py::arg("name"), py::arg("type"), py::arg("params") = py::none(), py::kw_only(),
+          py::arg("level") = py::none(), py::arg("weight") = py::none(),
+          "A task of a registered type (`poise tasks` lists them); level/weight default to the "
+          "type's placement")
+      .def(
+          "set_task",
+          [](wbc::ControllerConfig& c, const std::string& name, std::optional<bool> enabled,
+             std::optional<double> level, std::optional<double> weight, const py::object& params) {
+            wbc::TaskSpec& spec = c.hierarchy.at(name);
+            if (enabled)
+              spec.enabled = *enabled;
+            if (level)
+              spec.level = *level;
+            if (weight)
+              spec.weight = *weight;
+            if (!params.is_none())
+              spec.params.update(task_params(params, name));
+          },
+          py::arg("name"), py::kw_only(), py::arg("enabled") = py::none(),
+          py::arg("level") = py::none(), py::arg("weight") = py::none(),
+          py::arg("params") = py::none(),
+          "Changes a task; params: the keys given replace the task's ones")
+      .def(
+          "remove_task",
+          [](wbc::ControllerConfig& c, const std::string& name) {
+            return c.hierarchy.remove(name);
+          },
+          py::arg("name"))
+      .def_readwrite("solver", &wbc::ControllerConfig::solver, "hls.Options of the per-tick solve")
+      .def_readwrite("com_height_from_state", &wbc::ControllerConfig::com_height_from_state)
+      .def_readwrite("last_level_damping", &wbc::ControllerConfig::last_level_damping)
+      .def("validate", &wbc::ControllerConfig::validate);
+
+  py::class_<wbc::Controller>(m, "Controller",
+                              "The whole-body controller: one hierarchy solve per tick() "
+                              "(docs/wbc.md)")
+      .def(
+          py::init([](const py::object& model, const std::optional<wbc::ControllerConfig>& config) {
+            return std::make_unique<wbc::Controller>(model_from(model),
+                                                     config.value_or(wbc::ControllerConfig{}));
+          }),
+          py::arg("model") = py::none(), py::arg("config") = py::none(),
+          "model: a Model, a path or None (the HRP-2-like model); config: a ControllerConfig "
+          "(default: the paper's hierarchy)")
+      .def("reset", &wbc::Controller::reset, py::arg("t"), py::arg("q"), py::arg("v"),
+           "Starts a run at time t from the state (q, v)")
+      .def(
+          "tick",
+          [](wbc::Controller& c, double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
+            {
+              py::gil_scoped_release unlocked;
+              c.tick(t, q, v);
+            }
+            return py::make_tuple(Eigen::VectorXd(c.tau()), report_dict(c.report()));
+          },
+          py::arg("t"), py::arg("q"), py::arg("v"),
+          "One control tick: (tau, report); also sets qdd and contacts for the simulator")
+      .def_property_readonly(
+          "tau", [](const wbc::Controller& c) { return Eigen::VectorXd(c.tau()); }, "a copy")
+      .def_property_readonly(
+          "qdd", [](const wbc::Controller& c) { return Eigen::VectorXd(c.qdd()); }, "a copy")
+      .def_property_readonly(
+          "contacts",
+          [](const wbc::Controller& c) {
+            return std::make_pair(c.contacts().left, c.contacts().right);
+          },
+          "(left, right): the soles held this tick (Simulator.step's held)")
+      .def_property_readonly("report",
+                             [](const wbc::Controller& c) { return report_dict(c.report()); })
+      .def(
+          "set_target",
+          [](wbc::Controller& c, const std::string& task, const Eigen::Vector3d& p) {
+            task_index(c, task);
+            return c.set_target(task, p);
+          },
+          py::arg("task"), py::arg("position"),
+          "Replaces a task's point reference from now on; False if it has none")
+      .def(
+          "task_status",
+          [](const wbc::Controller& c, const std::string& task) {
+            const wbc::TaskStatus status = c.task_status(task_index(c, task));
+            py::dict out;
+            out["active"] = status.active;
+            out["error"] = status.error;
+            out["violation"] = status.violation;
+            out["waypoint"] = status.waypoint;
+            out["target"] = Eigen::Vector3d(status.target);
+            return out;
+          },
+          py::arg("task"), "How a task is met at the last tick's state")
+      .def_property_readonly(
+          "tasks",
+          [](const wbc::Controller& c) {
+            std::vector<std::string> names;
+            for (int i = 0; i < c.num_tasks(); ++i)
+              names.push_back(c.task_info(i).name);
+            return names;
+          },
+          "the enabled tasks, in hierarchy order")
+      .def_property_readonly(
+          "hierarchy",
+          [](const wbc::Controller& c) { return to_python(c.hierarchy_description()); },
+          "the hierarchy as solved (levels, tasks, rows), as in summary.json")
+      .def_property_readonly(
+          "problem", [](const wbc::Controller& c) { return hls::Problem(c.problem()); },
+          "a copy of the last tick's hls.Problem")
+      .def_property_readonly(
+          "solution", [](const wbc::Controller& c) { return hls::Solution(c.solution()); },
+          "a copy of the last tick's hls.Solution");
 
   py::class_<sim::Simulator>(m, "Simulator",
                              "The simulated robot: MuJoCo physics with torques, or the ideal "

@@ -93,3 +93,76 @@ def test_the_simulator_steps_torques_and_accelerations():
     assert physics.time == pytest.approx(0.005) and physics.v[2] < 0.0  # limp: it sags
     with pytest.raises(ValueError, match="physics"):
         poise.Simulator(model, simulation="exact")
+
+
+def test_a_python_loop_over_controller_and_simulator_is_the_closed_loop():
+    scenario = poise.Scenario.parse(SCENARIO, "stepping.yaml")
+    model = poise.Model.load()
+    sim = poise.Simulator(model, simulation="physics")
+    controller = poise.Controller(model, poise.ControllerConfig.from_scenario(scenario))
+    controller.reset(sim.time, sim.q, sim.v)
+    for _ in range(100):
+        tau, report = controller.tick(sim.time, sim.q, sim.v)
+        assert report["ok"]
+        sim.step(tau=tau, qdd=controller.qdd, held=controller.contacts)
+    loop = poise.ClosedLoop(scenario, simulation="physics")
+    loop.step(100)
+    np.testing.assert_array_equal(sim.q, loop.q)
+    np.testing.assert_array_equal(sim.v, loop.v)
+
+
+def test_targets_and_task_status_against_the_simulated_site():
+    model = poise.Model.load()
+    sim = poise.Simulator(model, simulation="ideal")
+    controller = poise.Controller()  # default model, the paper's hierarchy
+    assert "hand" in controller.tasks and "capturability" in controller.tasks
+    controller.reset(sim.time, sim.q, sim.v)
+    target = np.array([0.35, -0.3, 0.85])
+    assert controller.set_target("hand", target)
+    assert not controller.set_target("dynamics", target)  # no point reference
+    for _ in range(3):
+        tau, _ = controller.tick(sim.time, sim.q, sim.v)
+        status = controller.task_status("hand")
+        # The status is at the state the tick saw: the simulator's site before it steps.
+        expected = np.linalg.norm(target - sim.site_position("right_hand"))
+        assert status["active"] and status["error"] == pytest.approx(expected, abs=1e-9)
+        np.testing.assert_allclose(status["target"], target)
+        sim.step(qdd=controller.qdd, held=controller.contacts)
+    problem, solution = controller.problem, controller.solution
+    np.testing.assert_allclose(poise.hls.level_violations(problem, solution.x),
+                               solution.level_violation, atol=1e-9)
+    levels = [level["level"] for level in controller.hierarchy["levels"]]
+    assert levels == sorted(levels) and len(levels) == problem.num_levels
+    with pytest.raises(ValueError, match="no enabled task named 'elbow'.*hand"):
+        controller.task_status("elbow")
+
+
+def test_the_hierarchy_as_data_and_its_errors():
+    config = poise.ControllerConfig()
+    names = [task["name"] for task in config.tasks]
+    assert names[0] == "joint_limits" and "hand" in names
+    config.set_task("hand", weight=2.0, params={"kp": 20.0})
+    hand = next(task for task in config.tasks if task["name"] == "hand")
+    assert hand["weight"] == 2.0 and hand["params"]["kp"] == 20.0
+    assert hand["params"]["site"] == "right_hand"  # the other keys are kept
+    config.add_task("left_hand", "site_position",
+                    {"site": "left_hand", "target": [0.3, 0.3, 0.9]}, level=4)
+    config.solver = poise.hls.Options(max_iterations=50)
+    config.validate()
+    controller = poise.Controller(config=config)
+    assert "left_hand" in controller.tasks
+    sim = poise.Simulator(poise.Model.load())
+    controller.reset(sim.time, sim.q, sim.v)
+    controller.tick(sim.time, sim.q, sim.v)
+    assert controller.task_status("left_hand")["active"]
+
+    with pytest.raises(ValueError, match="unknown"):
+        poise.ControllerConfig().add_task("x", "no_such_type")
+    bad = poise.ControllerConfig()
+    bad.set_task("hand", params={"kp": -1.0})
+    with pytest.raises(ValueError, match="hand.*kp"):
+        poise.Controller(config=bad)
+    with pytest.raises(ValueError, match="expected a dict"):
+        poise.ControllerConfig().set_task("hand", params=[1, 2])
+    with pytest.raises(ValueError, match="hand"):
+        poise.ControllerConfig().set_task("hnad", weight=1.0)  # the error lists the names
