@@ -14,12 +14,13 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
-set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+include(cmake/layout.cmake)
 
 option(POISE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(POISE_NATIVE "Optimise for the building machine (-march=native)" ON)
 option(POISE_BUILD_TESTS "Build the tests" ON)
 option(POISE_BUILD_BENCH "Build the benchmarks" ON)
+option(POISE_BUILD_PYTHON "Build the Python module (python/)" ON)
 # Fuzzing build (make fuzz): clang with libFuzzer, ASan and UBSan; builds tests/fuzz only.
 option(POISE_FUZZ "Build the readers' fuzz targets with libFuzzer (clang)" OFF)
 
@@ -38,6 +39,7 @@ if(POISE_FUZZ)
   set(POISE_SANITIZE OFF)
   set(POISE_BUILD_TESTS OFF)
   set(POISE_BUILD_BENCH OFF)
+  set(POISE_BUILD_PYTHON OFF)
   # Every object instrumented for coverage and the sanitizers; only the fuzz executables link
   # libFuzzer's main (tests/fuzz/CMakeLists.txt). The GCC-only warning switches elsewhere are
   # unknown to clang.
@@ -70,6 +72,10 @@ foreach(module IN LISTS POISE_MODULES)
 endforeach()
 
 add_subdirectory(apps/poise)
+include(cmake/install.cmake)
+if(POISE_BUILD_PYTHON AND NOT POISE_SANITIZE)
+  add_subdirectory(python)
+endif()
 
 if(POISE_BUILD_TESTS)
   enable_testing()
@@ -80,6 +86,8 @@ if(POISE_BUILD_TESTS)
       add_subdirectory(tests/${module})
     endif()
   endforeach()
+  add_subdirectory(tests/python)
+  add_subdirectory(tests/install)
 endif()
 
 # The fuzz targets (replay drivers in the regular build, libFuzzer executables with POISE_FUZZ).

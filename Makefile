@@ -5,9 +5,10 @@ FUZZ_BUILD ?= build-fuzz
 # Seconds per reader (three readers): make fuzz stays under 2 minutes of fuzzing.
 FUZZ_SECONDS ?= 30
 JOBS ?= 2
+PREFIX ?= /usr/local
 MAKEFLAGS += --no-print-directory
 
-.PHONY: deps configure build test test-sanitize fuzz demo bench format clean
+.PHONY: deps configure build test test-sanitize fuzz demo bench format clean install
 
 deps:
 	@scripts/install-deps
@@ -20,6 +21,11 @@ build: configure
 
 test: build
 	@ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
+
+# Headers, libraries, `poise`, the model and scenarios, the CMake package and the Python module
+# under $(PREFIX) (docs/library.md). The tree is relocatable: move it anywhere afterwards.
+install: build
+	@cmake --install $(BUILD) --prefix $(PREFIX)
 
 # The solver's tests and the readers' fuzz corpus and regressions again under AddressSanitizer +
 # UndefinedBehaviorSanitizer.

@@ -12,6 +12,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "poise/robot/data_dir.hpp"
+
 namespace poise::experiment {
 
 namespace {
@@ -49,7 +51,7 @@ class ProgressBar {
 }  // namespace
 
 std::filesystem::path default_robot_model() {
-  return POISE_HRP2LIKE_MODEL;
+  return robot::default_model_path();
 }
 
 namespace {

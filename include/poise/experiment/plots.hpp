@@ -7,7 +7,7 @@
 
 namespace poise::experiment {
 
-// tools/plot_run.py of this source tree.
+// tools/plot_run.py in Poise's data folder (robot::data_dir()); throws like data_dir().
 std::filesystem::path plot_script();
 
 struct PlotOutcome {
@@ -20,7 +20,7 @@ struct PlotOutcome {
 // reported in the outcome so that a run still succeeds without plots.
 PlotOutcome make_plots(const std::filesystem::path& run_dir);
 
-// tools/plot_pushmap.py of this source tree.
+// tools/plot_pushmap.py in Poise's data folder; throws like data_dir().
 std::filesystem::path pushmap_plot_script();
 
 // Runs `python3 tools/plot_pushmap.py map_dir`: one heat map per magnitude

@@ -17,7 +17,8 @@
 
 namespace poise::experiment {
 
-// The project's default robot model (used when a scenario has no `robot:`).
+// The project's default robot model (used when a scenario has no `robot:`):
+// robot::default_model_path(), found in the build or the installed tree.
 std::filesystem::path default_robot_model();
 
 // `controller.hierarchy`: replaces config.hierarchy by the scenario's levels (a task named like
