@@ -71,6 +71,7 @@ if(POISE_BUILD_TESTS)
   endforeach()
   add_subdirectory(tests/python)
   add_subdirectory(tests/install)
+  add_subdirectory(tests/repo)
 endif()
 
 if(POISE_BUILD_BENCH AND NOT POISE_SANITIZE)
