@@ -1,5 +1,6 @@
 # The installed package as a new user meets it: install this build (no rebuild), move the tree,
-# then the moved `poise`, a separate CMake project (examples/consumer) and the Python module.
+# then the moved `poise`, a separate CMake project (examples/consumer), the Python module and
+# examples/python/reach.py on it.
 add_test(NAME install.consumer
          COMMAND ${CMAKE_COMMAND}
                  -DBUILD_DIR=${CMAKE_BINARY_DIR}

@@ -62,4 +62,14 @@ if(PYTHON)
   if(NOT data_dir STREQUAL "${prefix}/share/poise")
     message(FATAL_ERROR "the installed Python module found its data in '${data_dir}'")
   endif()
+  # examples/python/reach.py on the installed module: Test 1 shortened to 1 s, its figure.
+  set(figure ${WORK_DIR}/reach_hand_path.png)
+  run("examples/python/reach.py on the installed module"
+      ${clean_env} PYTHONPATH=${prefix}/${PYTHON_INSTALL_DIR} ${PYTHON}
+      ${SOURCE_DIR}/examples/python/reach.py --duration 1 --out ${figure})
+  message(STATUS "${run_output}")
+  if(NOT run_output MATCHES "reach: 200 ticks, .*fell: False" OR NOT EXISTS ${figure})
+    message(FATAL_ERROR "reach.py on the installed module: expected 200 ticks, no fall and "
+                        "${figure}, got:\n${run_output}")
+  endif()
 endif()
