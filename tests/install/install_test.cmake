@@ -1,4 +1,5 @@
-# cmake -DBUILD_DIR=.. -DSOURCE_DIR=.. -DWORK_DIR=.. -DCXX_COMPILER=.. [-DPYTHON=.. -DPYTHON_INSTALL_DIR=..]
+# cmake -DBUILD_DIR=.. -DSOURCE_DIR=.. -DWORK_DIR=.. -DCXX_COMPILER=.. -DVERSION=<Poise's>
+#       [-DPYTHON=.. -DPYTHON_INSTALL_DIR=..]
 #       -P install_test.cmake
 # Fails (FATAL_ERROR) at the first step that does not do what a user of the installed tree needs.
 cmake_minimum_required(VERSION 3.22)
@@ -51,6 +52,42 @@ message(STATUS "${run_output}")
 string(FIND "${run_output}" "data folder: ${prefix}/share/poise" found)
 if(found EQUAL -1)
   message(FATAL_ERROR "the consumer did not use ${prefix}'s data:\n${run_output}")
+endif()
+
+# Each exported Poise::<module> on its own: all its headers compile and it loads.
+string(REGEX MATCH "^([0-9]+)\\.([0-9]+)" same_minor "${VERSION}")
+math(EXPR next_minor "${CMAKE_MATCH_2} + 1")
+set(next_minor "${CMAKE_MATCH_1}.${next_minor}")
+set(each ${WORK_DIR}/each_module)
+run("configuring tests/install/each_module"
+    ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_LIST_DIR}/each_module -B ${each}
+    -DCMAKE_PREFIX_PATH=${prefix} -DPOISE_INCLUDE_DIR=${prefix}/include
+    -DPOISE_VERSION_REQUEST=${same_minor} -DCMAKE_BUILD_TYPE=Release
+    -DCMAKE_CXX_COMPILER=${CXX_COMPILER})
+# One job: ctest runs other tests beside this one.
+run("building tests/install/each_module" ${CMAKE_COMMAND} --build ${each})
+file(READ ${each}/modules.txt modules)
+string(REPLACE " " ";" modules "${modules}")
+foreach(module IN ITEMS hls hls_io walk robot sim scenario wbc experiment render)
+  if(NOT module IN_LIST modules)
+    message(FATAL_ERROR "the package exports no Poise::${module} (Poise_MODULES: ${modules})")
+  endif()
+endforeach()
+foreach(module IN LISTS modules)
+  run("running uses_${module} (Poise::${module} alone)" ${clean_env} ${each}/uses_${module})
+endforeach()
+message(STATUS "each of Poise::{${modules}} builds and loads on its own")
+
+# The version file (SameMinorVersion): a request for the next minor version is refused.
+execute_process(COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_LIST_DIR}/each_module
+                        -B ${WORK_DIR}/wrong_version -DCMAKE_PREFIX_PATH=${prefix}
+                        -DPOISE_INCLUDE_DIR=${prefix}/include -DPOISE_VERSION_REQUEST=${next_minor}
+                        -DCMAKE_CXX_COMPILER=${CXX_COMPILER}
+                RESULT_VARIABLE status OUTPUT_QUIET ERROR_VARIABLE err)
+string(REPLACE "." "\\." version_pattern "${VERSION}")
+if(status EQUAL 0 OR NOT err MATCHES "PoiseConfig.cmake, version: ${version_pattern}")
+  message(FATAL_ERROR "find_package(Poise ${next_minor}) accepted the ${VERSION} package (or "
+                      "failed otherwise):\n${err}")
 endif()
 
 # The Python module from the installed tree (no ';' in the code: run() gets it as a list).
