@@ -88,6 +88,7 @@ if(POISE_BUILD_TESTS)
   endforeach()
   add_subdirectory(tests/python)
   add_subdirectory(tests/install)
+  add_subdirectory(tests/repo)
 endif()
 
 # The fuzz targets (replay drivers in the regular build, libFuzzer executables with POISE_FUZZ).
