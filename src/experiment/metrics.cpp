@@ -114,6 +114,78 @@ std::vector<TargetResult> target_results(const std::vector<TickSample>& ticks,
   return results;
 }
 
+void hand_recovery(const std::vector<TickSample>& ticks, const scenario::HandTarget& target,
+                   std::vector<PushRecord>& pushes) {
+  for (PushRecord& push : pushes) {
+    push.hand_error_at_push.reset();
+    push.hand_back_time.reset();
+    if (push.applied_t < 0.0)
+      continue;
+    std::size_t i = 0;
+    while (i < ticks.size() && ticks[i].t < push.applied_t - 1e-9)
+      ++i;
+    if (i == ticks.size() || ticks[i].waypoint < 0)
+      continue;
+    const int waypoint = ticks[i].waypoint;
+    const Eigen::Vector3d& goal =
+        target.waypoints[static_cast<std::size_t>(waypoint)].position_world;
+    push.hand_error_at_push = (ticks[i].hand_world - goal).norm();
+    bool left = false;  // the hand has been further than kReachTolerance since the push
+    for (std::size_t j = i; j < ticks.size() && ticks[j].waypoint == waypoint; ++j) {
+      if ((ticks[j].hand_world - goal).norm() > kReachTolerance) {
+        left = true;
+      } else if (left) {
+        push.hand_back_time = ticks[j].t;
+        break;
+      }
+    }
+    if (!left)
+      push.hand_back_time = ticks[i].t;  // it never left
+  }
+}
+
+TaskResult task_result(const std::vector<TickSample>& ticks, const TaskTrack& track) {
+  TaskResult r;
+  r.name = track.name;
+  r.type = track.type;
+  r.targets.resize(track.waypoint_times.size());
+  for (std::size_t i = 0; i < r.targets.size(); ++i) {
+    r.targets[i].t = track.waypoint_times[i];
+    if (i < track.waypoint_positions.size())
+      r.targets[i].position_world = track.waypoint_positions[i];
+    r.targets[i].min_error = kInf;
+  }
+  double error_sum = 0.0;
+  int error_count = 0;
+  const std::size_t n = std::min(ticks.size(), track.samples.size());
+  for (std::size_t k = 0; k < n; ++k) {
+    const TaskSample& sample = track.samples[k];
+    if (sample.violation > r.max_violation) {
+      r.max_violation = sample.violation;
+      r.max_violation_time = ticks[k].t;
+    }
+    if (!sample.active)
+      continue;
+    ++r.active_ticks;
+    if (std::isfinite(sample.error)) {
+      error_sum += sample.error;
+      ++error_count;
+    }
+    if (sample.waypoint >= 0 && sample.waypoint < static_cast<int>(r.targets.size()) &&
+        std::isfinite(sample.error)) {
+      TargetResult& t = r.targets[static_cast<std::size_t>(sample.waypoint)];
+      t.min_error = std::min(t.min_error, sample.error);
+      if (!t.reached_time && sample.error <= track.tolerance)
+        t.reached_time = ticks[k].t;
+    }
+  }
+  if (error_count > 0)
+    r.mean_error = error_sum / error_count;
+  if (n > 0 && track.samples[n - 1].active && std::isfinite(track.samples[n - 1].error))
+    r.final_error = track.samples[n - 1].error;
+  return r;
+}
+
 namespace {
 
 bool inside_soles_hull(const Eigen::Vector2d& point_world, const TickSample& tick,
@@ -175,8 +247,11 @@ bool inside_feet(const Eigen::Vector2d& point_world, const TickSample& tick,
 
 Summary summarize(const std::vector<TickSample>& ticks, const scenario::Scenario& scenario,
                   scenario::SimulationMode simulation, const RunEnd& end,
-                  const std::vector<PushRecord>& pushes, const Eigen::Vector2d& sole_half_size) {
+                  const std::vector<PushRecord>& pushes, const Eigen::Vector2d& sole_half_size,
+                  const std::vector<TaskTrack>& tasks) {
   Summary s;
+  for (const TaskTrack& track : tasks)
+    s.tasks.push_back(task_result(ticks, track));
   s.scenario = scenario.name;
   s.simulation = scenario::to_string(simulation);
   s.hand_site = scenario.hand_target ? scenario::to_string(scenario.hand_target->site) : "";
@@ -189,6 +264,8 @@ Summary summarize(const std::vector<TickSample>& ticks, const scenario::Scenario
     s.fall_time = end.fall_time;
   s.fall_reason = end.fall_reason;
   s.pushes = pushes;
+  if (scenario.hand_target)
+    hand_recovery(ticks, *scenario.hand_target, s.pushes);
 
   s.footsteps = detect_footsteps(ticks);
   s.steps = static_cast<int>(s.footsteps.size());
@@ -282,6 +359,9 @@ nlohmann::json to_json(const Summary& s) {
                    {"iteration_limit_ticks", s.iteration_limit_ticks},
                    {"fallback_ticks", s.fallback_ticks}};
   out["torque_clamped_ticks"] = s.torque_clamped_ticks;
+  out["nonfinite_torque_ticks"] = s.nonfinite_torque_ticks;
+  out["seed"] = s.seed;
+  out["robot_mass"] = {{"nominal", s.nominal_mass}, {"simulated", s.simulated_mass}};
   out["tick"] = {{"mean_ms", s.tick.mean_ms},
                  {"median_ms", s.tick.median_ms},
                  {"p99_ms", s.tick.p99_ms},
@@ -303,9 +383,31 @@ nlohmann::json to_json(const Summary& s) {
     pushes.push_back({{"t", p.t},
                       {"applied_t", p.applied_t >= 0.0 ? json(p.applied_t) : json(nullptr)},
                       {"impulse", vec(p.impulse_world)},
-                      {"site", p.site}});
+                      {"site", p.site},
+                      {"hand_error_at_push", optional_json(p.hand_error_at_push)},
+                      {"hand_back_time", optional_json(p.hand_back_time)}});
   }
   out["pushes"] = pushes;
+  json tasks = json::array();
+  for (const TaskResult& t : s.tasks) {
+    json waypoints = json::array();
+    for (const TargetResult& w : t.targets) {
+      waypoints.push_back({{"t", w.t},
+                           {"position", vec(w.position_world)},
+                           {"reached_time", optional_json(w.reached_time)},
+                           {"min_error", finite_or_null(w.min_error)}});
+    }
+    tasks.push_back({{"name", t.name},
+                     {"type", t.type},
+                     {"active_ticks", t.active_ticks},
+                     {"max_violation", t.max_violation},
+                     {"max_violation_time", optional_json(t.max_violation_time)},
+                     {"final_error", optional_json(t.final_error)},
+                     {"mean_error", optional_json(t.mean_error)},
+                     {"targets", waypoints}});
+  }
+  out["tasks"] = tasks;
+  out["hierarchy"] = s.hierarchy.is_null() ? json(nullptr) : s.hierarchy;
   return out;
 }
 

@@ -3,6 +3,9 @@
 #include <sys/wait.h>
 
 #include <cstdlib>
+#include <stdexcept>
+
+#include "poise/robot/data_dir.hpp"
 
 namespace poise::experiment {
 
@@ -25,17 +28,22 @@ std::string python_interpreter() {
 }  // namespace
 
 std::filesystem::path plot_script() {
-  return POISE_PLOT_SCRIPT;
+  return robot::data_dir() / "tools" / "plot_run.py";
 }
 
-PlotOutcome make_plots(const std::filesystem::path& run_dir) {
-  const std::filesystem::path script = plot_script();
+std::filesystem::path pushmap_plot_script() {
+  return robot::data_dir() / "tools" / "plot_pushmap.py";
+}
+
+namespace {
+
+// Exit status 127: the shell found no python3; 3: the script found no matplotlib.
+PlotOutcome run_plot_script(const std::filesystem::path& script, const std::filesystem::path& dir) {
   if (!std::filesystem::exists(script)) {
     return {false, "plot script '" + script.string() + "' not found"};
   }
-  // Exit status 127: the shell found no python3; 3: plot_run.py found no matplotlib.
   const std::string command = python_interpreter() + " " + shell_quote(script.string()) + " " +
-                              shell_quote(run_dir.string()) + " >/dev/null";
+                              shell_quote(dir.string()) + " >/dev/null";
   const int status = std::system(command.c_str());
   if (status == -1 || !WIFEXITED(status))
     return {false, "could not run python3"};
@@ -47,8 +55,26 @@ PlotOutcome make_plots(const std::filesystem::path& run_dir) {
     case 3:
       return {false, "matplotlib missing (install python3-matplotlib)"};
     default:
-      return {false,
-              "tools/plot_run.py failed with exit status " + std::to_string(WEXITSTATUS(status))};
+      return {false, script.filename().string() + " failed with exit status " +
+                         std::to_string(WEXITSTATUS(status))};
+  }
+}
+
+}  // namespace
+
+PlotOutcome make_plots(const std::filesystem::path& run_dir) {
+  try {
+    return run_plot_script(plot_script(), run_dir);
+  } catch (const std::runtime_error& e) {  // no data folder
+    return {false, e.what()};
+  }
+}
+
+PlotOutcome make_pushmap_plots(const std::filesystem::path& map_dir) {
+  try {
+    return run_plot_script(pushmap_plot_script(), map_dir);
+  } catch (const std::runtime_error& e) {
+    return {false, e.what()};
   }
 }
 

@@ -1,59 +1,22 @@
 #include "poise/experiment/runner.hpp"
 
+#include "poise/wbc/controller.hpp"
+#include "poise/wbc/registry.hpp"
+
 #include <unistd.h>
 
-#include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <limits>
-#include <optional>
+#include <set>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
-#include "poise/hls/io.hpp"
-#include "poise/robot/model.hpp"
-#include "poise/sim/logger.hpp"
-#include "poise/sim/simulator.hpp"
+#include "poise/robot/data_dir.hpp"
 
 namespace poise::experiment {
 
 namespace {
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-// A push or waypoint due at t is applied at the first tick whose time is >= t; the simulation
-// clock accumulates rounding, so "at" allows this much.
-constexpr double kTimeSlack = 1e-9;  // s
-
-double yaw_of(const Eigen::Matrix3d& R_world) {
-  return std::atan2(R_world(1, 0), R_world(0, 0));
-}
-
-int phase_code(walk::Phase::Kind kind) {
-  switch (kind) {
-    case walk::Phase::Kind::kInitialDouble:
-      return 0;
-    case walk::Phase::Kind::kSingle:
-      return 1;
-    case walk::Phase::Kind::kTransitionalDouble:
-      return 2;
-    case walk::Phase::Kind::kFinalDouble:
-      return 3;
-  }
-  return -1;
-}
-
-// Extra log.csv columns after the simulator's own (docs/experiment.md). The order here is the
-// order of LogRow's writes below.
-const std::vector<std::string>& extra_columns() {
-  static const std::vector<std::string> columns = {
-      "target_x", "target_y",  "target_z",   "waypoint",     "com_vx",       "com_vy",
-      "com_vz",   "left_held", "right_held", "phase",        "support_x",    "support_y",
-      "cop_x",    "cop_y",     "capture_x",  "capture_y",    "step0_x",      "step0_y",
-      "step1_x",  "step1_y",   "hand_error", "solve_ms",     "iterations",   "iteration_limit",
-      "tick_ms",  "variables", "equalities", "inequalities", "controller_ok"};
-  return columns;
-}
 
 class ProgressBar {
  public:
@@ -85,20 +48,10 @@ class ProgressBar {
   int last_percent_ = -1;
 };
 
-std::filesystem::path prepare_dir(const std::filesystem::path& dir, const char* what) {
-  std::error_code error;
-  std::filesystem::create_directories(dir, error);
-  if (error) {
-    throw std::runtime_error(std::string("cannot create the ") + what + " folder '" + dir.string() +
-                             "': " + error.message());
-  }
-  return dir;
-}
-
 }  // namespace
 
 std::filesystem::path default_robot_model() {
-  return POISE_HRP2LIKE_MODEL;
+  return robot::default_model_path();
 }
 
 namespace {
@@ -112,8 +65,105 @@ void assign_if(const std::optional<T>& value, U& field) {
 
 }  // namespace
 
+namespace {
+
+// The task a controller key sets something of; the hierarchy must hold it.
+wbc::TaskSpec& task_of_key(wbc::ControllerConfig& c, const char* key, const char* task) {
+  wbc::TaskSpec* spec = c.hierarchy.find(task);
+  if (spec == nullptr) {
+    throw std::invalid_argument(std::string("controller.") + key + ": the hierarchy has no task '" +
+                                task + "' to set");
+  }
+  return *spec;
+}
+
+// Task settings made by the controller keys, "task.field", so that controller.tasks cannot set
+// them a second time.
+using SetFields = std::set<std::string>;
+
+void set_param(wbc::ControllerConfig& c, const std::optional<double>& value, const char* key,
+               const char* task, const char* param, SetFields& set) {
+  if (!value)
+    return;
+  task_of_key(c, key, task).params[param] = *value;
+  set.insert(std::string(task) + "." + param);
+}
+
+void set_weight(wbc::ControllerConfig& c, const std::optional<double>& value, const char* key,
+                const char* task, SetFields& set) {
+  if (!value)
+    return;
+  task_of_key(c, key, task).weight = *value;
+  set.insert(std::string(task) + ".weight");
+}
+
+[[noreturn]] void set_twice(const std::string& task, const std::string& field) {
+  throw wbc::TaskError(task, field,
+                       "set twice: also by a controller key of the same scenario (give one)");
+}
+
+// A task of the hierarchy changed by an entry, or a new one from it.
+void apply_entry(const scenario::TaskEntry& e, wbc::ControllerConfig& c, const SetFields& set) {
+  const wbc::TaskRegistry& registry = wbc::TaskRegistry::global();
+  wbc::TaskSpec* spec = c.hierarchy.find(e.name);
+  if (spec == nullptr) {
+    const std::string type = e.type.value_or(e.name);
+    if (registry.find(type) == nullptr) {
+      std::string list;
+      for (const auto& n : registry.names())
+        list += (list.empty() ? "" : ", ") + n;
+      throw wbc::TaskError(e.name, "type",
+                           e.type ? "unknown task type '" + type + "'; registered types: " + list
+                                  : "missing: a new task needs a type; registered types: " + list);
+    }
+    spec = &c.hierarchy.add(e.name, type);
+  } else if (e.type && *e.type != spec->type) {
+    throw wbc::TaskError(e.name, "type",
+                         "task '" + e.name + "' is a " + spec->type +
+                             "; a task of another type needs a name of its own");
+  }
+  spec->enabled = e.enabled.value_or(true);
+  if (e.level)
+    spec->level = *e.level;
+  if (e.weight) {
+    if (set.count(e.name + ".weight"))
+      set_twice(e.name, "weight");
+    spec->weight = *e.weight;
+  }
+  for (auto it = e.params.begin(); it != e.params.end(); ++it) {
+    if (set.count(e.name + "." + it.key()))
+      set_twice(e.name, it.key());
+    spec->params[it.key()] = it.value();
+  }
+}
+
+}  // namespace
+
+void apply_hierarchy(const scenario::ControllerOverrides& o, wbc::ControllerConfig& c) {
+  if (!o.hierarchy)
+    return;
+  const wbc::Hierarchy defaults = c.hierarchy;
+  c.hierarchy = wbc::Hierarchy{};
+  for (const auto& level : *o.hierarchy) {
+    for (const scenario::TaskEntry& e : level) {
+      const wbc::TaskSpec* known = defaults.find(e.name);
+      if (known != nullptr && (!e.type || *e.type == known->type)) {
+        wbc::TaskSpec spec = *known;
+        spec.level = e.level.value_or(0.0);
+        c.hierarchy.add(spec);
+      }
+      apply_entry(e, c, {});
+      c.hierarchy.at(e.name).level = e.level.value_or(0.0);
+    }
+  }
+}
+
 void apply_overrides(const scenario::ControllerOverrides& o, wbc::ControllerConfig& c) {
-  assign_if(o.capturability, c.capturability);
+  SetFields set;
+  if (o.capturability) {
+    task_of_key(c, "capturability", "capturability").enabled = *o.capturability;
+    set.insert("capturability.enabled");
+  }
   assign_if(o.preview_intervals, c.preview.intervals);
   assign_if(o.preview_interval, c.preview.interval);
   assign_if(o.tds_duration, c.gait.transitional_double_support);
@@ -134,29 +184,188 @@ void apply_overrides(const scenario::ControllerOverrides& o, wbc::ControllerConf
     c.preview.com_height = *o.com_height;
     c.com_height_from_state = false;
   }
-  assign_if(o.hand_kp, c.gains.hand_kp);
-  assign_if(o.posture_kp, c.gains.posture_kp);
-  assign_if(o.torso_kp, c.gains.torso_kp);
-  assign_if(o.swing_kp, c.gains.swing_kp);
-  assign_if(o.com_height_kp, c.gains.com_height_kp);
-  assign_if(o.hand_weight, c.levels.hand.weight);
-  assign_if(o.posture_weight, c.levels.posture.weight);
-  assign_if(o.swing_jerk_weight, c.levels.swing_jerk.weight);
-  assign_if(o.cop_centering_weight, c.levels.cop_centering.weight);
-  assign_if(o.cop_velocity_weight, c.levels.cop_velocity.weight);
+  set_param(c, o.hand_kp, "hand_kp", "hand", "kp", set);
+  set_param(c, o.posture_kp, "posture_kp", "posture", "kp", set);
+  set_param(c, o.torso_kp, "torso_kp", "torso_orientation", "kp", set);
+  set_param(c, o.swing_kp, "swing_kp", "swing_orientation", "kp", set);
+  set_param(c, o.com_height_kp, "com_height_kp", "com_height", "kp", set);
+  set_weight(c, o.hand_weight, "hand_weight", "hand", set);
+  set_weight(c, o.posture_weight, "posture_weight", "posture", set);
+  set_weight(c, o.swing_jerk_weight, "swing_jerk_weight", "swing_jerk", set);
+  set_weight(c, o.cop_centering_weight, "cop_centering_weight", "cop_centering", set);
+  set_weight(c, o.cop_velocity_weight, "cop_velocity_weight", "cop_velocity", set);
   assign_if(o.max_iterations, c.solver.max_iterations);
+  for (const scenario::TaskEntry& e : o.tasks) {
+    if (e.enabled == std::optional<bool>(false) || !set.count(e.name + ".enabled"))
+      apply_entry(e, c, set);
+    else
+      set_twice(e.name, "enabled");
+  }
+}
+
+sim::ModelErrors model_errors(const scenario::ModelErrors& e) {
+  sim::ModelErrors out;
+  for (const auto& m : e.mass)
+    out.mass.push_back({m.body, m.scale, m.random, m.random_min, m.random_max, m.origin});
+  for (const auto& c : e.com_shift)
+    out.com_shift.push_back({c.body, c.offset_body, c.origin});
+  out.friction_scale = e.friction;
+  out.friction_origin = e.friction_origin;
+  out.torque_limit_scale = e.torque_limits;
+  out.torque_limit_origin = e.torque_limits_origin;
+  return out;
+}
+
+sim::DisturbanceConfig disturbance_config(const scenario::Imperfections& im) {
+  sim::DisturbanceConfig out;
+  const scenario::SensorNoise& n = im.sensor_noise;
+  // q's deviation (rad) covers the joint angles and the base orientation, v's (rad/s) the joint
+  // velocities and the base angular velocity.
+  out.sensor = {n.q, n.v, n.base_position, n.q, n.base_velocity, n.v};
+  out.delay_ticks = im.delay;
+  out.torque = {im.torque_noise.absolute, im.torque_noise.relative};
+  return out;
+}
+
+wbc::TaskParams hand_target_reference(const scenario::HandTarget& target) {
+  wbc::TaskParams waypoints = wbc::TaskParams::array();
+  for (const scenario::Waypoint& w : target.waypoints) {
+    waypoints.push_back(
+        {{"t", w.t},
+         {"position", {w.position_world.x(), w.position_world.y(), w.position_world.z()}}});
+  }
+  return {{"waypoints", waypoints}, {"interpolation", "step"}};
+}
+
+namespace {
+
+bool names_task(const scenario::ControllerOverrides& o, const std::string& name) {
+  for (const scenario::TaskEntry& e : o.tasks) {
+    if (e.name == name)
+      return true;
+  }
+  if (o.hierarchy) {
+    for (const auto& level : *o.hierarchy) {
+      for (const scenario::TaskEntry& e : level) {
+        if (e.name == name)
+          return true;
+      }
+    }
+  }
+  return false;
+}
+
+// The entry of the file that last configures `task` (controller.tasks wins over hierarchy).
+const scenario::TaskEntry* entry_of(const scenario::ControllerOverrides& o,
+                                    const std::string& task) {
+  const scenario::TaskEntry* found = nullptr;
+  if (o.hierarchy) {
+    for (const auto& level : *o.hierarchy) {
+      for (const scenario::TaskEntry& e : level) {
+        if (e.name == task)
+          found = &e;
+      }
+    }
+  }
+  for (const scenario::TaskEntry& e : o.tasks) {
+    if (e.name == task)
+      found = &e;
+  }
+  return found;
+}
+
+}  // namespace
+
+std::string scenario_error(const scenario::Scenario& scenario, const wbc::TaskError& error) {
+  std::ostringstream out;
+  out << (scenario.source.empty() ? std::string("<scenario>") : scenario.source.string());
+  const scenario::TaskEntry* entry =
+      error.task().empty() ? nullptr : entry_of(scenario.controller, error.task());
+  if (entry == nullptr) {
+    out << ": controller: " << error.what();
+    return out.str();
+  }
+  const int line = entry->line_of(error.field());
+  if (line > 0)
+    out << ":" << line;
+  out << ": " << entry->field << (error.field().empty() ? "" : "." + error.field()) << ": "
+      << error.detail();
+  return out.str();
 }
 
 wbc::ControllerConfig controller_config(const scenario::Scenario& scenario) {
   wbc::ControllerConfig config;
-  config.hand_objective = scenario.hand_target.has_value();
-  apply_overrides(scenario.controller, config);
   try {
+    apply_hierarchy(scenario.controller, config);
+    // The scenario's hand target is the `hand` task's reference; without one (and without the
+    // file naming the task) there is no hand objective at all.
+    wbc::TaskSpec* hand = config.hierarchy.find("hand");
+    if (scenario.hand_target) {
+      if (hand == nullptr) {
+        throw std::invalid_argument(
+            scenario.source.string() +
+            ": hand_target: the controller's hierarchy has no task named 'hand' to take it");
+      }
+      for (const scenario::TaskEntry& e : scenario.controller.tasks) {
+        if (e.name == "hand" && (e.params.contains("target") || e.params.contains("site")))
+          throw wbc::TaskError("hand", e.params.contains("target") ? "target" : "site",
+                               "set twice: also by hand_target (give one)");
+      }
+      hand->params["site"] = scenario::to_string(scenario.hand_target->site);
+      hand->params["target"] = hand_target_reference(*scenario.hand_target);
+    } else if (hand != nullptr && !names_task(scenario.controller, "hand")) {
+      hand->enabled = false;
+    }
+    apply_overrides(scenario.controller, config);
     config.validate();
+  } catch (const wbc::TaskError& e) {
+    throw std::invalid_argument(scenario_error(scenario, e));
   } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(scenario.source.string() + ": controller: " + e.what());
+    const std::string message = e.what();
+    if (message.rfind(scenario.source.string(), 0) == 0 && !scenario.source.empty())
+      throw;
+    throw std::invalid_argument(scenario.source.string() + ": controller: " + message);
   }
   return config;
+}
+
+wbc::TaskParams describe_hierarchy(const scenario::Scenario& scenario) {
+  const std::filesystem::path model_path =
+      scenario.robot.empty() ? default_robot_model() : scenario.robot;
+  const robot::Model model = robot::Model::load(model_path.string());
+  try {
+    const wbc::Controller controller(model, controller_config(scenario));
+    return controller.hierarchy_description();
+  } catch (const wbc::TaskError& e) {
+    throw std::invalid_argument(scenario_error(scenario, e));
+  }
+}
+
+std::string format_hierarchy(const wbc::TaskParams& d) {
+  std::ostringstream out;
+  char line[256];
+  for (const auto& level : d.at("levels")) {
+    std::snprintf(line, sizeof line, "level %d (configured %g): %d rows, %d bounds\n",
+                  level.at("level").get<int>(), level.at("configured_level").get<double>(),
+                  level.at("rows").get<int>(), level.at("bounds").get<int>());
+    out << line;
+    for (const auto& t : level.at("tasks")) {
+      std::snprintf(line, sizeof line, "  %-20s %-18s %3d %-12s weight %g",
+                    t.at("name").get<std::string>().c_str(),
+                    t.at("type").get<std::string>().c_str(), t.at("rows").get<int>(),
+                    t.at("kind").get<std::string>().c_str(), t.at("weight").get<double>());
+      out << line;
+      const auto& params = t.at("params");
+      if (!params.empty())
+        out << "  " << params.dump();
+      out << "\n";
+    }
+  }
+  for (const auto& t : d.at("disabled"))
+    out << "off: " << t.at("name").get<std::string>() << " (" << t.at("type").get<std::string>()
+        << ")\n";
+  out << d.at("variables").get<int>() << " variables\n";
+  return out.str();
 }
 
 void write_summary(const std::filesystem::path& path, const Summary& summary) {
@@ -169,162 +378,14 @@ void write_summary(const std::filesystem::path& path, const Summary& summary) {
 }
 
 RunResult run(const scenario::Scenario& scenario, const RunOptions& options) {
-  const scenario::SimulationMode mode = options.simulation.value_or(scenario.simulation);
-  const std::filesystem::path model_path =
-      scenario.robot.empty() ? default_robot_model() : scenario.robot;
-  const robot::Model model = robot::Model::load(model_path.string());
-
-  sim::SimConfig sim_config;
-  sim_config.mode =
-      mode == scenario::SimulationMode::kPhysics ? sim::Mode::kPhysics : sim::Mode::kIdeal;
-  sim::Simulator sim(model, sim_config);
-  const wbc::ControllerConfig config = controller_config(scenario);
-  wbc::Controller controller(model, config);
-  controller.reset(sim.time(), sim.q(), sim.v());
-
-  const double dt = sim_config.control_period;
-  const int num_ticks = static_cast<int>(std::lround(scenario.duration / dt));
-
-  RunResult result;
-  result.ticks.reserve(static_cast<std::size_t>(num_ticks) + 1);
-
-  std::unique_ptr<sim::TickLog> log;
-  if (!options.out_dir.empty()) {
-    prepare_dir(options.out_dir, "output");
-    result.log_path = options.out_dir / "log.csv";
-    log = std::make_unique<sim::TickLog>(result.log_path.string(), model, extra_columns());
-  }
-  if (!options.record_problems_dir.empty())
-    prepare_dir(options.record_problems_dir, "problem");
-  Eigen::VectorXd extra(static_cast<Eigen::Index>(extra_columns().size()));
-
-  const robot::Site hand_site =
-      scenario.hand_target ? to_robot_site(scenario.hand_target->site) : robot::Site::kRightHand;
-  wbc::HandTarget target;
-  target.site = hand_site;
-
-  std::vector<PushRecord> pushes;
-  for (const auto& push : scenario.pushes) {
-    pushes.push_back({push.t, -1.0, push.impulse_world, scenario::to_string(push.site)});
-  }
-  std::size_t next_push = 0;
-  wbc::ContactState held;  // soles the controller held at the previous tick (both at the start)
-
-  ProgressBar progress(options.progress, num_ticks);
-  for (int k = 0; k < num_ticks; ++k) {
-    const double t = sim.time();
-
-    // Pushes land on the state the controller is about to see, so it reacts this very tick.
-    while (next_push < scenario.pushes.size() && scenario.pushes[next_push].t <= t + kTimeSlack) {
-      const auto& push = scenario.pushes[next_push];
-      sim.apply_impulse(to_robot_site(push.site), push.impulse_world,
-                        sim::ContactSet{held.left, held.right});
-      pushes[next_push].applied_t = t;
-      ++next_push;
-    }
-
-    const int waypoint =
-        scenario.hand_target ? scenario.hand_target->active_index(t + kTimeSlack) : -1;
-    if (waypoint >= 0)
-      target.p_world = scenario.hand_target->waypoints[waypoint].position_world;
-
-    // The whole control tick: the controller's robot-model update and its hierarchy solve.
-    const auto start = std::chrono::steady_clock::now();
-    const wbc::TickReport& report =
-        controller.tick(t, sim.q(), sim.v(), waypoint >= 0 ? &target : nullptr);
-    const auto stop = std::chrono::steady_clock::now();
-    const double tick_ms = std::chrono::duration<double, std::milli>(stop - start).count();
-    held = controller.contacts();
-
-    const robot::Data& data = controller.robot_data();
-    const robot::Frame& left = data.frame(robot::Site::kLeftSole);
-    const robot::Frame& right = data.frame(robot::Site::kRightSole);
-    TickSample sample;
-    sample.t = t;
-    sample.com_world = data.com();
-    sample.com_velocity_world = data.com_velocity();
-    sample.hand_world = data.frame(hand_site).p_world;
-    sample.waypoint = waypoint;
-    sample.left_held = held.left;
-    sample.right_held = held.right;
-    sample.left_sole_world = left.p_world;
-    sample.right_sole_world = right.p_world;
-    sample.left_sole_yaw = yaw_of(left.R_world);
-    sample.right_sole_yaw = yaw_of(right.R_world);
-    sample.solve_ms = report.solve_ms;
-    sample.tick_ms = tick_ms;
-    sample.iterations = report.iterations;
-    sample.iteration_limit = report.iteration_limit;
-    sample.variables = report.variables;
-    sample.equalities = report.equalities;
-    sample.inequalities = report.inequalities;
-    sample.controller_ok = report.ok;
-    result.ticks.push_back(sample);
-
-    if (log) {
-      const walk::Footstep& support = controller.footholds().of(report.phase.support);
-      const auto& planned = report.planned_footsteps;
-      int i = 0;
-      for (int axis = 0; axis < 3; ++axis)
-        extra[i++] = waypoint >= 0 ? target.p_world[axis] : kNaN;
-      extra[i++] = waypoint;
-      for (int axis = 0; axis < 3; ++axis)
-        extra[i++] = sample.com_velocity_world[axis];
-      extra[i++] = held.left ? 1.0 : 0.0;
-      extra[i++] = held.right ? 1.0 : 0.0;
-      extra[i++] = phase_code(report.phase.kind);
-      extra[i++] = support.p_world.x();
-      extra[i++] = support.p_world.y();
-      extra[i++] = report.cop_world.x();
-      extra[i++] = report.cop_world.y();
-      extra[i++] = report.capture_point.x();
-      extra[i++] = report.capture_point.y();
-      for (std::size_t j = 0; j < 2; ++j) {
-        extra[i++] = j < planned.size() ? planned[j].p_world.x() : kNaN;
-        extra[i++] = j < planned.size() ? planned[j].p_world.y() : kNaN;
-      }
-      extra[i++] = waypoint >= 0 ? report.hand_error_world.norm() : kNaN;
-      extra[i++] = report.solve_ms;
-      extra[i++] = report.iterations;
-      extra[i++] = report.iteration_limit ? 1.0 : 0.0;
-      extra[i++] = tick_ms;
-      extra[i++] = report.variables;
-      extra[i++] = report.equalities;
-      extra[i++] = report.inequalities;
-      extra[i++] = report.ok ? 1.0 : 0.0;
-      log->record(sim, extra);
-    }
-
-    if (!options.record_problems_dir.empty()) {
-      hls::io::ProblemFile file;
-      file.problem = controller.problem();
-      file.solution = controller.solution().x;
-      file.description = "scenario " + scenario.name + ", tick " + std::to_string(k) +
-                         ", t = " + std::to_string(t) + " s; solution: the controller's";
-      char name[32];
-      std::snprintf(name, sizeof(name), "tick_%06d.json", k);
-      hls::io::write_problem_file((options.record_problems_dir / name).string(), file,
-                                  hls::io::Format::kJson);
-    }
-
-    sim.step(controller.tau(), controller.qdd(), sim::ContactSet{held.left, held.right});
-    progress.update(k + 1, sim.time());
-    if (sim.fall().fell)
-      break;
+  ClosedLoop loop(scenario, options);
+  ProgressBar progress(options.progress, loop.num_ticks());
+  while (!loop.done()) {
+    loop.step();
+    progress.update(loop.ticks_done(), loop.time());
   }
   progress.finish();
-  if (log)
-    log->flush();
-
-  const sim::FallState fall = sim.fall();
-  const RunEnd end{fall.fell, fall.time, fall.reason};
-  result.summary = summarize(result.ticks, scenario, mode, end, pushes, model.sole_half_size());
-  result.summary.torque_clamped_ticks = sim.total_clamped_ticks();
-  if (!options.out_dir.empty()) {
-    result.summary_path = options.out_dir / "summary.json";
-    write_summary(result.summary_path, result.summary);
-  }
-  return result;
+  return loop.finish();
 }
 
 robot::Site to_robot_site(scenario::SiteName site) {

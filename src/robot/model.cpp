@@ -85,11 +85,29 @@ Model Model::load(const std::string& path, const SiteMap& sites) {
   mjModel* raw = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
   if (raw == nullptr)
     fail(path, std::string("cannot load: ") + error);
+  return from_mj(std::shared_ptr<mjModel>(raw, MjModelDeleter{}), path, sites);
+}
+
+Model Model::edited(const std::function<void(mjModel*)>& edit) const {
+  mjModel* raw = mj_copyModel(nullptr, mj_.get());
+  if (raw == nullptr)
+    fail(path_, "mj_copyModel failed");
+  std::shared_ptr<mjModel> copy(raw, MjModelDeleter{});
+  edit(raw);
+  mjData* scratch = mj_makeData(raw);
+  if (scratch == nullptr)
+    fail(path_, "mj_makeData failed on the edited copy");
+  mj_setConst(raw, scratch);  // body_subtreemass (used by mj_comPos), invweights, stat
+  mj_deleteData(scratch);
+  return from_mj(std::move(copy), path_, sites_);
+}
+
+Model Model::from_mj(std::shared_ptr<mjModel> mj, const std::string& path, const SiteMap& sites) {
   Model model;
-  model.mj_ = std::shared_ptr<mjModel>(raw, MjModelDeleter{});
+  model.mj_ = std::move(mj);
   model.path_ = path;
   model.sites_ = sites;
-  const mjModel* m = raw;
+  const mjModel* m = model.mj_.get();
 
   if (m->njnt < 1 || m->jnt_type[0] != mjJNT_FREE || m->jnt_bodyid[0] < 1) {
     fail(path, "the first joint must be the free joint of the root body (floating base)");
@@ -101,7 +119,7 @@ Model Model::load(const std::string& path, const SiteMap& sites) {
                      "': expected hinge or slide (only the root may be free)");
     }
   }
-  const int n = m->nv - 6;
+  const int n = m->nv - kBaseDofs;
   if (m->nu != n) {
     fail(path, "expected one actuator per joint: nu = " + std::to_string(m->nu) +
                    ", nv - 6 = " + std::to_string(n));
@@ -116,9 +134,10 @@ Model Model::load(const std::string& path, const SiteMap& sites) {
     std::string act = act_name ? act_name : "";
     if (act.empty())
       act.append("index ").append(std::to_string(i));
-    if (m->actuator_trntype[i] != mjTRN_JOINT || joint < 0 || m->jnt_dofadr[joint] != 6 + i) {
+    if (m->actuator_trntype[i] != mjTRN_JOINT || joint < 0 ||
+        m->jnt_dofadr[joint] != kBaseDofs + i) {
       fail(path, "actuator '" + act + "' (index " + std::to_string(i) +
-                     "): must drive the joint of dof " + std::to_string(6 + i) +
+                     "): must drive the joint of dof " + std::to_string(kBaseDofs + i) +
                      " (actuator order = dof order)");
     }
     if (m->actuator_gear[6 * i] != 1.0 || m->actuator_gainprm[mjNGAIN * i] != 1.0 ||

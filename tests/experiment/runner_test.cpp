@@ -16,6 +16,7 @@
 
 #include "poise/experiment/runner.hpp"
 #include "poise/scenario/scenario.hpp"
+#include "poise/wbc/registry.hpp"
 
 namespace poise::experiment {
 namespace {
@@ -27,11 +28,22 @@ struct Expected {
   Check holds;
 };
 
+// A parameter of a task as the configuration holds it (the task's default when not given).
+double param(const wbc::ControllerConfig& c, const char* task, const char* name) {
+  const wbc::TaskSpec& spec = c.hierarchy.at(task);
+  const wbc::TaskParams complete = wbc::TaskRegistry::global().at(spec.type).complete(spec.params);
+  return complete.at(name).get<double>();
+}
+double weight(const wbc::ControllerConfig& c, const char* task) {
+  return c.hierarchy.at(task).weight;
+}
+
 // An independent table: for each key, a value different from the default and where it must go.
 std::map<std::string, Expected> expected_fields() {
   using C = wbc::ControllerConfig;
   return {
-      {"capturability", {"false", [](const C& c) { return !c.capturability; }}},
+      {"capturability",
+       {"false", [](const C& c) { return !c.hierarchy.at("capturability").enabled; }}},
       {"preview_intervals", {"12", [](const C& c) { return c.preview.intervals == 12; }}},
       {"preview_interval", {"0.05", [](const C& c) { return c.preview.interval == 0.05; }}},
       {"step_duration",
@@ -47,19 +59,18 @@ std::map<std::string, Expected> expected_fields() {
       {"com_height",
        {"0.75",
         [](const C& c) { return c.preview.com_height == 0.75 && !c.com_height_from_state; }}},
-      {"hand_kp", {"3.5", [](const C& c) { return c.gains.hand_kp == 3.5; }}},
-      {"posture_kp", {"3.5", [](const C& c) { return c.gains.posture_kp == 3.5; }}},
-      {"torso_kp", {"3.5", [](const C& c) { return c.gains.torso_kp == 3.5; }}},
-      {"swing_kp", {"3.5", [](const C& c) { return c.gains.swing_kp == 3.5; }}},
-      {"com_height_kp", {"3.5", [](const C& c) { return c.gains.com_height_kp == 3.5; }}},
-      {"hand_weight", {"0.125", [](const C& c) { return c.levels.hand.weight == 0.125; }}},
-      {"posture_weight", {"0.125", [](const C& c) { return c.levels.posture.weight == 0.125; }}},
-      {"swing_jerk_weight",
-       {"0.125", [](const C& c) { return c.levels.swing_jerk.weight == 0.125; }}},
+      {"hand_kp", {"3.5", [](const C& c) { return param(c, "hand", "kp") == 3.5; }}},
+      {"posture_kp", {"3.5", [](const C& c) { return param(c, "posture", "kp") == 3.5; }}},
+      {"torso_kp", {"3.5", [](const C& c) { return param(c, "torso_orientation", "kp") == 3.5; }}},
+      {"swing_kp", {"3.5", [](const C& c) { return param(c, "swing_orientation", "kp") == 3.5; }}},
+      {"com_height_kp", {"3.5", [](const C& c) { return param(c, "com_height", "kp") == 3.5; }}},
+      {"hand_weight", {"0.125", [](const C& c) { return weight(c, "hand") == 0.125; }}},
+      {"posture_weight", {"0.125", [](const C& c) { return weight(c, "posture") == 0.125; }}},
+      {"swing_jerk_weight", {"0.125", [](const C& c) { return weight(c, "swing_jerk") == 0.125; }}},
       {"cop_centering_weight",
-       {"0.125", [](const C& c) { return c.levels.cop_centering.weight == 0.125; }}},
+       {"0.125", [](const C& c) { return weight(c, "cop_centering") == 0.125; }}},
       {"cop_velocity_weight",
-       {"0.125", [](const C& c) { return c.levels.cop_velocity.weight == 0.125; }}},
+       {"0.125", [](const C& c) { return weight(c, "cop_velocity") == 0.125; }}},
       {"max_iterations", {"17", [](const C& c) { return c.solver.max_iterations == 17; }}},
   };
 }
@@ -85,8 +96,11 @@ TEST(ControllerOverrides, EveryKeyReachesItsField) {
 TEST(ControllerOverrides, HandObjectiveFollowsTheHandTarget) {
   const auto with =
       scenario::parse("hand_target: {waypoints: [{t: 0, position: [1, 0, 1]}]}\n", "with.yaml");
-  EXPECT_TRUE(controller_config(with).hand_objective);
-  EXPECT_FALSE(controller_config(scenario::parse("{}", "without.yaml")).hand_objective);
+  const wbc::ControllerConfig config = controller_config(with);
+  EXPECT_TRUE(config.hierarchy.at("hand").enabled);
+  EXPECT_EQ(config.hierarchy.at("hand").params["target"]["waypoints"][0]["position"][0], 1.0);
+  EXPECT_FALSE(
+      controller_config(scenario::parse("{}", "without.yaml")).hierarchy.at("hand").enabled);
 }
 
 TEST(ControllerOverrides, StepNotLongerThanItsDoubleSupportIsRejected) {
@@ -98,6 +112,145 @@ TEST(ControllerOverrides, StepNotLongerThanItsDoubleSupportIsRejected) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("controller.step_duration"), std::string::npos);
   }
+}
+
+TEST(ControllerTasks, TasksChangeAndAddByName) {
+  const auto s = scenario::parse(R"(controller:
+  tasks:
+    torso_orientation: {level: 4, weight: 10}
+    swing_jerk: {enabled: false}
+    current_cop: {}
+    head_level: {type: site_orientation, level: 3.5, site: head, axes: [roll, pitch]}
+    left_hand: {type: site_position, site: left_hand, target: [0.5, 0.3, 0.9]}
+)",
+                                 "t.yaml");
+  const wbc::ControllerConfig c = controller_config(s);
+  const wbc::Hierarchy& h = c.hierarchy;
+  EXPECT_EQ(h.at("torso_orientation").level, 4.0);
+  EXPECT_EQ(h.at("torso_orientation").weight, 10.0);
+  EXPECT_EQ(h.at("torso_orientation").params["site"], "torso") << "the default's parameters stay";
+  EXPECT_FALSE(h.at("swing_jerk").enabled);
+  EXPECT_TRUE(h.at("current_cop").enabled) << "naming a task switches it on";
+  EXPECT_EQ(h.at("head_level").type, "site_orientation");
+  EXPECT_EQ(h.at("head_level").level, 3.5);
+  EXPECT_EQ(h.at("left_hand").level, 4.0) << "the type's default placement";
+  EXPECT_EQ(h.tasks().back().name, "left_hand") << "new tasks come after the table, in file order";
+  EXPECT_FALSE(h.at("hand").enabled) << "no hand target";
+}
+
+TEST(ControllerTasks, HierarchyReplacesTheTable) {
+  const auto s = scenario::parse(R"(
+hand_target: {waypoints: [{t: 0, position: [1, -0.3, 0.8]}]}
+controller:
+  hierarchy:
+    - [joint_limits, contact_bounds, cop_bounds, step_bounds]
+    - [dynamics, torque_limits, contacts_held, cop_in_sole, torsional_friction, com_height,
+       com_coupling, swing_coupling]
+    - [capturability]
+    - [torso_orientation, {name: gaze, type: site_orientation, site: head, look_at: [2, 0, 1]}]
+    - [hand, {name: posture, weight: 0.5}, cop_centering]
+)",
+                                 "h.yaml");
+  const wbc::ControllerConfig c = controller_config(s);
+  const auto& tasks = c.hierarchy.tasks();
+  ASSERT_EQ(tasks.size(), 18u);
+  EXPECT_EQ(tasks[14].name, "gaze");
+  EXPECT_EQ(tasks[14].level, 3.0);
+  EXPECT_EQ(c.hierarchy.at("posture").weight, 0.5);
+  EXPECT_EQ(c.hierarchy.at("cop_centering").weight, 100.0) << "the default entry's weight";
+  EXPECT_EQ(c.hierarchy.at("hand").params["target"]["waypoints"][0]["position"][0], 1.0);
+  EXPECT_EQ(c.hierarchy.find("swing_orientation"), nullptr);
+  const robot::Model model = robot::Model::load(default_robot_model().string());
+  const wbc::Controller controller(model, c);
+  EXPECT_EQ(controller.problem().num_levels(), 5);
+}
+
+// Every error about a task names the file, the line, the task and the field.
+TEST(ControllerTasks, ErrorsNameFileLineTaskAndField) {
+  struct Case {
+    const char* text;
+    const char* where;
+    const char* detail;
+  };
+  const Case cases[] = {
+      {"controller:\n  tasks:\n    hand:\n      kp: -1\n", "e.yaml:4: controller.tasks.hand.kp",
+       ">= 0"},
+      {"controller:\n  tasks:\n    hand:\n      gain: 1\n", "e.yaml:4: controller.tasks.hand.gain",
+       "valid parameters"},
+      {"controller:\n  tasks:\n    x:\n      site: head\n", "e.yaml:4: controller.tasks.x.type",
+       "needs a type"},
+      {"controller:\n  tasks:\n    x: {type: site_pos}\n", "e.yaml:3: controller.tasks.x.type",
+       "unknown task type 'site_pos'"},
+      {"controller:\n  tasks:\n    hand: {type: posture}\n", "controller.tasks.hand.type",
+       "is a site_position"},
+      {"controller:\n  tasks:\n    contact_bounds: {enabled: false}\n",
+       "e.yaml:3: controller.tasks.contact_bounds.enabled", "expected true"},
+      {"controller:\n  hand_weight: 2\n  tasks:\n    hand: {weight: 3}\n",
+       "e.yaml:4: controller.tasks.hand.weight", "set twice"},
+      {"hand_target: {waypoints: [{t: 0, position: [1, 0, 1]}]}\ncontroller:\n  tasks:\n    hand:\n"
+       "      target: [1, 1, 1]\n",
+       "e.yaml:5: controller.tasks.hand.target", "set twice"},
+      {"controller:\n  tasks:\n    g:\n      type: site_orientation\n      look_at:\n        "
+       "circle: "
+       "{center: [1, 0, 1], radius: 1, period: -2}\n",
+       "e.yaml:6: controller.tasks.g.look_at.circle.period", "> 0"},
+      {"controller:\n  hierarchy:\n    - [joint_limits]\n    - [{name: h, type: site_position, "
+       "kd: x}]\n",
+       "e.yaml:4: controller.hierarchy[1].h.kd", "number"},
+      {"controller:\n  hierarchy:\n    - [joint_limits, dynamics]\n", "controller",
+       "contact_bounds"},
+  };
+  for (const auto& c : cases) {
+    try {
+      controller_config(scenario::parse(c.text, "/x/e.yaml"));
+      ADD_FAILURE() << "no error for " << c.text;
+    } catch (const std::invalid_argument& e) {
+      const std::string message = e.what();
+      EXPECT_NE(message.find(c.where), std::string::npos) << c.where << " not in: " << message;
+      EXPECT_NE(message.find(c.detail), std::string::npos) << c.detail << " not in: " << message;
+      EXPECT_EQ(message.rfind("/x/e.yaml", 0), 0u) << message;
+    }
+  }
+  // What needs the model is found when the loop builds the controller, named the same way.
+  try {
+    ClosedLoop loop(
+        scenario::parse("controller:\n  tasks:\n    g:\n      type: site_position\n"
+                        "      site: elbow\n",
+                        "/x/e.yaml"));
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("/x/e.yaml:5: controller.tasks.g.site: unknown site "
+                                         "'elbow'"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// The worked example of docs/extending.md, as its YAML entry: the joint gets to its angle.
+TEST(ControllerTasks, TheWorkedExampleRunsFromItsYamlEntry) {
+  const auto s = scenario::parse(R"(duration: 2.0
+simulation: ideal
+controller:
+  tasks:
+    nod:
+      type: joint_target
+      joint: head_pitch
+      angle: 0.4
+      level: 3
+)",
+                                 "nod.yaml");
+  const RunResult r = run(s);
+  EXPECT_FALSE(r.summary.fell);
+  bool found = false;
+  for (const TaskResult& t : r.summary.tasks) {
+    if (t.name != "nod")
+      continue;
+    found = true;
+    ASSERT_TRUE(t.final_error.has_value());
+    EXPECT_LT(*t.final_error, 0.01);
+  }
+  EXPECT_TRUE(found);
+  EXPECT_EQ(r.summary.hierarchy["levels"][3]["tasks"].back()["name"], "nod");  // after the table's
 }
 
 class ShortRun : public ::testing::Test {
@@ -144,6 +297,20 @@ pushes: [{t: 0.052, impulse: [0, 5, 0]}]
   EXPECT_EQ(summary["ticks"], ticks);
   EXPECT_EQ(summary["simulation"], "ideal");
   EXPECT_EQ(summary["targets"].size(), 2u);
+  // The hierarchy as solved and the tasks' results.
+  EXPECT_EQ(summary["hierarchy"]["levels"].size(), 5u);
+  EXPECT_EQ(summary["hierarchy"]["levels"][4]["tasks"][0]["name"], "hand");
+  EXPECT_EQ(summary["hierarchy"]["levels"][4]["tasks"][0]["rows"], 3);
+  EXPECT_EQ(summary["hierarchy"]["disabled"][0]["name"], "current_cop");
+  bool hand_task = false;
+  for (const auto& t : summary["tasks"]) {
+    if (t["name"] == "hand") {
+      hand_task = true;
+      EXPECT_EQ(t["targets"].size(), 2u);
+      EXPECT_EQ(t["active_ticks"], ticks);
+    }
+  }
+  EXPECT_TRUE(hand_task);
 
   // log.csv: a header and one row per tick, the documented columns among them.
   std::ifstream log_file(result.log_path);
@@ -176,6 +343,57 @@ pushes: [{t: 0.052, impulse: [0, 5, 0]}]
   EXPECT_FALSE(std::filesystem::exists(options.record_problems_dir / "tick_000020.json"));
 }
 
+// The step API: one tick per step(), a reset replays the same run, interventions act.
+TEST(ClosedLoopSteps, StepResetAndInterventions) {
+  const scenario::Scenario s = scenario::parse(R"(
+duration: 0.05
+simulation: ideal
+hand_target: {waypoints: [{t: 0.02, position: [0.8, -0.3, 0.8]}]}
+)",
+                                               "steps.yaml");
+  ClosedLoop loop(s);
+  ASSERT_EQ(loop.num_ticks(), 10);
+  EXPECT_FALSE(loop.hand_target().has_value()) << "before the first waypoint";
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_FALSE(loop.done());
+    loop.step();
+  }
+  EXPECT_EQ(loop.ticks_done(), 4);
+  EXPECT_NEAR(loop.time(), 4 * loop.control_period(), 1e-12);
+  ASSERT_TRUE(loop.hand_target().has_value());
+  EXPECT_EQ(loop.samples().back().waypoint, -1);  // t = 0.015: not yet
+  while (!loop.done())
+    loop.step();
+  EXPECT_EQ(loop.ticks_done(), 10);
+  const std::vector<TickSample> first = loop.samples();
+  EXPECT_EQ(first.back().waypoint, 0);
+
+  // Same run again after reset(): the same states, tick by tick.
+  loop.reset();
+  EXPECT_EQ(loop.ticks_done(), 0);
+  EXPECT_EQ(loop.time(), 0.0);
+  while (!loop.done())
+    loop.step();
+  ASSERT_EQ(loop.samples().size(), first.size());
+  for (std::size_t k = 0; k < first.size(); ++k) {
+    EXPECT_EQ(loop.samples()[k].com_world, first[k].com_world) << k;
+    EXPECT_EQ(loop.samples()[k].hand_world, first[k].hand_world) << k;
+  }
+
+  // A dragged target replaces the waypoints; a push changes the CoM velocity at once.
+  loop.reset();
+  loop.set_hand_target(Eigen::Vector3d(0.5, 0.2, 1.0));
+  ASSERT_TRUE(loop.hand_target().has_value());
+  EXPECT_EQ(*loop.hand_target(), Eigen::Vector3d(0.5, 0.2, 1.0));
+  const double vy_before = loop.simulator().total_linear_momentum().y();
+  loop.push(Eigen::Vector3d(0.0, 10.0, 0.0));
+  EXPECT_NEAR(loop.simulator().total_linear_momentum().y() - vy_before, 10.0, 1.0);
+  loop.step();
+  const RunResult result = loop.finish();
+  EXPECT_EQ(result.ticks.size(), 1u);
+  EXPECT_EQ(result.summary.ticks, 1);
+}
+
 TEST(Runner, MissingModelIsNamed) {
   scenario::Scenario s = scenario::parse("duration: 0.01\n", "m.yaml");
   s.robot = "/nonexistent/robot.xml";
@@ -185,6 +403,130 @@ TEST(Runner, MissingModelIsNamed) {
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/robot.xml"), std::string::npos) << e.what();
   }
+}
+
+// Imperfections: the scenario's seed (or --seed) decides every random draw; same seed, same run.
+const char* kNoisyScenario = R"(
+duration: 0.6
+hand_target: {waypoints: [{t: 0.0, position: [0.8, -0.3, 0.8]}]}
+pushes: [{t: 0.3, impulse: [0, 10, 0]}]
+simulation:
+  seed: 5
+  model_errors: {mass: [{random: [0.9, 1.1]}]}
+  sensor_noise: {q: 1.0e-3, v: 1.0e-2, base_position: 1.0e-3, base_velocity: 1.0e-2}
+  delay: 1
+  torque_noise: {absolute: 0.2}
+)";
+
+// Everything of a run but its timings.
+std::vector<Eigen::Vector3d> trajectory(const RunResult& result) {
+  std::vector<Eigen::Vector3d> points;
+  for (const auto& tick : result.ticks) {
+    points.push_back(tick.com_world);
+    points.push_back(tick.hand_world);
+  }
+  return points;
+}
+
+TEST(Imperfections, SameSeedSameRunOtherSeedOtherRun) {
+  const scenario::Scenario s = scenario::parse(kNoisyScenario, "noisy.yaml");
+  const RunResult a = run(s);
+  const RunResult b = run(s);
+  EXPECT_EQ(a.summary.seed, 5u);
+  EXPECT_EQ(trajectory(a), trajectory(b));  // bit for bit
+  EXPECT_EQ(a.summary.simulated_mass, b.summary.simulated_mass);
+  RunOptions other;
+  other.seed = 6;  // poise run --seed 6
+  const RunResult c = run(s, other);
+  EXPECT_EQ(c.summary.seed, 6u);
+  EXPECT_NE(trajectory(a), trajectory(c));
+  EXPECT_NE(a.summary.simulated_mass, c.summary.simulated_mass);  // other random link masses
+  // Without imperfections the seed changes nothing.
+  const scenario::Scenario plain = scenario::parse("duration: 0.2\n", "plain.yaml");
+  EXPECT_EQ(trajectory(run(plain)), trajectory(run(plain, other)));
+}
+
+TEST(Imperfections, EveryKeyReachesTheSimulator) {
+  const scenario::Scenario s = scenario::parse(R"(
+simulation:
+  model_errors:
+    mass: [{body: chest, scale: 1.1}, {random: [0.9, 1.0]}]
+    com_shift: [{body: head, offset: [0.01, 0.02, 0.03]}]
+    friction: 0.7
+    torque_limits: 0.8
+  sensor_noise: {q: 1.0e-3, v: 2.0e-3, base_position: 3.0e-3, base_velocity: 4.0e-3}
+  delay: 3
+  torque_noise: {absolute: 0.5, relative: 0.25}
+)",
+                                               "keys.yaml");
+  const sim::ModelErrors e = model_errors(s.imperfections.model_errors);
+  ASSERT_EQ(e.mass.size(), 2u);
+  EXPECT_EQ(e.mass[0].body, "chest");
+  EXPECT_EQ(e.mass[0].scale, 1.1);
+  EXPECT_FALSE(e.mass[0].random);
+  EXPECT_EQ(e.mass[1].body, "all");
+  EXPECT_TRUE(e.mass[1].random);
+  EXPECT_EQ(e.mass[1].random_min, 0.9);
+  EXPECT_EQ(e.mass[1].random_max, 1.0);
+  EXPECT_EQ(e.mass[1].origin, "keys.yaml:4: simulation.model_errors.mass[1].body");
+  ASSERT_EQ(e.com_shift.size(), 1u);
+  EXPECT_EQ(e.com_shift[0].body, "head");
+  EXPECT_EQ(e.com_shift[0].offset_body, Eigen::Vector3d(0.01, 0.02, 0.03));
+  EXPECT_EQ(e.friction_scale, 0.7);
+  EXPECT_EQ(e.torque_limit_scale, 0.8);
+  EXPECT_EQ(e.torque_limit_origin, "keys.yaml:7: simulation.model_errors.torque_limits");
+  const sim::DisturbanceConfig d = disturbance_config(s.imperfections);
+  // q's deviation covers joint angles and base orientation, v's joint and base angular rates.
+  EXPECT_EQ(d.sensor.joint_position, 1e-3);
+  EXPECT_EQ(d.sensor.base_orientation, 1e-3);
+  EXPECT_EQ(d.sensor.joint_velocity, 2e-3);
+  EXPECT_EQ(d.sensor.base_angular_velocity, 2e-3);
+  EXPECT_EQ(d.sensor.base_position, 3e-3);
+  EXPECT_EQ(d.sensor.base_linear_velocity, 4e-3);
+  EXPECT_EQ(d.delay_ticks, 3);
+  EXPECT_EQ(d.torque.absolute, 0.5);
+  EXPECT_EQ(d.torque.relative, 0.25);
+}
+
+TEST(Imperfections, UnknownBodyIsNamedWithFileLineAndField) {
+  const scenario::Scenario s = scenario::parse(R"(
+duration: 0.1
+simulation:
+  model_errors:
+    mass:
+      - {body: torso, scale: 1.1}
+)",
+                                               "/data/bad_body.yaml");
+  try {
+    run(s);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    const std::string message = e.what();
+    EXPECT_NE(
+        message.find("/data/bad_body.yaml:6: simulation.model_errors.mass[0].body: unknown body "
+                     "'torso'"),
+        std::string::npos)
+        << message;
+    EXPECT_NE(message.find("chest"), std::string::npos) << message;  // the valid names
+  }
+}
+
+TEST(Imperfections, ModelErrorsAndTorqueNoiseNeedPhysics) {
+  for (const char* text : {"simulation: {mode: ideal, model_errors: {friction: 0.5}}\n",
+                           "simulation: {mode: ideal, torque_noise: {absolute: 1}}\n"}) {
+    const scenario::Scenario s = scenario::parse(text, "/data/ideal.yaml");
+    try {
+      run(s);
+      ADD_FAILURE() << "no error for " << text;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("need the physics simulation"), std::string::npos)
+          << e.what();
+    }
+  }
+  // Sensor noise and delay do apply to the ideal simulation.
+  const scenario::Scenario ok = scenario::parse(
+      "duration: 0.1\nsimulation: {mode: ideal, delay: 2, sensor_noise: {q: 1.0e-3}}\n", "ok.yaml");
+  EXPECT_FALSE(run(ok).summary.fell);
 }
 
 }  // namespace

@@ -1,7 +1,9 @@
-// Tuning probe (not a test): runs the controller in the ideal closed loop and prints a trace.
+// Tuning probe (not a test): runs the controller in the closed loop (experiment::ClosedLoop, ideal
+// integration by default, MuJoCo physics with mode=physics) and prints a trace.
 //   wbc_probe [duration=10] [target=x,y,z|none] [push=t,x,y,z] [capture=1] [hand=1]
 //             [w_hand=..] [w_posture=..] [w_cop=..] [w_copvel=..] [w_jerk=..] [hand_kp=..]
-//             [hand_max=..] [every=0.1]
+//             [hand_max=..] [every=0.1] [mode=ideal|physics] [diagnose=t]
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -9,12 +11,23 @@
 #include <string>
 #include <vector>
 
-#include "closed_loop.hpp"
+#include "poise/experiment/closed_loop.hpp"
+#include "poise/experiment/runner.hpp"
 #include "poise/robot/data.hpp"
-#include "poise/sim/simulator.hpp"
+#include "poise/scenario/scenario.hpp"
 #include "poise/wbc/controller.hpp"
 
 using namespace poise;
+
+namespace {
+// Distance of the hand to its target (NaN without one).
+double hand_error(const experiment::ClosedLoop& loop) {
+  const std::optional<Eigen::Vector3d> target = loop.hand_target();
+  if (!target)
+    return std::nan("");
+  return (*target - loop.controller().robot_data().frame(robot::Site::kRightHand).p_world).norm();
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   double duration = 10.0, every = 0.1;
@@ -23,6 +36,7 @@ int main(int argc, char** argv) {
   std::vector<std::pair<double, Eigen::Vector3d>> pushes;
   wbc::ControllerConfig config;
   bool physics = false;
+  bool hand_objective = true;
   double diagnose = -1.0;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
@@ -43,35 +57,35 @@ int main(int argc, char** argv) {
       std::sscanf(val.c_str(), "%lf,%lf,%lf,%lf", &t, &x, &y, &z);
       pushes.push_back({t, Eigen::Vector3d(x, y, z)});
     } else if (key == "current_cop_level")
-      config.levels.current_cop.level = static_cast<int>(num());
+      config.hierarchy.at("current_cop").level = num();
     else if (key == "ids")
       config.gait.initial_double_support = num();
     else if (key == "current_cop")
-      config.levels.current_cop.enabled = num() != 0;
+      config.hierarchy.at("current_cop").enabled = num() != 0;
     else if (key == "diagnose")
       diagnose = num();
     else if (key == "mode")
       physics = val == "physics";
     else if (key == "capture")
-      config.capturability = num() != 0;
+      config.hierarchy.at("capturability").enabled = num() != 0;
     else if (key == "hand")
-      config.hand_objective = num() != 0;
+      hand_objective = num() != 0;
     else if (key == "w_hand")
-      config.levels.hand.weight = num();
+      config.hierarchy.at("hand").weight = num();
     else if (key == "w_posture")
-      config.levels.posture.weight = num();
+      config.hierarchy.at("posture").weight = num();
     else if (key == "w_cop")
-      config.levels.cop_centering.weight = num();
+      config.hierarchy.at("cop_centering").weight = num();
     else if (key == "w_copvel")
-      config.levels.cop_velocity.weight = num();
+      config.hierarchy.at("cop_velocity").weight = num();
     else if (key == "w_jerk")
-      config.levels.swing_jerk.weight = num();
+      config.hierarchy.at("swing_jerk").weight = num();
     else if (key == "w_force")
-      config.levels.contact_forces.weight = num();
+      config.hierarchy.at("contact_forces").weight = num();
     else if (key == "hand_kp")
-      config.gains.hand_kp = num();
+      config.hierarchy.at("hand").params["kp"] = num();
     else if (key == "hand_max")
-      config.gains.hand_max_error = num();
+      config.hierarchy.at("hand").params["max_error"] = num();
     else if (key == "iters")
       config.solver.max_iterations = static_cast<int>(num());
     else {
@@ -79,35 +93,36 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  const robot::Model model = robot::Model::load(POISE_HRP2LIKE_MODEL);
-  wbc::Controller controller(model, config);
-  const double dt = 0.005;
-  wbc::testing::IdealLoop loop(model, dt);
-  sim::SimConfig sim_config;
-  sim_config.mode = sim::Mode::kPhysics;
-  sim::Simulator simulator(model, sim_config);
-  controller.reset(0.0, loop.q(), loop.v());
-  wbc::HandTarget hand;
-  hand.p_world = target;
-  const int ticks = static_cast<int>(duration / dt + 0.5);
+  scenario::Scenario scenario;
+  scenario.name = "wbc_probe";
+  scenario.duration = duration;
+  scenario.simulation =
+      physics ? scenario::SimulationMode::kPhysics : scenario::SimulationMode::kIdeal;
+  if (has_target) {
+    scenario.hand_target = scenario::HandTarget{};
+    scenario.hand_target->waypoints.push_back({0.0, target});
+  }
+  std::sort(pushes.begin(), pushes.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (const auto& [t, impulse] : pushes)
+    scenario.pushes.push_back({t, impulse, scenario::SiteName::kTorso});
+  wbc::TaskSpec& hand = config.hierarchy.at("hand");
+  hand.enabled = has_target && hand_objective;
+  if (has_target)
+    hand.params["target"] = experiment::hand_target_reference(*scenario.hand_target);
+  experiment::RunOptions options;
+  options.controller = config;
+  experiment::ClosedLoop loop(scenario, options);
+  const wbc::Controller& controller = loop.controller();
+  const double dt = loop.control_period();
+  const int ticks = loop.num_ticks();
   const int print_every = std::max(1, static_cast<int>(every / dt + 0.5));
   double total_ms = 0, max_ms = 0;
   int total_iters = 0, fails = 0, limits = 0;
-  std::size_t next_push = 0;
-  for (int i = 0; i < ticks; ++i) {
-    const double t = i * dt;
-    if (next_push < pushes.size() && t >= pushes[next_push].first - 1e-9) {
-      if (physics) {
-        simulator.apply_impulse(robot::Site::kTorso, pushes[next_push].second,
-                                {controller.contacts().left, controller.contacts().right});
-      } else {
-        loop.push(robot::Site::kTorso, pushes[next_push].second, controller.contacts());
-      }
-      ++next_push;
-    }
-    const Eigen::VectorXd& q_now = physics ? simulator.q() : loop.q();
-    const Eigen::VectorXd& v_now = physics ? simulator.v() : loop.v();
-    const wbc::TickReport& r = controller.tick(t, q_now, v_now, has_target ? &hand : nullptr);
+  for (int i = 0; !loop.done(); ++i) {
+    const double t = loop.time();
+    loop.step();
+    const wbc::TickReport& r = loop.report();
     total_ms += r.solve_ms;
     max_ms = std::max(max_ms, r.solve_ms);
     total_iters += r.iterations;
@@ -122,7 +137,7 @@ int main(int argc, char** argv) {
           "err=%5.3f viol=",
           t, std::string(r.status).c_str(), static_cast<int>(r.phase.kind),
           static_cast<int>(r.phase.support), r.iterations, r.solve_ms, d.com().x(), d.com().y(),
-          d.com().z(), r.capture_point.x(), r.capture_point.y(), r.hand_error_world.norm());
+          d.com().z(), r.capture_point.x(), r.capture_point.y(), hand_error(loop));
       for (int k = 0; k < r.level_violation.size(); ++k)
         std::printf("%.1e ", r.level_violation[k]);
       std::printf("steps=");
@@ -154,20 +169,9 @@ int main(int argc, char** argv) {
         }
       }
     }
-    const double pelvis_z = physics ? simulator.q()[2] : loop.q()[2];
-    if (physics && simulator.fall().fell) {
-      std::printf("FELL at t=%.3f: %s\n", t, simulator.fall().reason.c_str());
+    if (loop.simulator().fall().fell) {
+      std::printf("FELL at t=%.3f: %s\n", t, loop.simulator().fall().reason.c_str());
       break;
-    }
-    if (!std::isfinite(pelvis_z) || pelvis_z < 0.4) {
-      std::printf("FELL at t=%.3f (pelvis z %.3f)\n", t, pelvis_z);
-      break;
-    }
-    if (physics) {
-      simulator.step(controller.tau(), controller.qdd(),
-                     {controller.contacts().left, controller.contacts().right});
-    } else {
-      loop.step(controller.qdd(), controller.contacts());
     }
   }
   std::printf(

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -18,6 +19,8 @@ namespace poise::experiment {
 
 // The hand counts as having reached a waypoint when it comes this close to it.
 inline constexpr double kReachTolerance = 0.03;  // m
+// A gaze (site_orientation with look_at) counts as on its point within this angle.
+inline constexpr double kGazeTolerance = 0.1;  // rad
 
 enum class Foot { kLeft, kRight };
 const char* to_string(Foot foot);  // "left" | "right"
@@ -67,6 +70,35 @@ struct TargetResult {
   double min_error = 0.0;
 };
 
+// One task of the controller at one tick, as the task itself measures it (wbc::TaskStatus).
+struct TaskSample {
+  bool active = false;     // had a target / constrained at this tick
+  double error = 0.0;      // objectives: error norm (m or rad); NaN when it has none
+  double violation = 0.0;  // inequalities: how far beyond the limit, m
+  int waypoint = -1;       // the waypoint in force
+};
+
+// The ticks of one task with a status (targets, constraints), aligned with the run's ticks.
+struct TaskTrack {
+  std::string name, type;
+  // Its reference's waypoints (times, and positions when they are points), for per-waypoint
+  // results; `tolerance` is what counts as reached (m or rad).
+  std::vector<double> waypoint_times;
+  std::vector<Eigen::Vector3d> waypoint_positions;
+  double tolerance = kReachTolerance;
+  std::vector<TaskSample> samples;
+};
+
+struct TaskResult {
+  std::string name, type;
+  int active_ticks = 0;
+  double max_violation = 0.0;                // m, over the run
+  std::optional<double> max_violation_time;  // s; empty if never violated
+  std::optional<double> final_error;         // at the last tick, if active then
+  std::optional<double> mean_error;          // over the active ticks
+  std::vector<TargetResult> targets;         // per waypoint (reached: error <= tolerance)
+};
+
 struct TimeStats {
   double mean_ms = 0.0;
   double median_ms = 0.0;
@@ -85,7 +117,18 @@ struct PushRecord {
   double applied_t = 0.0;  // s, tick at which it was applied (first tick >= t); <0 if never
   Eigen::Vector3d impulse_world = Eigen::Vector3d::Zero();
   std::string site;
+  // Filled by summarize() from the ticks (empty without a hand target or if never applied):
+  // the hand's distance to its active target at the push tick, and the first tick after the
+  // push at which the hand is back within kReachTolerance of that same waypoint after having
+  // left it (the push tick itself when it never left; empty if it never came back or the
+  // waypoint changed first).
+  std::optional<double> hand_error_at_push;
+  std::optional<double> hand_back_time;
 };
+
+// Fills each push's hand_error_at_push and hand_back_time (see PushRecord) from the ticks.
+void hand_recovery(const std::vector<TickSample>& ticks, const scenario::HandTarget& target,
+                   std::vector<PushRecord>& pushes);
 
 // How the run ended, as the simulator saw it.
 struct RunEnd {
@@ -117,8 +160,14 @@ struct Summary {
   double mean_iterations = 0.0;
   int max_iterations = 0;
   int iteration_limit_ticks = 0;
-  int fallback_ticks = 0;         // ticks whose controller report was not ok
-  long torque_clamped_ticks = 0;  // ticks at which the simulator clamped a torque (runner)
+  int fallback_ticks = 0;           // ticks whose controller report was not ok
+  long torque_clamped_ticks = 0;    // ticks at which the simulator clamped a torque (runner)
+  long nonfinite_torque_ticks = 0;  // ticks whose controller torques were not all finite (runner)
+  // The run's random seed and the robot's total mass, nominal (the controller's model) and
+  // simulated (after the scenario's model errors); set by the runner.
+  std::uint64_t seed = 0;
+  double nominal_mass = 0.0;    // kg
+  double simulated_mass = 0.0;  // kg
   TimeStats tick;
 
   ProblemSize problem;
@@ -135,6 +184,9 @@ struct Summary {
   std::optional<double> com_outside_feet_time;
 
   std::vector<PushRecord> pushes;
+
+  std::vector<TaskResult> tasks;  // the controller's tasks with a status
+  nlohmann::json hierarchy;  // the hierarchy as solved (wbc::Controller::hierarchy_description)
 };
 
 // Linear interpolation between closest ranks (numpy's default): p in [0, 100].
@@ -156,10 +208,14 @@ bool inside_support(const Eigen::Vector2d& point_world, const TickSample& tick,
 bool inside_feet(const Eigen::Vector2d& point_world, const TickSample& tick,
                  const Eigen::Vector2d& sole_half_size);
 
+// Per-task results from a track (ticks: the run's, for the times).
+TaskResult task_result(const std::vector<TickSample>& ticks, const TaskTrack& track);
+
 // Everything above, for one run. `sole_half_size`: the sole rectangle's half extents (x, y).
 Summary summarize(const std::vector<TickSample>& ticks, const scenario::Scenario& scenario,
                   scenario::SimulationMode simulation, const RunEnd& end,
-                  const std::vector<PushRecord>& pushes, const Eigen::Vector2d& sole_half_size);
+                  const std::vector<PushRecord>& pushes, const Eigen::Vector2d& sole_half_size,
+                  const std::vector<TaskTrack>& tasks = {});
 
 nlohmann::json to_json(const Summary& summary);
 

@@ -1,52 +1,68 @@
-// The closed loop of one scenario: simulator state -> controller tick -> simulator step, with
-// the scenario's hand target and pushes, for its duration or until a fall. Produces the
-// per-tick samples and the summary (metrics.hpp), and optionally the run folder
-// (summary.json, log.csv, recorded problems); docs/experiment.md.
+// Running one scenario: its controller configuration, the whole closed loop (closed_loop.hpp) for
+// its duration or until a fall, the per-tick samples and the summary (metrics.hpp), and
+// optionally the run folder (summary.json, log.csv, recorded problems); docs/experiment.md.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <vector>
 
+#include "poise/experiment/closed_loop.hpp"
 #include "poise/experiment/metrics.hpp"
 #include "poise/scenario/scenario.hpp"
+#include "poise/sim/disturbances.hpp"
+#include "poise/sim/model_errors.hpp"
 #include "poise/wbc/controller.hpp"
 
 namespace poise::experiment {
 
-struct RunOptions {
-  // Folder for summary.json and log.csv (created if missing); empty: write nothing.
-  std::filesystem::path out_dir;
-  // Overrides the scenario's `simulation:`.
-  std::optional<scenario::SimulationMode> simulation;
-  // Folder for one hls JSON problem file per tick (tick_000123.json); empty: off. Recording
-  // copies each tick's problem (allocates): meant for replay and debugging, not for timing.
-  std::filesystem::path record_problems_dir;
-  // A progress bar on stderr, drawn only if stderr is a terminal.
-  bool progress = false;
-};
-
-struct RunResult {
-  Summary summary;
-  std::vector<TickSample> ticks;                 // one per control tick
-  std::filesystem::path summary_path, log_path;  // empty when nothing was written
-};
-
-// The project's default robot model (used when a scenario has no `robot:`).
+// The project's default robot model (used when a scenario has no `robot:`):
+// robot::default_model_path(), found in the build or the installed tree.
 std::filesystem::path default_robot_model();
 
-// The scenario's `controller:` overrides written onto a controller configuration (one line per
-// key of scenario::controller_keys()). step_duration sets the single support to
-// step_duration - transitional double support; com_height disables com_height_from_state.
-// Throws std::invalid_argument if step_duration is not longer than the TDS.
+// `controller.hierarchy`: replaces config.hierarchy by the scenario's levels (a task named like
+// one of the default table starts from that entry). Nothing without one. Throws wbc::TaskError
+// naming the task (scenario_error() locates it in the file).
+void apply_hierarchy(const scenario::ControllerOverrides& overrides, wbc::ControllerConfig& config);
+
+// The scenario's `controller:` overrides written onto a controller configuration: one line per
+// key of scenario::controller_keys() (each a task's setting or a gait/preview/solver field),
+// then `controller.tasks` by name (changed or added; naming a task switches it on unless it says
+// enabled: false). step_duration sets the single support to step_duration - transitional double
+// support; com_height disables com_height_from_state. Throws std::invalid_argument if
+// step_duration is not longer than the TDS, wbc::TaskError for a bad task entry (or a task
+// setting given twice).
 void apply_overrides(const scenario::ControllerOverrides& overrides, wbc::ControllerConfig& config);
 
-// The controller configuration a scenario asks for: defaults, hand objective only with a hand
-// target, then the overrides.
+// The `hand` task's reference for a scenario's hand target: its waypoints, each held until the
+// next.
+wbc::TaskParams hand_target_reference(const scenario::HandTarget& target);
+
+// The controller configuration a scenario asks for: defaults, the hand target as the `hand`
+// task's reference (no hand task without one), then the overrides.
 wbc::ControllerConfig controller_config(const scenario::Scenario& scenario);
 
+// The scenario's imperfections as the simulator's model errors and the closed loop's sensing and
+// actuation disturbances (one-to-one; docs/scenarios.md).
+sim::ModelErrors model_errors(const scenario::ModelErrors& errors);
+sim::DisturbanceConfig disturbance_config(const scenario::Imperfections& imperfections);
+
+// A task's configuration error located in the scenario file:
+//   "<file>:<line>: controller.tasks.<task>.<field>: <detail>"
+// (the line of the field's value, or of its task's entry; "controller: task '...'" when the
+// task is not in the file).
+std::string scenario_error(const scenario::Scenario& scenario, const wbc::TaskError& error);
+
+// The hierarchy the scenario's controller solves (wbc::Controller::hierarchy_description) and a
+// text table of it (`poise run --print-hierarchy`).
+wbc::TaskParams describe_hierarchy(const scenario::Scenario& scenario);
+std::string format_hierarchy(const wbc::TaskParams& description);
+
 // Runs the scenario. Throws std::runtime_error / std::invalid_argument for a model that does not
-// load, a bad configuration, or an output folder that cannot be written.
+// load, a bad configuration (also: model errors or torque noise in the ideal simulation, which
+// integrates the controller's q̈ and has neither masses nor torques to get wrong; a body a model
+// error names that the model does not have), or an output folder that cannot be written.
 RunResult run(const scenario::Scenario& scenario, const RunOptions& options = {});
 
 // Writes `summary` as pretty-printed JSON; throws std::runtime_error naming the path on failure.
