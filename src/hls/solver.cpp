@@ -153,7 +153,7 @@ struct Solver::Impl {
   void remove_work(int g);
   void append_dependent(int g);
   void promote_dependent();
-  bool add_hard(int g);
+  bool add_hard(int g, bool moved = false);
   void remove_hard(int g);
   void close_hard_gap();
   void store_implied(int g);
@@ -503,10 +503,13 @@ void Solver::Impl::remove_work(int g) {
 
 // A row of a level above enters the hard block (at its end); the working block shifts by one
 // column and is re-triangularized where it lost rank. Returns false, changing nothing, if the
-// row is implied by the hard rows already held (f_new then holds its frame row).
-bool Solver::Impl::add_hard(int g) {
+// row is implied by the hard rows already held (f_new then holds its frame row). `moved`: a
+// step has just moved the row by more than rounding (the ratio test stopped on it), which
+// proves it independent: then only a tail at rounding level counts as implied.
+bool Solver::Impl::add_hard(int g, bool moved) {
   load_frame_row(g, f_new);
-  if (f_new.segment(rh, n - rh).norm() <= dependence_tolerance(g))
+  const double implied_below = moved ? kSlopeTolerance * rows[g].norm : dependence_tolerance(g);
+  if (f_new.segment(rh, n - rh).norm() <= implied_below)
     return false;
   const int c_free = rh + rw;
   if (c_free < n)
@@ -961,12 +964,12 @@ Status Solver::Impl::iterate(int k) {
         erase_f_row(f_pos[blocking]);
         --hd;
         r.role = Role::kNone;
-        if (!add_hard(blocking))
+        if (!add_hard(blocking, true))
           r.role = Role::kSkipped;
       } else {
         r.side = side;
         if (r.level < k) {
-          if (!add_hard(blocking))
+          if (!add_hard(blocking, true))
             r.role = Role::kSkipped;
         } else {
           add_work(blocking);

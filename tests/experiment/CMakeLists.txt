@@ -25,6 +25,19 @@ if(TARGET poise_sim AND TARGET poise_wbc AND TARGET poise_hls_io)
   target_compile_options(poise_experiment_runner_tests PRIVATE ${_poise_experiment_no_false_warnings})
   gtest_discover_tests(poise_experiment_runner_tests PROPERTIES LABELS experiment)
 
+  # Cold = warm = reference on a short recorded run of Test 2 with a push (label hls).
+  add_executable(poise_experiment_solver_replay_tests solver_replay_test.cpp)
+  target_link_libraries(poise_experiment_solver_replay_tests
+                        PRIVATE poise_experiment poise_hls_io poise_warnings GTest::gtest_main)
+  target_compile_options(poise_experiment_solver_replay_tests
+                         PRIVATE ${_poise_experiment_no_false_warnings})
+  target_include_directories(poise_experiment_solver_replay_tests
+                             PRIVATE ${CMAKE_SOURCE_DIR}/tests/hls)
+  target_compile_definitions(poise_experiment_solver_replay_tests
+                             PRIVATE POISE_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
+  add_test(NAME hls_solver_replay COMMAND poise_experiment_solver_replay_tests)
+  set_tests_properties(hls_solver_replay PROPERTIES LABELS "hls;experiment" TIMEOUT 600)
+
   # Test 2 off the nominal model (scenarios/robust/), physics; label robust.
   add_executable(poise_experiment_robust_tests robust_test.cpp)
   target_link_libraries(poise_experiment_robust_tests

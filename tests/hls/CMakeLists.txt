@@ -5,6 +5,16 @@ target_link_libraries(poise_hls_tests PRIVATE poise_hls poise_warnings GTest::gt
 target_compile_options(poise_hls_tests PRIVATE -Wno-error=maybe-uninitialized -Wno-maybe-uninitialized)
 gtest_discover_tests(poise_hls_tests PROPERTIES LABELS hls)
 
+# Exactness: recorded controller ticks (fixtures/), the controller-realistic family, the
+# certificate, damping (docs/hls.md, "Exactness").
+add_executable(poise_hls_exactness_tests test_exactness.cpp)
+target_link_libraries(poise_hls_exactness_tests PRIVATE poise_hls_io poise_warnings GTest::gtest_main)
+target_compile_options(poise_hls_exactness_tests PRIVATE -Wno-error=maybe-uninitialized
+                                                         -Wno-maybe-uninitialized)
+target_compile_definitions(poise_hls_exactness_tests
+                           PRIVATE POISE_HLS_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
+gtest_discover_tests(poise_hls_exactness_tests PROPERTIES LABELS hls)
+
 # --- hls_io: problem files and `poise solve` (owner: hls_io helper; keep this block) ---
 add_executable(poise_hls_io_tests test_io_json.cpp test_io_lexls.cpp test_io_common.cpp)
 target_link_libraries(poise_hls_io_tests PRIVATE poise_hls_io poise_warnings GTest::gtest_main)

@@ -216,7 +216,7 @@ class ProblemGenerator {
       add_row(l1, block_row(0, nq, 1.0, 0.5) + block_row(nq + nf, np, 10.0, 0.3), 0, 0.0);
     for (int i = 0; i < 3; ++i)
       add_row(l1, nearly_dependent(rounding()), chance(0.5) ? 3 : 4, 1.0);
-    add_row(l1, Eigen::VectorXd::Zero(n), 1, 1.0);   // all zero (inert or violated)
+    add_row(l1, Eigen::VectorXd::Zero(n), 1, 1.0);             // all zero (inert or violated)
     add_row(l1, l1.A.row(integer(0, 5)).transpose(), 0, 0.0);  // a duplicated dynamics row
     problem.levels.push_back(l1);
     // Level 2: capturability-like, large coefficients over the preview.

@@ -67,9 +67,12 @@ with tempfile.TemporaryDirectory() as tmp:
     check(len(reports) == len(files), f"{len(reports)} lines for {len(files)} files")
     for f, report in zip(files, reports):
         problem = json.loads(as_json[f].read_text())
-        for key in ("file", "status", "x", "level_violation", "iterations", "solve_us", "start"):
+        for key in ("file", "status", "x", "level_violation", "iterations", "certificate",
+                    "solve_us", "start"):
             check(key in report, f"{f.name}: no '{key}' in {report}")
         check(report["status"] == "optimal", f"{f.name}: status {report['status']}")
+        # The certificate's worst relative KKT residual (docs/hls.md): met for an optimum.
+        check(0.0 <= report["certificate"] <= 1e-7, f"{f.name}: certificate {report['certificate']}")
         check(len(report["x"]) == problem["variables"], f"{f.name}: x size")
         expected = violations(problem, report["x"])
         got = report["level_violation"]

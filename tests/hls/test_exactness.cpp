@@ -1,0 +1,220 @@
+// Exactness of the solver where it used to fail (docs/hls.md, "Exactness"): rows that are
+// independent only by a tiny relative tail, the controller's recorded ticks where cold starts
+// stopped early and called it optimal, the controller-realistic random family, the certificate,
+// and a unique x under damping.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "poise/hls/io.hpp"
+#include "poise/hls/solver.hpp"
+#include "random_problems.hpp"
+#include "reference_cascade.hpp"
+
+namespace poise::hls {
+namespace {
+
+using testing::ProblemGenerator;
+using testing::reference_cascade;
+
+constexpr double kAgree = 1e-7;  // relative to max(1, |value|)
+
+bool agree(double a, double b) {
+  return std::abs(a - b) <= kAgree * std::max(1.0, std::abs(b));
+}
+
+Eigen::VectorXd violations_of(const Problem& problem, const Eigen::VectorXd& x) {
+  auto viol = [](double ax, double lo, double up) {
+    return ax > up ? ax - up : (ax < lo ? ax - lo : 0.0);
+  };
+  Eigen::VectorXd out(problem.num_levels());
+  for (int k = 0; k < problem.num_levels(); ++k) {
+    const Level& level = problem.levels[static_cast<std::size_t>(k)];
+    double sum = 0.0;
+    for (int i = 0; i < level.rows(); ++i) {
+      const double v = viol(level.A.row(i).dot(x), level.lower[i], level.upper[i]);
+      sum += v * v;
+    }
+    for (int i = 0; i < level.bounds.size(); ++i) {
+      const double v = viol(x[level.bounds.index[i]], level.bounds.lower[i], level.bounds.upper[i]);
+      sum += v * v;
+    }
+    out[k] = std::sqrt(sum);
+  }
+  return out;
+}
+
+// Lexicographic comparison of the solver's level violations with the reference's: +1 if the
+// solver is worse (by more than kAgree at the first level where they part), -1 if it is better
+// there (by more than rounding, 1e-13 relative: the reference then gave up a level above for
+// one below, which strict priorities forbid), 0 if they agree on every level.
+int lexicographic_compare(const Eigen::VectorXd& mine, const Eigen::VectorXd& theirs) {
+  for (int k = 0; k < mine.size(); ++k) {
+    const double s = std::max(1.0, std::abs(theirs[k]));
+    if (mine[k] > theirs[k] + kAgree * s)
+      return +1;
+    if (mine[k] < theirs[k] - 1e-13 * s)
+      return -1;
+  }
+  return 0;
+}
+
+// -1 if a and b agree on every level, else the first level where they differ.
+int first_difference(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  for (int k = 0; k < a.size(); ++k)
+    if (!agree(a[k], b[k]))
+      return k;
+  return -1;
+}
+
+// The defect in its smallest form. Level 1 holds x0 = 1; level 2 holds
+// 600 (x0 + 4e-11 x1) = 600, i.e. x1 = 0 exactly (a row independent of level 1 only by a tail
+// of relative size 4e-11); level 3 wants x1 = 1000. The exact optimum keeps x1 = 0. Dropping the
+// stored row's tail (as the solver once did below 1e-10 ||a||) lets level 3 move x1 and leaves
+// level 2 violated by 600 * 4e-11 * 1000 = 2.4e-5 while it reports optimal.
+TEST(SolverExactness, ARowIndependentByATinyTailStaysHeld) {
+  Problem problem;
+  problem.num_variables = 2;
+  problem.levels.resize(3);
+  problem.levels[0].resize(1, 2);
+  problem.levels[0].A << 1.0, 0.0;
+  problem.levels[0].lower << 1.0;
+  problem.levels[0].upper << 1.0;
+  problem.levels[1].resize(1, 2);
+  problem.levels[1].A << 600.0, 600.0 * 4e-11;
+  problem.levels[1].lower << 600.0;
+  problem.levels[1].upper << 600.0;
+  problem.levels[2].resize(1, 2);
+  problem.levels[2].A << 0.0, 1.0;
+  problem.levels[2].lower << 1000.0;
+  problem.levels[2].upper << 1000.0;
+  Solver solver;
+  ASSERT_EQ(solver.solve(problem), Status::kOptimal);
+  const Eigen::VectorXd v = violations_of(problem, solver.solution().x);
+  EXPECT_LE(v[0], 1e-12);
+  EXPECT_LE(v[1], 1e-9) << "x = " << solver.solution().x.transpose();
+  EXPECT_NEAR(v[2], 1000.0, 1e-6);
+}
+
+// Ticks of Test 2 with pushes (physics) where a cold start once reported optimal at level
+// violations 3.2e-5 (517, level 2), 4.8e-5 (519, level 2) and 1.8e-9 (1797, level 1); the
+// optimum (warm start, reference cascade and LexLS agree) is below 1e-12 on those levels.
+class RecordedTick : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(RecordedTick, ColdAndWarmReachTheOptimum) {
+  const io::ProblemFile file =
+      io::read_problem_file(std::string(POISE_HLS_FIXTURES_DIR) + "/" + GetParam());
+  ASSERT_TRUE(file.solution.has_value());
+  const Problem& problem = file.problem;
+  const Eigen::VectorXd stored = violations_of(problem, *file.solution);
+  Solver cold;
+  ASSERT_EQ(cold.solve(problem), Status::kOptimal);
+  const Eigen::VectorXd vc = violations_of(problem, cold.solution().x);
+  Solver warm;
+  const WarmStart guess{&*file.solution, nullptr};
+  ASSERT_EQ(warm.solve(problem, guess), Status::kOptimal);
+  const Eigen::VectorXd vw = violations_of(problem, warm.solution().x);
+  for (const Eigen::VectorXd* v : {&vc, &vw}) {
+    const int k = first_difference(*v, stored);
+    EXPECT_EQ(k, -1) << (v == &vc ? "cold" : "warm") << " level " << k << ": " << (*v)[k]
+                     << " vs the controller's " << stored[k];
+  }
+  for (int k = 0; k + 1 < problem.num_levels(); ++k)  // the held levels are met to rounding
+    EXPECT_LE(vc[k], 1e-9) << "level " << k;
+  EXPECT_LE(cold.solution().certificate.worst(), Options{}.certificate_tolerance);
+  // The last level is damped (mu = 1e-8): one x, whatever the start.
+  EXPECT_LE((cold.solution().x - warm.solution().x).norm(),
+            1e-6 * (1.0 + cold.solution().x.norm()));
+}
+
+INSTANTIATE_TEST_SUITE_P(Fixtures, RecordedTick,
+                         ::testing::Values("reach_push_physics_tick_000517.json",
+                                           "reach_push_physics_tick_000519.json",
+                                           "reach_push_physics_tick_001797.json"));
+
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kTrials = 6;
+#else
+constexpr int kTrials = 30;
+#endif
+
+// The controller-realistic family (random_problems.hpp): many l = u bounds, all-zero, duplicate
+// and dependent rows, row norms from 0.02 to 600, a row independent by 1e-11 only. The solver
+// must never be lexicographically worse than the reference while saying optimal; a refusal
+// (certificate_failed) is allowed but must stay rare, and the reference may be the worse of the
+// two (it is a plain textbook method that trades rounding-level violations of a level above).
+TEST(SolverExactness, ControllerRealisticFamilyAgainstTheReference) {
+  ProblemGenerator gen(9091);
+  Solver solver;
+  int refused = 0, reference_worse = 0;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    const Problem problem = gen.controller_realistic(12, 6, 10);
+    const Status status = solver.solve(problem);
+    if (status == Status::kCertificateFailed) {
+      ++refused;
+      continue;
+    }
+    ASSERT_EQ(status, Status::kOptimal) << "trial " << trial;
+    const auto ref = reference_cascade(problem);
+    const Eigen::VectorXd mine = violations_of(problem, solver.solution().x);
+    const Eigen::VectorXd theirs = violations_of(problem, ref.x);
+    const int order = lexicographic_compare(mine, theirs);
+    ASSERT_LE(order, 0) << "trial " << trial << ": solver " << mine.transpose() << ", reference "
+                        << theirs.transpose();
+    reference_worse += order < 0;
+  }
+  EXPECT_LE(refused, kTrials / 10);
+  RecordProperty("reference_worse", reference_worse);  // often: rounding-level trades
+}
+
+// A certificate that cannot be met (tolerance 0 on the primal residual: rounding alone breaks it
+// on these problems) never yields `optimal`.
+TEST(SolverCertificate, AnUnmetCertificateIsNeverCalledOptimal) {
+  ProblemGenerator gen(77);
+  Options strict;
+  strict.primal_tolerance = 0.0;
+  strict.certificate_tolerance = 0.0;
+  Solver solver(strict);
+  int refused = 0;
+  for (int trial = 0; trial < 10; ++trial) {
+    const Problem problem = gen.controller_realistic(12, 6, 10);
+    const Status status = solver.solve(problem);
+    const Certificate& c = solver.solution().certificate;
+    if (status == Status::kOptimal) {
+      EXPECT_EQ(c.worst(), 0.0) << "trial " << trial;
+    } else {
+      EXPECT_EQ(status, Status::kCertificateFailed);
+      EXPECT_GT(c.worst(), 0.0);
+      EXPECT_TRUE(solver.solution().x.allFinite());
+      ++refused;
+    }
+  }
+  EXPECT_GT(refused, 0) << "rounding should break a zero tolerance on some of these problems";
+}
+
+// With the last level damped (as the controller does), x is unique: warm starts from anywhere
+// give cold's x, and x matches the reference cascade's (which has the same mu^2 ||x||^2 term).
+// (Damping a level above the last changes which x the levels below start from: the solver
+// holds that level's rows at their values, the reference only at their violations.)
+TEST(SolverDamping, WarmColdAndReferenceGiveTheSameX) {
+  ProblemGenerator gen(31);
+  Solver cold, warm;
+  for (int trial = 0; trial < 40; ++trial) {
+    Problem problem = gen.random_problem(8, 3, 6, 3);
+    problem.levels.back().damping = 1e-3;
+    ASSERT_EQ(cold.solve(problem), Status::kOptimal);
+    Eigen::VectorXd guess(problem.num_variables);
+    for (int j = 0; j < guess.size(); ++j)
+      guess[j] = 3.0 * gen.normal();
+    ASSERT_EQ(warm.solve(problem, WarmStart{&guess, nullptr}), Status::kOptimal);
+    const Eigen::VectorXd& x = cold.solution().x;
+    EXPECT_LE((warm.solution().x - x).norm(), 1e-7 * (1.0 + x.norm())) << "trial " << trial;
+    const auto ref = reference_cascade(problem);
+    if (ref.converged)
+      EXPECT_LE((ref.x - x).norm(), 1e-6 * (1.0 + x.norm())) << "trial " << trial;
+  }
+}
+
+}  // namespace
+}  // namespace poise::hls
