@@ -58,8 +58,17 @@ SOAK_SEED ?= 1
 soak: build
 	@nice -n 10 $(BUILD)/bin/poise soak --duration 120 --seed $(SOAK_SEED) --out runs/soak
 
+# The solver benchmarks include a replay of 3 s of Test 2 recorded here (physics: the robot
+# walks and reaches), then `poise solve --stats` over the same ticks, warm and cold.
+REPLAY_DIR = $(BUILD)/bench-replay
 bench: build
-	@for b in $(BUILD)/bin/bench_*; do echo "== $$b"; $$b --benchmark_min_time=0.2; done
+	@rm -rf $(REPLAY_DIR) && $(BUILD)/bin/poise run scenarios/reach_push.yaml --simulation physics \
+	  --duration 3 --no-plots --summary-only --out $(REPLAY_DIR)/run --record-problems $(REPLAY_DIR)/ticks > /dev/null
+	@for b in $(BUILD)/bin/bench_*; do echo "== $$b"; \
+	  POISE_REPLAY_DIR=$(REPLAY_DIR)/ticks $$b --benchmark_min_time=0.2; done
+	@echo "== poise solve --stats (warm, then cold) on $(REPLAY_DIR)/ticks"
+	@$(BUILD)/bin/poise solve $(REPLAY_DIR)/ticks/tick_*.json --repeat 3 --stats | tail -1
+	@$(BUILD)/bin/poise solve $(REPLAY_DIR)/ticks/tick_*.json --cold --stats | tail -1
 
 format:
 	@git ls-files '*.cpp' '*.hpp' | xargs clang-format -i

@@ -1,4 +1,5 @@
-// `poise solve FILE...`: solves hierarchy problem files and prints one JSON line per file.
+// `poise solve FILE... [--cold] [--repeat K] [--stats]`: solves hierarchy problem files and
+// prints one JSON line per file (and, with --stats, a summary line).
 //
 // Files are solved in order with one Solver; each is warm-started from the previous file's x and
 // active set, the way a recorded control loop replays (docs/hls-files.md).
@@ -32,6 +33,45 @@ struct SolveArgs {
   std::string write;       // convert instead of solving
   std::string write_format;
   bool with_solution = false;
+  int repeat = 1;      // solves per file, each from the same start
+  bool stats = false;  // a summary line after the per-file lines
+};
+
+// Timing and iteration statistics over the solved files (`--stats`).
+struct Stats {
+  std::vector<double> solve_us;
+  std::vector<int> iterations;
+  int optimal = 0;
+
+  nlohmann::ordered_json line() const {
+    nlohmann::ordered_json out;
+    const std::size_t count = solve_us.size();
+    out["count"] = count;
+    out["optimal"] = optimal;
+    if (count > 0) {
+      std::vector<double> sorted = solve_us;
+      std::sort(sorted.begin(), sorted.end());
+      double sum = 0.0;
+      for (double t : sorted)
+        sum += t;
+      auto at = [&](double q) {
+        return sorted[std::min(count - 1, static_cast<std::size_t>(q * (count - 1) + 0.5))];
+      };
+      auto us = [](double t) { return std::round(t * 10.0) / 10.0; };
+      out["mean_us"] = us(sum / count);
+      out["median_us"] = us(at(0.5));
+      out["p99_us"] = us(at(0.99));
+      out["max_us"] = us(sorted.back());
+      double it_sum = 0.0;
+      for (int i : iterations)
+        it_sum += i;
+      out["iterations_mean"] = std::round(it_sum / count * 100.0) / 100.0;
+      out["iterations_max"] = *std::max_element(iterations.begin(), iterations.end());
+    }
+    nlohmann::ordered_json wrapped;
+    wrapped["stats"] = out;
+    return wrapped;
+  }
 };
 
 // Our own words, so the output contract does not depend on the solver's to_string().
@@ -124,11 +164,20 @@ class Replay {
       }
     }
 
-    const auto begin = std::chrono::steady_clock::now();
-    const hls::Status status =
-        start == "cold" ? solver_.solve(problem) : solver_.solve(problem, guess);
-    const auto end = std::chrono::steady_clock::now();
-    const double solve_us = std::chrono::duration<double, std::micro>(end - begin).count();
+    // --repeat K: K solves from the same start; the reported time is their median.
+    hls::Status status = hls::Status::kOptimal;
+    times_.clear();
+    for (int r = 0; r < args_.repeat; ++r) {
+      const auto begin = std::chrono::steady_clock::now();
+      status = start == "cold" ? solver_.solve(problem) : solver_.solve(problem, guess);
+      const auto end = std::chrono::steady_clock::now();
+      times_.push_back(std::chrono::duration<double, std::micro>(end - begin).count());
+    }
+    std::sort(times_.begin(), times_.end());
+    const double solve_us = times_[times_.size() / 2];
+    stats_.solve_us.push_back(solve_us);
+    stats_.iterations.push_back(solver_.solution().iterations);
+    stats_.optimal += status == hls::Status::kOptimal;
 
     const hls::Solution& solution = solver_.solution();
     report["status"] = status_word(status);
@@ -137,6 +186,8 @@ class Replay {
     report["iterations"] = solution.iterations;
     report["certificate"] = solution.certificate.worst();
     report["solve_us"] = std::round(solve_us * 10.0) / 10.0;
+    if (args_.repeat > 1)
+      report["repeat"] = args_.repeat;
     report["start"] = start;
     if (!note.empty())
       report["start_note"] = note;
@@ -153,7 +204,11 @@ class Replay {
     return report;
   }
 
+  const Stats& stats() const { return stats_; }
+
  private:
+  std::vector<double> times_;
+  Stats stats_;
   const SolveArgs& args_;
   hls::Solver solver_;
   hls::Solution previous_;
@@ -208,6 +263,8 @@ int run_solve(const SolveArgs& args) {
       ++failures;
     }
   }
+  if (args.stats)
+    std::cout << replay.stats().line().dump() << std::endl;
   return failures == 0 ? 0 : 1;
 }
 
@@ -229,6 +286,13 @@ const bool registered = register_command(
        sub.add_option("--write-format", args->write_format,
                       "Format of --write (default: from OUT's suffix)")
            ->check(CLI::IsMember({"json", "lexls"}));
+       sub.add_option("--repeat", args->repeat,
+                      "Solve each file K times from the same start (warm: the previous file's "
+                      "solution); solve_us is the median of the K times")
+           ->check(CLI::PositiveNumber);
+       sub.add_flag("--stats", args->stats,
+                    "After the per-file lines, one line {\"stats\": {count, optimal, mean_us, "
+                    "median_us, p99_us, max_us, iterations_mean, iterations_max}}");
        sub.add_flag("--with-solution", args->with_solution,
                     "With --write: solve first and store x and the active set in OUT");
        return [args] { return run_solve(*args); };

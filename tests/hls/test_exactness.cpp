@@ -211,8 +211,9 @@ TEST(SolverDamping, WarmColdAndReferenceGiveTheSameX) {
     const Eigen::VectorXd& x = cold.solution().x;
     EXPECT_LE((warm.solution().x - x).norm(), 1e-7 * (1.0 + x.norm())) << "trial " << trial;
     const auto ref = reference_cascade(problem);
-    if (ref.converged)
+    if (ref.converged) {
       EXPECT_LE((ref.x - x).norm(), 1e-6 * (1.0 + x.norm())) << "trial " << trial;
+    }
   }
 }
 

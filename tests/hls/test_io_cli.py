@@ -102,6 +102,19 @@ with tempfile.TemporaryDirectory() as tmp:
     reports = lines_of(run(demo_file, "--max-iterations", "1"))
     check(reports and reports[0]["iterations"] <= 1, f"--max-iterations: {reports}")
 
+    # --repeat K solves each file K times from the same start; --stats adds a summary line.
+    reports = lines_of(run(demo_file, demo_file, dat_file, "--repeat", "3", "--stats"))
+    check(len(reports) == 4 and "stats" in reports[-1], f"--stats lines: {reports}")
+    if len(reports) == 4 and "stats" in reports[-1]:
+        stats, per_file = reports[-1]["stats"], reports[:3]
+        check(all(r.get("repeat") == 3 for r in per_file), f"--repeat not reported: {per_file}")
+        check(stats["count"] == 3 and stats["optimal"] == 3, f"stats counts {stats}")
+        times = sorted(r["solve_us"] for r in per_file)
+        check(abs(stats["max_us"] - times[-1]) <= 0.1 and abs(stats["median_us"] - times[1]) <= 0.1,
+              f"stats {stats} vs per-file times {times}")
+        check(stats["iterations_max"] == max(r["iterations"] for r in per_file), f"{stats}")
+    check(run(demo_file, "--repeat", "0").returncode != 0, "--repeat 0 accepted")
+
     # Conversion JSON -> LexLS -> JSON solves to the same x.
     for f in files:
         if f.suffix != ".json":
