@@ -1,7 +1,7 @@
 # The installed package as a new user meets it: install this build (no rebuild), move the tree,
-# then the moved `poise`, a separate CMake project (examples/consumer), each Poise::<module>
-# alone (tests/install/each_module), the version file, the Python module and
-# examples/python/reach.py on it.
+# then the moved `poise` (info, and run with its plots), a separate CMake project
+# (examples/consumer), each Poise::<module> alone (tests/install/each_module), the version file,
+# the Python module and examples/python/reach.py on it.
 add_test(NAME install.consumer
          COMMAND ${CMAKE_COMMAND}
                  -DBUILD_DIR=${CMAKE_BINARY_DIR}

@@ -41,6 +41,17 @@ if(found EQUAL -1)
   message(FATAL_ERROR "installed `poise info` did not use ${prefix}'s model:\n${run_output}")
 endif()
 
+# The moved `poise run` on an installed scenario, its plots by the installed plot script
+# (poise run only warns when the script is missing, so the figures are checked).
+set(run_dir ${WORK_DIR}/reach_run)
+run("installed poise run" ${clean_env} ${prefix}/bin/poise run
+    ${prefix}/share/poise/scenarios/reach.yaml --duration 1 --out ${run_dir})
+foreach(file IN ITEMS summary.json log.csv top_view.png x_y_time.png solver.png)
+  if(NOT EXISTS ${run_dir}/${file})
+    message(FATAL_ERROR "installed `poise run` wrote no ${run_dir}/${file}:\n${run_output}")
+  endif()
+endforeach()
+
 # A separate project against the package.
 set(consumer ${WORK_DIR}/consumer)
 run("configuring examples/consumer"
