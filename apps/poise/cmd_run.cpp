@@ -154,7 +154,8 @@ const bool registered = register_command(
            ->check(CLI::IsMember({"physics", "ideal"}));
        CLI::Option* seed =
            sub.add_option("--seed", args->seed_value,
-                          "Override the scenario's simulation.seed (noise, random model errors)");
+                          "Override the scenario's simulation.seed (noise, random model errors)")
+               ->check(kSeedValidator);
        sub.add_option("--record-problems", args->record_problems,
                       "Write each tick's hierarchy as DIR/tick_NNNNNN.json (hls JSON format)");
        sub.add_flag("--no-plots", args->no_plots, "Do not call tools/plot_run.py");

@@ -77,7 +77,8 @@ const bool registered = register_command(
      [](CLI::App& sub) -> std::function<int()> {
        auto args = std::make_shared<SoakArgs>();
        sub.add_option("--duration", args->config.duration, "Simulated time, s (default 120)");
-       sub.add_option("--seed", args->seed, "Seed of the targets and pushes (default 1)");
+       sub.add_option("--seed", args->seed, "Seed of the targets and pushes (default 1)")
+           ->check(kSeedValidator);
        sub.add_option("--out", args->out, "Output folder (default runs/soak_<seed>/)");
        sub.add_flag("--no-plots", args->no_plots, "Do not call tools/plot_run.py");
        return [args] { return soak_command(*args); };

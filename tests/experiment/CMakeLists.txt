@@ -49,6 +49,21 @@ if(TARGET poise_sim AND TARGET poise_wbc AND TARGET poise_hls_io)
     add_test(NAME soak_short COMMAND poise soak --duration 40 --seed 1 --no-plots
                                      --out ${CMAKE_BINARY_DIR}/soak_short)
     set_tests_properties(soak_short PROPERTIES LABELS "experiment;closedloop;soak" TIMEOUT 300)
+    # A negative or too long --seed is an error naming the option, not a seed wrapped or saturated
+    # to 2^64 - 1.
+    add_test(NAME poise_run_negative_seed
+             COMMAND poise run ${CMAKE_SOURCE_DIR}/scenarios/robust/sensor_noise.yaml --seed -1
+                     --duration 0.01 --summary-only --out ${CMAKE_BINARY_DIR}/negative_seed)
+    add_test(NAME poise_soak_negative_seed
+             COMMAND poise soak --seed -3 --duration 0.01 --no-plots
+                     --out ${CMAKE_BINARY_DIR}/negative_seed_soak)
+    add_test(NAME poise_run_seed_overflow
+             COMMAND poise run ${CMAKE_SOURCE_DIR}/scenarios/robust/sensor_noise.yaml
+                     --seed 99999999999999999999 --duration 0.01 --summary-only
+                     --out ${CMAKE_BINARY_DIR}/negative_seed)
+    set_tests_properties(poise_run_negative_seed poise_soak_negative_seed poise_run_seed_overflow
+                         PROPERTIES LABELS experiment PASS_REGULAR_EXPRESSION
+                                    "--seed: expected a non-negative integer.*got .(-[13]|9+).")
   endif()
 
   find_package(Python3 REQUIRED COMPONENTS Interpreter)
