@@ -46,7 +46,8 @@ const std::vector<std::string>& extra_columns() {
       "com_vz",   "left_held", "right_held", "phase",        "support_x",    "support_y",
       "cop_x",    "cop_y",     "capture_x",  "capture_y",    "step0_x",      "step0_y",
       "step1_x",  "step1_y",   "hand_error", "solve_ms",     "iterations",   "iteration_limit",
-      "tick_ms",  "variables", "equalities", "inequalities", "controller_ok"};
+      "tick_ms",  "variables", "equalities", "inequalities", "controller_ok", "walk_demand",
+      "timing_margin", "margin_x", "margin_y", "replanned", "phase_end"};
   return columns;
 }
 
@@ -114,6 +115,12 @@ struct ClosedLoop::Recorder {
     extra[i++] = report.equalities;
     extra[i++] = report.inequalities;
     extra[i++] = report.ok ? 1.0 : 0.0;
+    extra[i++] = report.walk_demand ? 1.0 : 0.0;
+    extra[i++] = report.timing.candidates > 0 ? report.timing.margin : kNaN;
+    extra[i++] = report.timing.candidates > 0 ? report.timing.axis_margin.x() : kNaN;
+    extra[i++] = report.timing.candidates > 0 ? report.timing.axis_margin.y() : kNaN;
+    extra[i++] = report.timing.changed ? 1.0 : 0.0;
+    extra[i++] = std::isfinite(report.phase.t_end) ? report.phase.t_end : -1.0;
     log->record(sim, extra);
   }
 

@@ -60,6 +60,8 @@ void assign_if(const std::optional<T>& value, U& field) {
 
 void apply_overrides(const scenario::ControllerOverrides& o, wbc::ControllerConfig& c) {
   assign_if(o.capturability, c.capturability);
+  if (o.gait)
+    c.gait.adaptive = *o.gait == scenario::GaitMode::kAdaptive;
   assign_if(o.preview_intervals, c.preview.intervals);
   assign_if(o.preview_interval, c.preview.interval);
   assign_if(o.tds_duration, c.gait.transitional_double_support);
@@ -97,6 +99,36 @@ wbc::ControllerConfig controller_config(const scenario::Scenario& scenario) {
   wbc::ControllerConfig config;
   config.hand_objective = scenario.hand_target.has_value();
   apply_overrides(scenario.controller, config);
+  // TUNING HOOK (not to be committed)
+  if (const char* tune = std::getenv("POISE_TUNE")) {
+    std::string all(tune);
+    std::size_t pos = 0;
+    while (pos < all.size()) {
+      const std::size_t end = std::min(all.find(',', pos), all.size());
+      const std::string item = all.substr(pos, end - pos);
+      pos = end + 1;
+      const std::size_t eq = item.find('=');
+      const std::string key = item.substr(0, eq);
+      const double val = std::stod(item.substr(eq + 1));
+      if (key == "w_am") config.levels.angular_momentum.weight = val;
+      else if (key == "am") config.levels.angular_momentum.enabled = val != 0;
+      else if (key == "am_level") config.levels.angular_momentum.level = static_cast<int>(val);
+      else if (key == "am_kd") config.gains.angular_momentum_kd = val;
+      else if (key == "current_cop") config.levels.current_cop.enabled = val != 0;
+      else if (key == "current_cop_level") config.levels.current_cop.level = static_cast<int>(val);
+      else if (key == "req_x") config.timing.required_margin.x() = val;
+      else if (key == "req_y") config.timing.required_margin.y() = val;
+      else if (key == "switch") config.timing.switch_margin = val;
+      else if (key == "cop_x") config.preview.cop_half_size.x() = val;
+      else if (key == "cop_y") config.preview.cop_half_size.y() = val;
+      else if (key == "step_x") config.preview.step_x_range = Eigen::Vector2d(-val, val);
+      else if (key == "width_max") config.preview.step_lateral_range[1] = val;
+      else if (key == "width_min") config.preview.step_lateral_range[0] = val;
+      else if (key == "hand_w") config.levels.hand.weight = val;
+      else if (key == "acc_max") config.timing.max_swing_acceleration = val;
+      else throw std::invalid_argument("POISE_TUNE: unknown " + key);
+    }
+  }
   try {
     config.validate();
   } catch (const std::invalid_argument& e) {

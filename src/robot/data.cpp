@@ -1,5 +1,7 @@
 #include "poise/robot/data.hpp"
 
+#include <Eigen/Geometry>
+
 #include <stdexcept>
 #include <string>
 
@@ -18,6 +20,7 @@ Data::Data(const Model& model) : model_(model) {
   for (Frame& f : frames_)
     f.J = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, nv);
   J_com_ = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, nv);
+  A_L_ = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, nv);
   jacp_ = Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor>::Zero(3, nv);
   jacr_ = Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor>::Zero(3, nv);
   update(q_, v_);
@@ -40,6 +43,9 @@ Data::Data(Data&& other) noexcept
       com_velocity_(other.com_velocity_),
       J_com_(std::move(other.J_com_)),
       com_jdot_v_(other.com_jdot_v_),
+      angular_momentum_(other.angular_momentum_),
+      A_L_(std::move(other.A_L_)),
+      angular_momentum_bias_(other.angular_momentum_bias_),
       jacp_(std::move(other.jacp_)),
       jacr_(std::move(other.jacr_)) {
   other.d_ = nullptr;
@@ -102,18 +108,44 @@ void Data::update(const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
   J_com_ = jacp_;
   com_velocity_.noalias() = J_com_ * v_;
   // c̈ at v̇ = 0 = mass-weighted classical accelerations of the body CoMs (mjOBJ_BODY = xipos).
+  // The same loop gives the centroidal angular momentum's rate at v̇ = 0:
+  //   L̇ = Σ_b I_b ω̇_b + ω_b × I_b ω_b + m_b (x_b − c) × ẍ_b
+  // (the terms m (ẋ_b − ċ) × ẋ_b sum to zero).
   com_jdot_v_.setZero();
+  angular_momentum_bias_.setZero();
   double total_mass = 0.0;
   for (int b = 1; b < m->nbody; ++b) {
     const double mass = m->body_mass[b];
     if (mass <= 0.0)
       continue;
-    mjtNum acc[6];
+    mjtNum acc[6], vel[6];
     mj_objectAcceleration(m, d_, mjOBJ_BODY, b, acc, 0);
-    com_jdot_v_ += mass * (Eigen::Map<const Eigen::Vector3d>(acc + 3) + g);
+    mj_objectVelocity(m, d_, mjOBJ_BODY, b, vel, 0);
+    const Eigen::Vector3d linear = Eigen::Map<const Eigen::Vector3d>(acc + 3) + g;
+    com_jdot_v_ += mass * linear;
     total_mass += mass;
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d_->ximat + 9 * b);
+    const Eigen::Matrix3d I =
+        R * Eigen::Map<const Eigen::Vector3d>(m->body_inertia + 3 * b).asDiagonal() * R.transpose();
+    const Eigen::Map<const Eigen::Vector3d> omega(vel), omega_dot(acc);
+    const Eigen::Vector3d arm = Eigen::Map<const Eigen::Vector3d>(d_->xipos + 3 * b) - com_;
+    angular_momentum_bias_ += I * omega_dot + omega.cross(I * omega) + mass * arm.cross(linear);
   }
   com_jdot_v_ /= total_mass;
+
+  // Centroidal momentum matrix: column j is the composite inertia of the subtree moved by dof j
+  // (mj_crb's crb, about the CoM of the tree) times its motion subspace cdof_j; rows [angular;
+  // linear] in MuJoCo's convention. The c-frame origin is subtree_com of the tree's root body.
+  // A spatial inertia about the c-frame origin O stores (I_O: xx yy zz xy xz yz, h = m c, m); the
+  // angular momentum about O of the motion (ω, v) of O is I_O ω + h × v.
+  for (int j = 0; j < m->nv; ++j) {
+    const mjtNum* i = d_->crb + 10 * m->dof_bodyid[j];
+    Eigen::Matrix3d I_O;
+    I_O << i[0], i[3], i[4], i[3], i[1], i[5], i[4], i[5], i[2];
+    const Eigen::Map<const Eigen::Vector3d> h(i + 6), omega(d_->cdof + 6 * j), v(d_->cdof + 6 * j + 3);
+    A_L_.col(j) = I_O * omega + h.cross(v);
+  }
+  angular_momentum_.noalias() = A_L_ * v_;
 }
 
 }  // namespace poise::robot

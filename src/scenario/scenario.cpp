@@ -34,10 +34,11 @@ enum class Range { kAny, kPositive, kNonNegative };
 using BoolField = std::optional<bool> ControllerOverrides::*;
 using IntField = std::optional<int> ControllerOverrides::*;
 using NumberField = std::optional<double> ControllerOverrides::*;
+using GaitField = std::optional<GaitMode> ControllerOverrides::*;
 
 struct ControllerKeySpec {
   const char* name;
-  std::variant<BoolField, IntField, NumberField> field;
+  std::variant<BoolField, IntField, NumberField, GaitField> field;
   Range range;
   const char* meaning;
 };
@@ -47,6 +48,9 @@ const std::vector<ControllerKeySpec>& controller_key_specs() {
   static const std::vector<ControllerKeySpec> specs = {
       {"capturability", &C::capturability, Range::kAny,
        "terminal capturability constraint (level 3) on/off"},
+      {"gait", &C::gait, Range::kAny,
+       "fixed (the paper's timeline) or adaptive (step timing decided every tick, stepping on "
+       "demand)"},
       {"preview_intervals", &C::preview_intervals, Range::kPositive,
        "number N of preview intervals"},
       {"preview_interval", &C::preview_interval, Range::kPositive,
@@ -321,6 +325,8 @@ ControllerOverrides read_controller(const Reader& r, const YAML::Node& node) {
             overrides.*member = r.boolean(value, field);
           } else if constexpr (std::is_same_v<Member, IntField>) {
             overrides.*member = r.integer(value, field, spec.range);
+          } else if constexpr (std::is_same_v<Member, GaitField>) {
+            overrides.*member = r.enumerated(value, field, parse_gait_mode);
           } else {
             overrides.*member = r.number(value, field, spec.range, "number");
           }
@@ -351,6 +357,18 @@ const char* to_string(SiteName site) {
       return s.text;
   }
   return "?";
+}
+
+const char* to_string(GaitMode mode) {
+  return mode == GaitMode::kFixed ? "fixed" : "adaptive";
+}
+
+GaitMode parse_gait_mode(std::string_view text) {
+  if (text == "fixed")
+    return GaitMode::kFixed;
+  if (text == "adaptive")
+    return GaitMode::kAdaptive;
+  throw std::invalid_argument("expected fixed or adaptive, got '" + std::string(text) + "'");
 }
 
 SimulationMode parse_simulation_mode(std::string_view text) {
@@ -392,9 +410,10 @@ const std::vector<ControllerKey>& controller_keys() {
   static const std::vector<ControllerKey> keys = [] {
     std::vector<ControllerKey> out;
     for (const auto& spec : controller_key_specs()) {
-      const char* type = std::holds_alternative<BoolField>(spec.field)  ? "bool"
-                         : std::holds_alternative<IntField>(spec.field) ? "int"
-                                                                        : "number";
+      const char* type = std::holds_alternative<BoolField>(spec.field)   ? "bool"
+                         : std::holds_alternative<IntField>(spec.field)  ? "int"
+                         : std::holds_alternative<GaitField>(spec.field) ? "gait"
+                                                                         : "number";
       out.push_back({spec.name, type, spec.meaning});
     }
     return out;

@@ -114,33 +114,42 @@ Preview::Preview(const PreviewConfig& config, const GaitTimeline& timeline)
     bad_config("turn_per_step", config.turn_per_step, "a finite angle in rad");
   }
   require_positive(config.swing_min_time, "swing_min_time");
+  require_positive(config.step_height_duration, "step_height_duration");
 
   const GaitConfig& gait = timeline.config();
   require_multiple(gait.initial_double_support, config.interval, "initial_double_support");
   require_multiple(gait.single_support, config.interval, "single_support");
   require_multiple(gait.transitional_double_support, config.interval,
                    "transitional_double_support");
+  double longest_single = gait.single_support;
+  double shortest_period = timeline.step_period();
+  if (gait.adaptive) {
+    require_multiple(gait.limits.min_single_support, config.interval, "limits.min_single_support");
+    require_multiple(gait.limits.max_single_support, config.interval, "limits.max_single_support");
+    require_multiple(gait.limits.min_double_support, config.interval, "limits.min_double_support");
+    longest_single = gait.limits.max_single_support;
+    shortest_period = gait.limits.min_single_support + gait.limits.min_double_support;
+  }
   const double horizon = config.intervals * config.interval;
-  if (gait.single_support > (config.intervals - 1) * config.interval + 1e-9) {
+  if (longest_single > (config.intervals - 1) * config.interval + 1e-9) {
     throw std::invalid_argument(
-        "GaitConfig.single_support = " + std::to_string(gait.single_support) +
+        std::string("GaitConfig.") +
+        (gait.adaptive ? "limits.max_single_support = " : "single_support = ") +
+        std::to_string(longest_single) +
         " s: expected <= (PreviewConfig.intervals - 1) * interval = " +
         std::to_string((config.intervals - 1) * config.interval) +
         " s, so that the current landing stays in the preview");
   }
-  if (std::ceil(horizon / timeline.step_period() - 1e-9) > kMaxSteps) {
-    throw std::invalid_argument("PreviewConfig.intervals * interval = " + std::to_string(horizon) +
-                                " s: expected at most kMaxSteps = " + std::to_string(kMaxSteps) +
-                                " step periods (" + std::to_string(timeline.step_period()) +
-                                " s each) in the preview");
-  }
+  // Landings in the horizon: at most one per shortest step period (the first may come at once).
+  max_steps_ = std::max(1, static_cast<int>(std::ceil(horizon / shortest_period - 1e-9)));
 
   omega_ = std::sqrt(config.gravity / config.com_height);
   const int n = config.intervals;
   const int nw = num_variables();
-  supports_.resize(n);
-  step_yaw_.assign(kMaxSteps, 0.0);
-  steps_A_.assign(kMaxSteps, Eigen::Matrix<double, 2, 2 * kMaxSteps>::Zero());
+  layout_.resize(n, max_steps_, nw);
+  candidate_.resize(n, max_steps_, nw);
+  capture_gain_.setZero(n);
+  step_coefficient_.setZero(2 * max_steps_);
   Phi_.setZero(3 * n, 3);
   Gamma_.setZero(3 * n, n);
   for (auto& rows : cop_axis_) {
@@ -163,6 +172,25 @@ Preview::Preview(const PreviewConfig& config, const GaitTimeline& timeline)
     centering_.A(2 * k + 1, cop_index(k) + 1) = 1.0;
   }
   model_ = discretize(omega_, config.interval);  // the regular intervals never change
+}
+
+void Preview::SupportLayout::resize(int intervals, int max_steps, int nw) {
+  supports.assign(intervals, CopSupport{});
+  step_yaw.assign(max_steps, 0.0);
+  step_foot.assign(max_steps, Foot::kLeft);
+  steps_A.assign(max_steps, Eigen::MatrixXd::Zero(2, 2 * max_steps));
+  lower.setZero(nw);
+  upper.setZero(nw);
+}
+
+Eigen::Vector2d CaptureRange::dcm_margin() const {
+  Eigen::Vector2d margin;
+  for (int a = 0; a < 2; ++a) {
+    // r = 0 must lie in [lower, upper]; the distance to the nearer end, signed.
+    const double inside = std::min(upper[a], -lower[a]);
+    margin[a] = inside / std::abs(sensitivity[a]);
+  }
+  return margin;
 }
 
 double Preview::interval_end_time(int k) const {
@@ -197,16 +225,20 @@ void Preview::update(double t, const Eigen::Vector2d& com, const Eigen::Vector2d
   const long grid = static_cast<long>(std::floor((t + kTimeEpsilon) / config_.interval));
   const int landed = timeline_.steps_landed(t);
   cop_shift_ = updated_ ? static_cast<int>(std::max(0L, grid - grid_index_)) : 0;
-  step_shift_ = updated_ ? std::max(0, landed - first_step_) : 0;
-  previous_steps_in_horizon_ = updated_ ? steps_in_horizon_ : 0;
+  step_shift_ = updated_ ? std::max(0, landed - layout_.first_step) : 0;
+  previous_steps_in_horizon_ = updated_ ? layout_.steps_in_horizon : 0;
   updated_ = true;
   t_ = t;
   grid_index_ = grid;
-  first_step_ = landed;
   first_duration_ = static_cast<double>(grid + 1) * config_.interval - t;
+  feet_ = feet;
+  com_ = com;
+  com_velocity_ = com_velocity;
 
   first_model_ = discretize(omega_, first_duration_);
-  compute_supports(feet);
+  compute_supports(timeline_, feet, layout_);
+  lower_ = layout_.lower;
+  upper_ = layout_.upper;
   compute_cop_maps();
   compute_condensed(com, com_velocity);
   swing_acc_.A.setZero();
@@ -218,35 +250,74 @@ void Preview::update(double t, const Eigen::Vector2d& com, const Eigen::Vector2d
   }
 }
 
-void Preview::compute_supports(const Footholds& feet) {
+void Preview::compute_supports(const GaitTimeline& plan, const Footholds& feet,
+                               SupportLayout& out) const {
   const int n = config_.intervals;
   const Eigen::Vector2d& half = config_.cop_half_size;
   const double horizon_end = interval_end_time(n - 1);
+  const Phase now = plan.at(t_);
+  out.first_step = plan.steps_landed(t_);
+  const int first = out.first_step;
+
+  // The plan's events must fall on grid points: no interval straddles two phases.
+  auto require_on_grid = [&](double time, const char* what) {
+    if (!std::isfinite(time) || time > horizon_end + kTimeEpsilon)
+      return;
+    const double ratio = time / config_.interval;
+    if (std::abs(ratio - std::round(ratio)) > 1e-6) {
+      throw std::invalid_argument(std::string("Preview: the gait plan's ") + what + " at " +
+                                  std::to_string(time) +
+                                  " s is not a multiple of PreviewConfig.interval = " +
+                                  std::to_string(config_.interval) + " s");
+    }
+  };
 
   // Variable footsteps: the next landings that still have an interval after them in the horizon.
-  const Foot reference = phase_.kind == Phase::Kind::kFinalDouble
-                             ? phase_.support
-                             : timeline_.stance_foot(first_step_);
-  reference_foot_ = feet.of(reference);
-  steps_in_horizon_ = 0;
-  for (int j = 0; j < kMaxSteps; ++j) {
-    const int step = first_step_ + j;
-    if (timeline_.has_step(step) && timeline_.landing_time(step) < horizon_end - kTimeEpsilon) {
-      steps_in_horizon_ = j + 1;
-    }
+  out.steps_in_horizon = 0;
+  for (int j = 0; j < max_steps_; ++j) {
+    const int step = first + j;
+    if (!plan.has_step(step))
+      break;
+    const double landing = plan.landing_time(step);
+    if (!(landing < horizon_end - kTimeEpsilon))
+      break;
+    require_on_grid(plan.lift_off_time(step), "lift-off");
+    require_on_grid(landing, "landing");
+    out.steps_in_horizon = j + 1;
   }
-  double yaw = reference_foot_.yaw;
-  for (int j = 0; j < kMaxSteps; ++j) {
-    steps_A_[j].setZero();
-    if (j >= steps_in_horizon_) {
+  if (plan.has_step(first + out.steps_in_horizon))
+    require_on_grid(plan.lift_off_time(first + out.steps_in_horizon), "lift-off");
+
+  // The footstep chain: step j is placed in the frame of its stance foot, which is the latest
+  // variable footstep of that foot or, if none, its foothold. With alternating feet every chain
+  // starts at the same fixed foot, the reference (the stance foot of the first variable step).
+  const Foot reference = now.kind == Phase::Kind::kFinalDouble ? now.support
+                                                               : plan.stance_foot(first);
+  out.reference_foot = feet.of(reference);
+  for (int j = 0; j < max_steps_; ++j) {
+    out.steps_A[j].setZero();
+    if (j >= out.steps_in_horizon)
       continue;
+    const Foot landing_foot = plan.swing_foot(first + j);
+    const Foot stance = other(landing_foot);
+    int chained = -1;  // the latest earlier variable footstep of the stance foot
+    for (int i = j - 1; i >= 0; --i) {
+      if (out.step_foot[i] == stance) {
+        chained = i;
+        break;
+      }
     }
-    if (j > 0) {
-      steps_A_[j] = steps_A_[j - 1];
+    double stance_yaw = feet.of(stance).yaw;
+    if (chained >= 0) {
+      out.steps_A[j] = out.steps_A[chained];
+      stance_yaw = out.step_yaw[chained];
+    } else if (stance != reference) {
+      // Only the reference foot can start a chain (see above); anything else is a bug.
+      throw std::logic_error("Preview: footstep chain does not start at the reference foot");
     }
-    steps_A_[j].block<2, 2>(0, 2 * j) = rotation(yaw);  // Δp̂_j is in the previous foot's frame
-    yaw += config_.turn_per_step;
-    step_yaw_[j] = yaw;
+    out.steps_A[j].block<2, 2>(0, 2 * j) = rotation(stance_yaw);
+    out.step_yaw[j] = stance_yaw + config_.turn_per_step;
+    out.step_foot[j] = landing_foot;
   }
 
   auto single_box = [&](CopSupport& support) {
@@ -262,7 +333,7 @@ void Preview::compute_supports(const Footholds& feet) {
     single_box(support);
   };
   // Both feet on the ground and known: the box spanning both when they are aligned (same yaw,
-  // overlapping along their x axis), centred at the midpoint; otherwise `fallback`'s own box.
+  // overlapping along their x axis), centred at their midpoint; otherwise `fallback`'s own box.
   auto both_feet = [&](CopSupport& support, Foot fallback) {
     const Footstep& l = feet.left;
     const Footstep& r = feet.right;
@@ -280,71 +351,65 @@ void Preview::compute_supports(const Footholds& feet) {
   };
   auto variable_foot = [&](CopSupport& support, int j) {
     support.footstep = j;
-    support.origin_world = reference_foot_.p_world;  // plus steps_A_[j] Δp̂
-    support.R_world_support = rotation(step_yaw_[j]);
+    support.origin_world = out.reference_foot.p_world;  // plus steps_A[j] Δp̂
+    support.R_world_support = rotation(out.step_yaw[j]);
     single_box(support);
   };
-  // The foot that landed at `step` (or the initial foot of the stance when step < 0).
-  auto landed_at = [&](CopSupport& support, int step, Foot foot) {
-    if (step < first_step_) {
-      fixed_foot(support, foot);
-    } else {
-      variable_foot(support, step - first_step_);
+  // Where `foot` stands before step `step` lifts off: its latest landing before that step if
+  // that is a variable footstep, else its foothold.
+  auto foot_before = [&](CopSupport& support, int step, Foot foot) {
+    for (int i = std::min(step, first + out.steps_in_horizon) - 1; i >= first; --i) {
+      if (out.step_foot[i - first] == foot) {
+        variable_foot(support, i - first);
+        return;
+      }
     }
+    fixed_foot(support, foot);
   };
 
   for (int k = 0; k < n; ++k) {
     // Intervals never straddle a phase boundary: classify by the nominal interval's midpoint.
     const double mid_time = interval_end_time(k) - 0.5 * config_.interval;
-    Phase phase = timeline_.at(std::max(0.0, mid_time));
-    CopSupport& support = supports_[k];
+    const Phase phase = plan.at(std::max(t_, mid_time));
+    CopSupport& support = out.supports[k];
     support.phase = phase.kind;
-    // The CoP at the end of a double support that ends with a lift-off must already be in the
-    // stance foot: it stays in that foot during the whole following single support.
-    if (phase.kind == Phase::Kind::kInitialDouble) {
-      const Phase next = timeline_.at(mid_time + config_.interval);
-      if (next.kind == Phase::Kind::kSingle) {
-        phase = next;
-      }
+    if (phase.kind == Phase::Kind::kSingle) {
+      foot_before(support, phase.step_index - 1, phase.support);
+      continue;
     }
-    switch (phase.kind) {
-      case Phase::Kind::kInitialDouble:
-        both_feet(support, phase.support);
-        break;
-      case Phase::Kind::kSingle:
-        landed_at(support, phase.step_index - 2, phase.support);
-        break;
-      case Phase::Kind::kTransitionalDouble:
-        landed_at(support, phase.step_index - 1, phase.support);
-        break;
-      case Phase::Kind::kFinalDouble: {
-        const int last = phase.step_index - 1;
-        if (last < first_step_) {
-          both_feet(support, phase.support);
-        } else {
-          variable_foot(support, last - first_step_);  // the last foot is not known yet
-        }
-        break;
-      }
+    // Double support. The CoP at the end of one that ends with a lift-off must already be in
+    // the stance foot: it stays in that foot during the whole following single support.
+    const Phase next = plan.at(mid_time + config_.interval);
+    if (next.kind == Phase::Kind::kSingle && std::max(t_, mid_time) < next.t_start) {
+      foot_before(support, next.step_index - 1, next.support);
+      continue;
+    }
+    // Otherwise anywhere between both feet once both are down; while the last landing is still
+    // a variable footstep, within that foot (the spanning box would not be a simple bound).
+    const int last = phase.step_index - 1;
+    if (last >= first && last < first + out.steps_in_horizon) {
+      variable_foot(support, last - first);
+    } else {
+      both_feet(support, phase.support);
     }
   }
 
   const int nw = num_variables();
-  lower_.setZero(nw);
-  upper_.setZero(nw);
-  lower_.head<2>().setConstant(-kInf);
-  upper_.head<2>().setConstant(kInf);
+  out.lower.setZero(nw);
+  out.upper.setZero(nw);
+  out.lower.head<2>().setConstant(-kInf);
+  out.upper.head<2>().setConstant(kInf);
   for (int k = 0; k < n; ++k) {
-    lower_.segment<2>(cop_index(k)) = supports_[k].lower;
-    upper_.segment<2>(cop_index(k)) = supports_[k].upper;
+    out.lower.segment<2>(cop_index(k)) = out.supports[k].lower;
+    out.upper.segment<2>(cop_index(k)) = out.supports[k].upper;
   }
-  for (int j = 0; j < steps_in_horizon_; ++j) {
-    const bool lands_left = timeline_.swing_foot(first_step_ + j) == Foot::kLeft;
+  for (int j = 0; j < out.steps_in_horizon; ++j) {
+    const bool lands_left = out.step_foot[j] == Foot::kLeft;
     const Eigen::Vector2d& lateral = config_.step_lateral_range;
-    lower_[step_index(j)] = config_.step_x_range[0];
-    upper_[step_index(j)] = config_.step_x_range[1];
-    lower_[step_index(j) + 1] = lands_left ? lateral[0] : -lateral[1];
-    upper_[step_index(j) + 1] = lands_left ? lateral[1] : -lateral[0];
+    out.lower[step_index(j)] = config_.step_x_range[0];
+    out.upper[step_index(j)] = config_.step_x_range[1];
+    out.lower[step_index(j) + 1] = lands_left ? lateral[0] : -lateral[1];
+    out.upper[step_index(j) + 1] = lands_left ? lateral[1] : -lateral[0];
   }
 }
 
@@ -354,11 +419,12 @@ void Preview::compute_cop_maps() {
     AffineRows& rows = cop_axis_[axis];
     rows.A.setZero();
     for (int k = 0; k < n; ++k) {
-      const CopSupport& support = supports_[k];
+      const CopSupport& support = layout_.supports[k];
       rows.A.block<1, 2>(k, cop_index(k)) = support.R_world_support.row(axis);
       rows.b[k] = support.origin_world[axis];
       if (support.footstep >= 0) {
-        rows.A.block<1, 2 * kMaxSteps>(k, step_index(0)) = steps_A_[support.footstep].row(axis);
+        rows.A.block(k, step_index(0), 1, 2 * max_steps_) =
+            layout_.steps_A[support.footstep].row(axis);
       }
     }
   }
@@ -427,6 +493,59 @@ void Preview::compute_condensed(const Eigen::Vector2d& com, const Eigen::Vector2
     capture_.A.row(axis) = states_.A.row(vel) + states_.A.row(acc) / omega_;
     capture_.b[axis] = states_.b[vel] + states_.b[acc] / omega_;
   }
+  // The same row per interval CoP, for capture_range(): it does not depend on the plan.
+  const int vel = 3 * (n - 1) + 1, acc = 3 * (n - 1) + 2;
+  capture_free_ = Phi_.row(vel) + Phi_.row(acc) / omega_;
+  capture_gain_ = Gamma_.row(vel) + Gamma_.row(acc) / omega_;
+}
+
+CaptureRange Preview::capture_range(const GaitTimeline& candidate, const Eigen::Vector2d& acc_lower,
+                                    const Eigen::Vector2d& acc_upper, double heading) {
+  if (!updated_) {
+    throw std::logic_error("Preview::capture_range: call update() first");
+  }
+  compute_supports(candidate, feet_, candidate_);
+  const int n = config_.intervals;
+  CaptureRange range;
+  range.steps_in_horizon = candidate_.steps_in_horizon;
+  // Along u (a unit vector of the ground): u·r = u·free + Σ_k g_k u·(o_k + R_k ẑ_k +
+  // steps_A[j_k] Δp̂), each variable in its box.
+  auto add_range = [](double coefficient, double lower, double upper, double& lo, double& hi) {
+    const double a = coefficient * lower, b = coefficient * upper;
+    lo += std::min(a, b);
+    hi += std::max(a, b);
+  };
+  const Eigen::Matrix2d axes = rotation(heading);  // columns: along, across the heading
+  for (int axis = 0; axis < 2; ++axis) {
+    const Eigen::Vector2d u = axes.col(axis);
+    double lo = capture_free_[0] * u.dot(com_) + capture_free_[1] * u.dot(com_velocity_);
+    double hi = lo;
+    for (int a = 0; a < 2; ++a)
+      add_range(capture_free_[2] * u[a], acc_lower[a], acc_upper[a], lo, hi);
+    Eigen::VectorXd& step_coefficient = step_coefficient_;  // Δp̂ coefficients
+    step_coefficient.setZero();
+    for (int k = 0; k < n; ++k) {
+      const CopSupport& support = candidate_.supports[k];
+      const double g = capture_gain_[k];
+      lo += g * u.dot(support.origin_world);
+      hi += g * u.dot(support.origin_world);
+      const Eigen::RowVector2d along = u.transpose() * support.R_world_support;
+      for (int c = 0; c < 2; ++c)
+        add_range(g * along[c], support.lower[c], support.upper[c], lo, hi);
+      if (support.footstep >= 0) {
+        step_coefficient.noalias() +=
+            g * (u.transpose() * candidate_.steps_A[support.footstep]).transpose();
+      }
+    }
+    for (int v = 0; v < 2 * max_steps_; ++v) {
+      add_range(step_coefficient[v], candidate_.lower[step_index(0) + v],
+                candidate_.upper[step_index(0) + v], lo, hi);
+    }
+    range.lower[axis] = lo;
+    range.upper[axis] = hi;
+    range.sensitivity[axis] = omega_ * capture_free_[1];
+  }
+  return range;
 }
 
 void Preview::compute_swing(const SwingState& swing) {
@@ -437,17 +556,18 @@ void Preview::compute_swing(const SwingState& swing) {
   const double l2 = l * l, l3 = l2 * l;
   for (int axis = 0; axis < 2; ++axis) {
     const double s0 = swing.position_world[axis], v0 = swing.velocity_world[axis];
-    const double p0 = reference_foot_.p_world[axis];
-    const auto target_row = steps_A_[0].row(axis);
-    swing_acc_.A.block<1, 2 * kMaxSteps>(axis, step_index(0)) = 6.0 / l2 * target_row;
+    const double p0 = layout_.reference_foot.p_world[axis];
+    const auto target_row = layout_.steps_A[0].row(axis);
+    swing_acc_.A.block(axis, step_index(0), 1, 2 * max_steps_) = 6.0 / l2 * target_row;
     swing_acc_.b[axis] = 6.0 * (p0 - s0) / l2 - 4.0 * v0 / l;
-    swing_jerk_.A.block<1, 2 * kMaxSteps>(axis, step_index(0)) = -12.0 / l3 * target_row;
+    swing_jerk_.A.block(axis, step_index(0), 1, 2 * max_steps_) = -12.0 / l3 * target_row;
     swing_jerk_.b[axis] = -12.0 * (p0 - s0) / l3 + 6.0 * v0 / l2;
   }
   // Vertical: up to the apex (zero velocity) at mid-swing, then down to the ground.
   const double mid = 0.5 * (phase_.t_start + landing);
   const bool rising = t_ + kTimeEpsilon < mid;
-  const double target = swing.ground_height + (rising ? config_.step_height : 0.0);
+  const double target =
+      swing.ground_height + (rising ? step_height(landing - phase_.t_start) : 0.0);
   const double lz = std::max((rising ? mid : landing) - t_, config_.swing_min_time);
   const SwingCubic vertical =
       SwingCubic::through(swing.position_world.z(), swing.velocity_world.z(), target, lz);
@@ -455,23 +575,41 @@ void Preview::compute_swing(const SwingState& swing) {
   swing_jerk_.b[2] = vertical.jerk();
 }
 
+double Preview::step_height(double duration) const {
+  return config_.step_height * std::clamp(duration / config_.step_height_duration, 0.0, 1.0);
+}
+
 Footstep Preview::footstep(int j, const Eigen::VectorXd& w) const {
-  if (j < 0 || j >= steps_in_horizon_ || w.size() != num_variables()) {
+  if (j < 0 || j >= layout_.steps_in_horizon || w.size() != num_variables()) {
     throw std::invalid_argument(
         "Preview::footstep: index " + std::to_string(j) + " with w of size " +
         std::to_string(w.size()) + ": expected 0 <= index < steps_in_horizon() = " +
-        std::to_string(steps_in_horizon_) + " and size " + std::to_string(num_variables()));
+        std::to_string(layout_.steps_in_horizon) + " and size " + std::to_string(num_variables()));
   }
   Footstep step;
-  step.p_world = reference_foot_.p_world + steps_A_[j] * w.segment<2 * kMaxSteps>(step_index(0));
-  step.yaw = step_yaw_[j];
-  step.foot = timeline_.swing_foot(first_step_ + j);
+  step.p_world = layout_.reference_foot.p_world +
+                 layout_.steps_A[j] * w.segment(step_index(0), 2 * max_steps_);
+  step.yaw = layout_.step_yaw[j];
+  step.foot = layout_.step_foot[j];
   return step;
+}
+
+void Preview::footstep_rows(int j, Eigen::Ref<Eigen::MatrixXd> A,
+                            Eigen::Ref<Eigen::Vector2d> b) const {
+  if (j < 0 || j >= layout_.steps_in_horizon || A.rows() != 2 || A.cols() != num_variables()) {
+    throw std::invalid_argument("Preview::footstep_rows: index " + std::to_string(j) +
+                                ": expected 0 <= index < steps_in_horizon() = " +
+                                std::to_string(layout_.steps_in_horizon) +
+                                " and A of size 2 x num_variables()");
+  }
+  A.setZero();
+  A.middleCols(step_index(0), 2 * max_steps_) = layout_.steps_A[j];
+  b = layout_.reference_foot.p_world;
 }
 
 std::vector<Footstep> Preview::footsteps(const Eigen::VectorXd& w) const {
   std::vector<Footstep> steps;
-  for (int j = 0; j < steps_in_horizon_; ++j) {
+  for (int j = 0; j < layout_.steps_in_horizon; ++j) {
     steps.push_back(footstep(j, w));
   }
   return steps;
@@ -488,16 +626,16 @@ void Preview::shift_guess(Eigen::VectorXd& w) const {
     const int from = std::min(k + cop_shift_, n - 1);
     w.segment<2>(cop_index(k)) = w.segment<2>(cop_index(from));
   }
-  for (int j = 0; j < kMaxSteps; ++j) {
+  for (int j = 0; j < max_steps_; ++j) {
     const int from = j + step_shift_;
-    if (from < kMaxSteps) {
+    if (from < max_steps_) {
       w.segment<2>(step_index(j)) = w.segment<2>(step_index(from));
     } else {
       w.segment<2>(step_index(j)).setZero();
     }
   }
   // A slot that just entered the horizon had no meaning before: start it at its bounds' centre.
-  for (int j = 0; j < steps_in_horizon_; ++j) {
+  for (int j = 0; j < layout_.steps_in_horizon; ++j) {
     if (j + step_shift_ >= previous_steps_in_horizon_) {
       w.segment<2>(step_index(j)) =
           0.5 * (lower_.segment<2>(step_index(j)) + upper_.segment<2>(step_index(j)));

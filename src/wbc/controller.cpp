@@ -74,6 +74,7 @@ constexpr std::string_view kStatusBadInput = "fallback: bad input, previous torq
 // ---- configuration ------------------------------------------------------------------------
 
 ControllerConfig::ControllerConfig() {
+  gait.adaptive = true;
   // Weighted level: the CoP centring dominates the preview's shape, the hand drives the walk,
   // the posture and the jerk only regularise (docs/wbc.md explains the choice).
   levels.hand.weight = 1.0;
@@ -82,6 +83,7 @@ ControllerConfig::ControllerConfig() {
   levels.cop_centering.weight = 100.0;
   levels.cop_velocity.weight = 0.01;
   levels.contact_forces.weight = 1e-7;
+  levels.angular_momentum.weight = 0.1;
   solver.max_iterations = 200;
 }
 
@@ -103,6 +105,7 @@ void ControllerConfig::validate() const {
   check_placement(m.capturability, "capturability");
   check_placement(m.torso_orientation, "torso_orientation");
   check_placement(m.swing_orientation, "swing_orientation");
+  check_placement(m.angular_momentum, "angular_momentum");
   check_placement(m.hand, "hand");
   check_placement(m.posture, "posture");
   check_placement(m.swing_jerk, "swing_jerk");
@@ -130,6 +133,7 @@ void ControllerConfig::validate() const {
   check_gain(g.swing_kd, "gains.swing_kd", true);
   check_gain(g.com_height_kp, "gains.com_height_kp");
   check_gain(g.com_height_kd, "gains.com_height_kd", true);
+  check_gain(g.angular_momentum_kd, "gains.angular_momentum_kd");
   if (!(limits.joint_limit_horizon > 0.0) || !std::isfinite(limits.joint_limit_horizon)) {
     throw std::invalid_argument(
         "ControllerConfig.limits.joint_limit_horizon: expected a finite value > 0, got " +
@@ -174,6 +178,11 @@ struct Controller::Impl {
   int steps_landed = 0;
   double ground_height = 0.0;
   int cop_bound_unit = -1, step_bound_unit = -1;
+  // The reaching arms, [right hand, left hand]: the shoulder's body and the arm's length.
+  std::array<int, 2> shoulder_body{-1, -1};
+  std::array<double, 2> arm_length{0.0, 0.0};
+  bool walking = false;  // stepping on demand: the hand needs the robot to walk
+  double stalled_since = -1.0, last_hand_error = -1.0, last_t = -1.0;
   bool has_tau = false;
   const HandTarget* reported_target = nullptr;  // this tick's target, even if the objective is off
 };
@@ -182,8 +191,9 @@ Controller::Controller(const robot::Model& model, const ControllerConfig& config
     : model_(model), config_(config), impl_(std::make_unique<Impl>()) {
   config_.validate();
   data_ = std::make_unique<robot::Data>(model_);
-  timeline_ = std::make_unique<walk::GaitTimeline>(config_.gait);
-  preview_ = std::make_unique<walk::Preview>(config_.preview, *timeline_);
+  preview_ = std::make_unique<walk::Preview>(config_.preview, walk::GaitTimeline(config_.gait));
+  if (config_.gait.adaptive)
+    timer_ = std::make_unique<walk::StepTimer>(config_.timing);
   layout_ = VariableLayout::make(model_.nv(), preview_->num_variables());
 
   const Eigen::Vector2d cop_half =
@@ -231,6 +241,20 @@ Controller::Controller(const robot::Model& model, const ControllerConfig& config
   }
   impl_->in.posture_kp = impl_->posture_kp[0];
   impl_->in.posture_kd = impl_->posture_kd[0];
+  // Each hand's arm: from the hand's body up to the first body below the torso (an ancestor of
+  // the head), the shoulder; its length is the sum of the link offsets down to the hand site.
+  for (int h = 0; h < 2; ++h) {
+    const robot::Site site = h == 0 ? robot::Site::kRightHand : robot::Site::kLeftHand;
+    const int site_id = model_.site_id(site);
+    double length = Eigen::Map<const Eigen::Vector3d>(m->site_pos + 3 * site_id).norm();
+    int body = m->site_bodyid[site_id];
+    while (body > 0 && !is_ancestor_or_self(m, m->body_parentid[body], head_body)) {
+      length += Eigen::Map<const Eigen::Vector3d>(m->body_pos + 3 * body).norm();
+      body = m->body_parentid[body];
+    }
+    impl_->shoulder_body[h] = body;
+    impl_->arm_length[h] = length;
+  }
 
   build_units();
 
@@ -239,7 +263,7 @@ Controller::Controller(const robot::Model& model, const ControllerConfig& config
   impl_->x_guess = Eigen::VectorXd::Zero(layout_.num_variables);
   impl_->w_scratch = Eigen::VectorXd::Zero(layout_.preview.size);
   impl_->cop_scratch = Eigen::VectorXd::Zero(2 * preview_->intervals());
-  report_.planned_footsteps.reserve(walk::kMaxSteps);
+  report_.planned_footsteps.reserve(preview_->max_steps());
   report_.previewed_cop.assign(preview_->intervals(), Eigen::Vector2d::Zero());
   report_.level_violation = Eigen::VectorXd::Zero(problem_.num_levels());
   footstep_record_.reserve(4096);
@@ -335,12 +359,14 @@ void Controller::reset(double t, const Eigen::VectorXd& q, const Eigen::VectorXd
   const double com_height = data_->com().z() - ground;
   impl_->in.com_height_ref =
       config_.com_height_from_state ? data_->com().z() : ground + config_.preview.com_height;
-  if (config_.com_height_from_state) {
-    walk::PreviewConfig pc = config_.preview;
+  // A new preview: the gait plan starts again from the configuration.
+  walk::PreviewConfig pc = config_.preview;
+  if (config_.com_height_from_state)
     pc.com_height = com_height;
-    preview_ = std::make_unique<walk::Preview>(pc, *timeline_);
-    impl_->in.preview = preview_.get();
-  }
+  preview_ = std::make_unique<walk::Preview>(pc, walk::GaitTimeline(config_.gait));
+  impl_->in.preview = preview_.get();
+  impl_->walking = false;
+  impl_->stalled_since = impl_->last_hand_error = impl_->last_t = -1.0;
   impl_->in.R_torso_ref = yaw_rotation(yaw_of(data_->frame(robot::Site::kTorso).R_world));
   impl_->have_guess = false;
   impl_->has_tau = false;
@@ -350,10 +376,11 @@ void Controller::reset(double t, const Eigen::VectorXd& q, const Eigen::VectorXd
 }
 
 void Controller::update_contacts_and_footholds(double t_rel) {
-  const int landed = timeline_->steps_landed(t_rel);
+  const walk::GaitTimeline& plan = preview_->timeline();
+  const int landed = plan.steps_landed(t_rel);
   while (impl_->steps_landed < landed) {
     // A step just landed: its actual sole pose becomes the foothold (and the next reference).
-    const walk::Foot foot = timeline_->swing_foot(impl_->steps_landed);
+    const walk::Foot foot = plan.swing_foot(impl_->steps_landed);
     const robot::Frame& sole = data_->frame(sole_site(foot));
     walk::Footstep& f = footholds_.of(foot);
     f.p_world = sole.p_world.head<2>();
@@ -374,8 +401,8 @@ void Controller::fill_problem(const HandTarget* target) {
   in.posture_kp = impl_->posture_kp[arm];
   in.posture_kd = impl_->posture_kd[arm];
   in.compute_contact_maps();
-  if (preview_->swing_active()) {
-    in.R_swing_ref = yaw_rotation(preview_->reference_foot().yaw + config_.preview.turn_per_step);
+  if (preview_->swing_active() && preview_->steps_in_horizon() > 0) {
+    in.R_swing_ref = yaw_rotation(preview_->planned_yaw(0));
   }
 
   for (hls::Level& level : problem_.levels) {
@@ -429,6 +456,80 @@ void shift_states(std::vector<hls::ActiveState>& states, int first, int rows, in
 
 }  // namespace
 
+void Controller::choose_step_timing(double t_rel, const walk::SwingState* swing,
+                                    const HandTarget* target) {
+  TickReport& rep = report_;
+  // Walking is asked for while the hand target is out of reach or the hand stalls short of it.
+  bool walk = false;
+  if (config_.hand_objective && target != nullptr) {
+    const Stepping& st = config_.stepping;
+    const int h = target->site == robot::Site::kLeftHand ? 1 : 0;
+    const Eigen::Vector3d shoulder =
+        Eigen::Map<const Eigen::Vector3d>(data_->mj()->xpos + 3 * impl_->shoulder_body[h]);
+    const Eigen::Vector3d d = target->p_world - shoulder;
+    const double reach = st.reach_fraction * impl_->arm_length[h];
+    const double horizontal_reach = std::max(
+        st.min_horizontal_reach, std::sqrt(std::max(0.0, reach * reach - d.z() * d.z())));
+    const double hysteresis = impl_->walking ? -st.hysteresis : st.hysteresis;
+    const bool out_of_reach = d.head<2>().norm() > horizontal_reach + hysteresis;
+    const double error = (target->p_world - data_->frame(target->site).p_world).norm();
+    // Stall: the hand error shrinks slower than stall_speed.
+    if (impl_->last_hand_error >= 0.0 && t_rel > impl_->last_t) {
+      const double closing = (impl_->last_hand_error - error) / (t_rel - impl_->last_t);
+      if (closing < st.stall_speed && error > st.reached) {
+        if (impl_->stalled_since < 0.0)
+          impl_->stalled_since = t_rel;
+      } else {
+        impl_->stalled_since = -1.0;
+      }
+    }
+    impl_->last_hand_error = error;
+    impl_->last_t = t_rel;
+    const bool stalled = impl_->stalled_since >= 0.0 && t_rel - impl_->stalled_since >= st.stall_time;
+    // Stops once the hand is within `reached`; starts again only twice as far.
+    const bool far = error > (impl_->walking ? st.reached : 2.0 * st.reached);
+    impl_->walking = far && (out_of_reach || stalled);
+    walk = impl_->walking;
+  } else {
+    impl_->walking = false;
+    impl_->stalled_since = impl_->last_hand_error = impl_->last_t = -1.0;
+  }
+  rep.walk_demand = walk;
+
+  walk::StepTimingInputs in;
+  in.walk = walk;
+  in.heading = footholds_.of(preview_->phase().support).yaw;
+  // c̈₀ such that the point-mass CoP now, c − c̈₀/ω², is in the current support: the sole boxes
+  // of the whole-body CoP constraint (eq. 7), their bounding box in the world.
+  const walk::Phase& phase = preview_->phase();
+  const Eigen::Vector2d half = impl_->in.contact.cop_half_size;
+  Eigen::Vector2d z_lo = Eigen::Vector2d::Constant(kInf), z_hi = Eigen::Vector2d::Constant(-kInf);
+  for (const walk::Foot foot : kFeet) {
+    if (!phase.double_support && foot != phase.support)
+      continue;
+    const walk::Footstep& f = footholds_.of(foot);
+    for (const double sx : {-1.0, 1.0}) {
+      for (const double sy : {-1.0, 1.0}) {
+        const Eigen::Vector2d corner =
+            f.p_world + f.R_world_foot() * Eigen::Vector2d(sx * half.x(), sy * half.y());
+        z_lo = z_lo.cwiseMin(corner);
+        z_hi = z_hi.cwiseMax(corner);
+      }
+    }
+  }
+  const double w2 = preview_->omega() * preview_->omega();
+  const Eigen::Vector2d c = data_->com().head<2>();
+  in.acc_lower = w2 * (c - z_hi);
+  in.acc_upper = w2 * (c - z_lo);
+  // The swing foot and where the last solve planned it to land.
+  if (swing != nullptr && !rep.planned_footsteps.empty() &&
+      rep.planned_footsteps.front().foot == phase.swing) {
+    in.swing = swing;
+    in.swing_target = rep.planned_footsteps.front().p_world;
+  }
+  rep.timing = timer_->choose(t_rel, *preview_, in);
+}
+
 const TickReport& Controller::tick(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                                    const HandTarget* target) {
   TickReport& rep = report_;
@@ -447,7 +548,7 @@ const TickReport& Controller::tick(double t, const Eigen::VectorXd& q, const Eig
   const double t_rel = std::max(0.0, t - impl_->t0);
   data_->update(q, v);
   update_contacts_and_footholds(t_rel);
-  const walk::Phase phase = timeline_->at(t_rel);
+  const walk::Phase phase = preview_->timeline().at(t_rel);
   contacts_.left = phase.double_support || phase.support == walk::Foot::kLeft;
   contacts_.right = phase.double_support || phase.support == walk::Foot::kRight;
 
@@ -461,6 +562,14 @@ const TickReport& Controller::tick(double t, const Eigen::VectorXd& q, const Eig
   }
   preview_->update(t_rel, data_->com().head<2>(), data_->com_velocity().head<2>(), footholds_,
                    single ? &swing : nullptr);
+  rep.timing = walk::StepTimingDecision{};
+  if (timer_) {
+    choose_step_timing(t_rel, single ? &swing : nullptr, target);
+    if (rep.timing.changed) {
+      preview_->update(t_rel, data_->com().head<2>(), data_->com_velocity().head<2>(), footholds_,
+                       single ? &swing : nullptr);
+    }
+  }
   fill_problem(target);
 
   hls::Solver& solver = impl_->solver;

@@ -137,7 +137,7 @@ void CopBounds::fill_bounds(const TickInputs& in, BoundRows rows) const {
 
 void StepBounds::fill_bounds(const TickInputs& in, BoundRows rows) const {
   const walk::Preview& p = *in.preview;
-  for (int j = 0; j < walk::kMaxSteps; ++j) {
+  for (int j = 0; j < p.max_steps(); ++j) {
     for (int a = 0; a < 2; ++a) {
       const int w = p.step_index(j) + a;
       rows.index[2 * j + a] = in.layout->preview.offset + w;
@@ -358,6 +358,17 @@ void HandObjective::fill(const TickInputs& in, Rows rows) const {
   }
 }
 
+void AngularMomentum::fill(const TickInputs& in, Rows rows) const {
+  // The centroidal angular momentum decays: A_L q̈ + bias = −kd L (robot::Data).
+  const robot::Data& d = *in.robot;
+  const double kd = in.config->gains.angular_momentum_kd;
+  for (int i = 0; i < 3; ++i) {
+    rows.A.row(i).segment(in.layout->qdd.offset, in.layout->qdd.size) =
+        d.angular_momentum_matrix().row(i);
+    rows.equal(i, -kd * d.angular_momentum()[i] - d.angular_momentum_bias()[i]);
+  }
+}
+
 void PostureObjective::fill(const TickInputs& in, Rows rows) const {
   const Eigen::VectorXd& q = in.robot->q();
   const Eigen::VectorXd& v = in.robot->v();
@@ -426,6 +437,7 @@ std::vector<PlacedUnit> make_units(const ControllerConfig& config) {
   Placement hand = m.hand;
   hand.enabled = hand.enabled && config.hand_objective;
   add(std::make_unique<HandObjective>(), hand);
+  add(std::make_unique<AngularMomentum>(), m.angular_momentum);
   add(std::make_unique<PostureObjective>(), m.posture);
   add(std::make_unique<SwingJerk>(), m.swing_jerk);
   add(std::make_unique<CopCentering>(), m.cop_centering);

@@ -32,6 +32,7 @@ std::map<std::string, Expected> expected_fields() {
   using C = wbc::ControllerConfig;
   return {
       {"capturability", {"false", [](const C& c) { return !c.capturability; }}},
+      {"gait", {"fixed", [](const C& c) { return !c.gait.adaptive; }}},
       {"preview_intervals", {"12", [](const C& c) { return c.preview.intervals == 12; }}},
       {"preview_interval", {"0.05", [](const C& c) { return c.preview.interval == 0.05; }}},
       {"step_duration",

@@ -263,6 +263,54 @@ TEST(RobotData, ComMatchesMassWeightedBodyPositions) {
   EXPECT_LE((data.com() - weighted / m.mass()).norm(), 1e-12);
 }
 
+// Centroidal angular momentum. Reference: body by body, Σ I_b ω_b + m_b (x_b − c) × ẋ_b from each
+// body's CoM Jacobian (mj_jacBodyCom), independent of the composite-inertia formula.
+Eigen::Vector3d angular_momentum_by_bodies(const Model& m, const Data& d) {
+  const mjModel* mm = m.mj();
+  Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor> jp(3, mm->nv), jr(3, mm->nv);
+  Eigen::Vector3d L = Eigen::Vector3d::Zero();
+  for (int b = 1; b < mm->nbody; ++b) {
+    mj_jacBodyCom(mm, d.mj(), jp.data(), jr.data(), b);
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d.mj()->ximat + 9 * b);
+    const Eigen::Matrix3d I =
+        R * Eigen::Map<const Eigen::Vector3d>(mm->body_inertia + 3 * b).asDiagonal() * R.transpose();
+    const Eigen::Vector3d x = Eigen::Map<const Eigen::Vector3d>(d.mj()->xipos + 3 * b);
+    L += I * (jr * d.v()) + mm->body_mass[b] * (x - d.com()).cross(jp * d.v());
+  }
+  return L;
+}
+
+TEST(RobotData, AngularMomentumMatrixMatchesBodySumsAndItsRateFiniteDifferences) {
+  const Model& m = hrp2();
+  Data data(m), probe(m);
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 5; ++trial) {
+    const State s = random_state(m, rng);
+    data.update(s.q, s.v);
+    const Eigen::Vector3d reference = angular_momentum_by_bodies(m, data);
+    EXPECT_LE((data.angular_momentum() - reference).norm(), 1e-9 * (1.0 + reference.norm()))
+        << data.angular_momentum().transpose() << " vs " << reference.transpose();
+    EXPECT_LE((data.angular_momentum_matrix() * s.v - data.angular_momentum()).norm(), 1e-12);
+    // L̇ = A_L v̇ + bias along q(t) = q ⊕ (v t + ½ a t²), v(t) = v + a t: a central difference of
+    // the body-sum reference.
+    const Eigen::VectorXd a = Eigen::VectorXd::NullaryExpr(m.nv(), [&] { return 3.0 * u(rng); });
+    const double h = 1e-5;
+    Eigen::Vector3d L_at[2];
+    for (int side = 0; side < 2; ++side) {
+      const double t = side == 0 ? h : -h;
+      // The flow of v + a τ over [0, t]: integrate the average velocity (exact to O(t³)).
+      probe.update(integrate(m, s.q, s.v + 0.5 * a * t, t), s.v + a * t);
+      L_at[side] = angular_momentum_by_bodies(m, probe);
+    }
+    const Eigen::Vector3d rate = (L_at[0] - L_at[1]) / (2 * h);
+    const Eigen::Vector3d predicted =
+        data.angular_momentum_matrix() * a + data.angular_momentum_bias();
+    EXPECT_LE((predicted - rate).norm(), 1e-4 * (1.0 + rate.norm()))
+        << predicted.transpose() << " vs " << rate.transpose();
+  }
+}
+
 TEST(RobotData, MassMatrixAndBiasMatchInverseDynamics) {
   const Model& m = hrp2();
   Data data(m);

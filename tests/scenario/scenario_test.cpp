@@ -103,7 +103,10 @@ TEST(Scenario, UnknownControllerKeyListsEveryControllerKey) {
 TEST(Scenario, EveryControllerKeyParsesWithItsType) {
   for (const auto& key : controller_keys()) {
     const std::string type = key.type;
-    const std::string value = type == "bool" ? "false" : type == "int" ? "3" : "0.25";
+    const std::string value = type == "bool"   ? "false"
+                              : type == "int"  ? "3"
+                              : type == "gait" ? "fixed"
+                                               : "0.25";
     const Scenario s =
         parse("controller: {" + std::string(key.name) + ": " + value + "}\n", kOrigin);
     EXPECT_FALSE(s.controller.empty()) << key.name;
@@ -128,6 +131,7 @@ TEST(Scenario, WrongTypesAndValuesNameTheField) {
       {"duration: -1\n", "duration", "positive"},
       {"duration: fast\n", "duration", "'fast'"},
       {"simulation: rigid\n", "simulation", "physics or ideal"},
+      {"controller: {gait: free}\n", "controller.gait", "fixed or adaptive"},
       {"robot: [a]\n", "robot", "text"},
       {"pushes:\n  - {t: 1, impulse: [0, 1, 0]}\n  - {t: 2, impulse: [0, 1]}\n",
        "pushes[1].impulse", "3 numbers"},

@@ -146,3 +146,147 @@ TEST(GaitTimeline, RejectsBadInput) {
 
 }  // namespace
 }  // namespace poise::walk
+
+namespace poise::walk {
+namespace {
+
+GaitConfig adaptive_config() {
+  GaitConfig config;
+  config.adaptive = true;
+  return config;
+}
+
+// A plan that was never re-timed is the fixed timeline, at any time.
+TEST(GaitReplan, UntouchedPlanIsTheFixedTimeline) {
+  const GaitTimeline fixed{GaitConfig{}};
+  const GaitTimeline adaptive{adaptive_config()};
+  for (double t = 0.0; t < 20.0; t += 0.0137) {
+    const Phase a = fixed.at(t), b = adaptive.at(t);
+    EXPECT_EQ(a.kind, b.kind);
+    EXPECT_EQ(a.support, b.support);
+    EXPECT_EQ(a.step_index, b.step_index);
+    EXPECT_EQ(a.t_start, b.t_start);
+    EXPECT_EQ(a.t_end, b.t_end);
+    EXPECT_EQ(fixed.steps_landed(t), adaptive.steps_landed(t));
+  }
+  EXPECT_THROW(GaitTimeline{GaitConfig{}}.replan(1.0, StepPlan{}), std::logic_error);
+}
+
+TEST(GaitReplan, LandingEarlierMovesEveryLaterStep) {
+  GaitTimeline plan{adaptive_config()};
+  // Step 1 (right foot) lifts off at 1.1, nominally lands at 1.8. At 1.25 land at 1.5, then
+  // steps of 0.3 s single and 0.1 s double support.
+  StepPlan p;
+  p.next_event = 1.5;
+  p.single_support = 0.3;
+  p.double_support = 0.1;
+  const double now = 1.25;
+  plan.replan(now, p);
+  EXPECT_EQ(plan.replans(), 1);
+  EXPECT_NEAR(plan.lift_off_time(1), 1.1, 1e-12);  // the past is kept
+  EXPECT_NEAR(plan.landing_time(1), 1.5, 1e-12);
+  EXPECT_NEAR(plan.lift_off_time(2), 1.6, 1e-12);
+  EXPECT_NEAR(plan.landing_time(2), 1.9, 1e-12);
+  EXPECT_NEAR(plan.lift_off_time(3), 2.0, 1e-12);
+  EXPECT_EQ(plan.swing_foot(1), Foot::kRight);
+  EXPECT_EQ(plan.swing_foot(2), Foot::kLeft);
+  EXPECT_NEAR(plan.landing_time(0), 1.0, 1e-12);  // history
+  EXPECT_EQ(plan.at(1.4).kind, Phase::Kind::kSingle);
+  EXPECT_NEAR(plan.at(1.4).t_end, 1.5, 1e-12);
+  EXPECT_EQ(plan.at(1.55).kind, Phase::Kind::kTransitionalDouble);
+  EXPECT_EQ(plan.at(1.55).support, Foot::kRight);
+  EXPECT_EQ(plan.at(0.5).kind, Phase::Kind::kSingle);  // the past still reads back
+  EXPECT_EQ(plan.steps_landed(1.5), 2);
+  EXPECT_EQ(plan.steps_landed(2.35), 4);  // step 3: 2.0 -> 2.3
+  // plan_at gives back what was asked; replanning it again changes nothing.
+  const StepPlan back = plan.plan_at(now);
+  EXPECT_NEAR(back.next_event, 1.5, 1e-12);
+  EXPECT_NEAR(back.single_support, 0.3, 1e-12);
+  EXPECT_NEAR(back.double_support, 0.1, 1e-12);
+  plan.replan(now, back);
+  EXPECT_EQ(plan.replans(), 1);
+}
+
+TEST(GaitReplan, StandAndStartWithEitherFoot) {
+  GaitTimeline plan{adaptive_config()};
+  StepPlan stand;
+  stand.next_event = StepPlan::kNever;
+  plan.replan(0.1, stand);
+  for (double t : {0.2, 0.3, 5.0, 100.0}) {
+    const Phase phase = plan.at(t);
+    EXPECT_EQ(phase.kind, Phase::Kind::kInitialDouble) << t;
+    EXPECT_TRUE(std::isinf(phase.t_end));
+    EXPECT_EQ(plan.steps_landed(t), 0);
+  }
+  // Start at 5.0 with the right foot, one step, then stand again.
+  StepPlan one;
+  one.next_event = 5.0;
+  one.next_swing = Foot::kRight;
+  one.single_support = 0.4;
+  one.double_support = StepPlan::kNever;
+  plan.replan(4.83, one);
+  EXPECT_EQ(plan.at(5.1).kind, Phase::Kind::kSingle);
+  EXPECT_EQ(plan.at(5.1).swing, Foot::kRight);
+  EXPECT_EQ(plan.at(5.1).support, Foot::kLeft);
+  EXPECT_EQ(plan.at(5.5).kind, Phase::Kind::kTransitionalDouble);
+  EXPECT_TRUE(std::isinf(plan.at(5.5).t_end));
+  EXPECT_EQ(plan.steps_landed(50.0), 1);
+  // From that stance, the right foot again (not alternating) at 6.0.
+  one.next_event = 6.0;
+  plan.replan(5.9, one);
+  EXPECT_EQ(plan.swing_foot(1), Foot::kRight);
+  EXPECT_EQ(plan.at(6.2).support, Foot::kLeft);
+  EXPECT_EQ(plan.steps_landed(6.5), 2);
+}
+
+TEST(GaitReplan, RejectsPlansOutsideTheLimitsOrInThePast) {
+  GaitTimeline plan{adaptive_config()};
+  StepPlan p;
+  p.next_event = 1.5;
+  p.single_support = 0.2;  // < 0.3
+  EXPECT_THROW(plan.replan(1.25, p), std::invalid_argument);
+  p.single_support = 1.0;  // > 0.9
+  EXPECT_THROW(plan.replan(1.25, p), std::invalid_argument);
+  p.single_support = 0.7;
+  p.double_support = 0.05;  // < 0.1
+  EXPECT_THROW(plan.replan(1.25, p), std::invalid_argument);
+  p.double_support = 0.1;
+  p.next_event = 1.2;  // in the past
+  EXPECT_THROW(plan.replan(1.25, p), std::invalid_argument);
+  p.next_event = 2.1;  // a 1.0 s swing
+  try {
+    plan.replan(1.25, p);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("StepPlan.next_event"), std::string::npos) << e.what();
+  }
+  // In the TDS after step 0 (lands 1.0): a lift-off sooner than 0.1 s after the landing.
+  p.next_event = 1.05;
+  EXPECT_THROW(plan.replan(1.02, p), std::invalid_argument);
+  GaitConfig bad = adaptive_config();
+  bad.limits.min_single_support = 0.8;  // excludes the nominal 0.7
+  EXPECT_THROW(GaitTimeline{bad}, std::invalid_argument);
+  EXPECT_EQ(plan.replans(), 0);
+}
+
+TEST(GaitReplan, HistoryIsKeptForTheLastSteps) {
+  GaitTimeline plan{adaptive_config()};
+  StepPlan p;
+  p.single_support = 0.3;
+  p.double_support = 0.1;
+  // Re-time every step at its lift-off for 10 steps: 0.3 s steps from 1.1 on.
+  double lift_off = 1.1;
+  for (int step = 1; step < 11; ++step) {
+    p.next_event = lift_off + 0.3;
+    plan.replan(lift_off + 0.01, p);
+    lift_off += 0.4;
+  }
+  EXPECT_NEAR(plan.landing_time(10), 1.1 + 9 * 0.4 + 0.3, 1e-9);
+  EXPECT_NEAR(plan.landing_time(10 - GaitTimeline::kHistory), 1.1 + 5 * 0.4 + 0.3, 1e-9);
+  EXPECT_THROW(plan.landing_time(10 - GaitTimeline::kHistory - 1), std::out_of_range);
+  EXPECT_THROW(plan.at(0.5), std::out_of_range);
+  EXPECT_EQ(plan.at(1.1 + 9 * 0.4 + 0.1).step_index, 11);
+}
+
+}  // namespace
+}  // namespace poise::walk

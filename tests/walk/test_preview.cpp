@@ -286,8 +286,8 @@ TEST(Preview, FinalDoubleSupportBounds) {
     EXPECT_NEAR(support.upper.y(), 0.1 + 0.029, 1e-12);
   }
   // No variable footstep: every step slot is fixed at zero.
-  EXPECT_TRUE(preview.upper().tail<2 * kMaxSteps>().isZero(0.0));
-  EXPECT_TRUE(preview.lower().tail<2 * kMaxSteps>().isZero(0.0));
+  EXPECT_TRUE(preview.upper().tail(2 * preview.max_steps()).isZero(0.0));
+  EXPECT_TRUE(preview.lower().tail(2 * preview.max_steps()).isZero(0.0));
 }
 
 // Eq. 14 and its consequence: with ż = 0 after the horizon the CoM comes to rest over z_N.
@@ -384,6 +384,80 @@ TEST(Preview, ShiftGuessFollowsTheGridAndTheLandings) {
   EXPECT_NEAR(w[preview.step_index(1) + 1], 0.245, 1e-12);
 }
 
+// capture_range of a re-timed plan, O(N) from per-interval gains, against the capturability rows
+// of a preview updated with that plan (condensed matrices, another code path): the range of
+// A w + b over the box of the bounds, c̈₀ in the given interval. Rotated feet, both phases.
+TEST(Preview, CaptureRangeOfACandidatePlanMatchesItsCapturabilityRows) {
+  std::mt19937 rng(5);
+  Scenario s = rotated_scenario();
+  s.gait.adaptive = true;
+  Preview preview(s.config, GaitTimeline(s.gait));
+  const Eigen::Vector2d com(0.27, 0.01), com_velocity(0.3, -0.2);
+  const Eigen::Vector2d acc_lower(-1.5, -2.0), acc_upper(0.5, 3.0);
+  struct Case {
+    double t;
+    StepPlan plan;
+  };
+  StepPlan early;  // SS of step 1 (1.1 - 1.8): land at 1.5, then quick steps
+  early.next_event = 1.5;
+  early.single_support = 0.3;
+  early.double_support = 0.1;
+  StepPlan left_first;  // initial DS: lift the left foot at 0.2 s, nominal steps
+  left_first.next_event = 0.2;
+  left_first.next_swing = Foot::kLeft;
+  StepPlan right_once = left_first;  // ... or the right one, once, then stand
+  right_once.next_swing = Foot::kRight;
+  right_once.double_support = StepPlan::kNever;
+  StepPlan stand;
+  stand.next_event = StepPlan::kNever;
+  for (const Case& c : {Case{1.234, early}, Case{0.05, left_first}, Case{0.05, right_once},
+                        Case{0.05, stand}, Case{1.234, GaitTimeline(s.gait).plan_at(1.234)}}) {
+    const SwingState swing = some_swing(rng);
+    preview.update(c.t, com, com_velocity, s.feet, &swing);
+    GaitTimeline candidate(s.gait);
+    candidate.replan(c.t, c.plan);
+    const CaptureRange range = preview.capture_range(candidate, acc_lower, acc_upper);
+
+    Preview reference(s.config, candidate);
+    reference.update(c.t, com, com_velocity, s.feet, &swing);
+    EXPECT_EQ(range.steps_in_horizon, reference.steps_in_horizon());
+    const AffineRows& capture = reference.capturability();
+    Eigen::VectorXd lower = reference.lower(), upper = reference.upper();
+    lower.head<2>() = acc_lower;
+    upper.head<2>() = acc_upper;
+    for (int axis = 0; axis < 2; ++axis) {
+      double lo = capture.b[axis], hi = capture.b[axis];
+      for (int i = 0; i < capture.A.cols(); ++i) {
+        const double a = capture.A(axis, i) * lower[i], b = capture.A(axis, i) * upper[i];
+        lo += std::min(a, b);
+        hi += std::max(a, b);
+      }
+      EXPECT_NEAR(range.lower[axis], lo, 1e-9 * (1.0 + std::abs(lo))) << c.t << " " << axis;
+      EXPECT_NEAR(range.upper[axis], hi, 1e-9 * (1.0 + std::abs(hi))) << c.t << " " << axis;
+    }
+    // Sensitivity to the DCM now: ω ∂r/∂ċ, by a finite difference of the velocity.
+    const double h = 1e-4;
+    Preview shifted(s.config, candidate);
+    shifted.update(c.t, com, com_velocity + Eigen::Vector2d(h, h), s.feet, &swing);
+    for (int axis = 0; axis < 2; ++axis) {
+      const double dr = (shifted.capturability().b[axis] - capture.b[axis]) / h;
+      EXPECT_NEAR(range.sensitivity[axis], reference.omega() * dr, 1e-6 * std::abs(dr));
+    }
+    // The margin is the distance of 0 inside the range, in DCM metres.
+    const Eigen::Vector2d margin = range.dcm_margin();
+    for (int axis = 0; axis < 2; ++axis) {
+      EXPECT_NEAR(margin[axis] * std::abs(range.sensitivity[axis]),
+                  std::min(range.upper[axis], -range.lower[axis]), 1e-9);
+    }
+  }
+  // A plan off the grid is refused.
+  GaitTimeline off_grid(s.gait);
+  StepPlan odd = early;
+  odd.next_event = 1.55;
+  off_grid.replan(1.234, odd);
+  EXPECT_THROW(preview.capture_range(off_grid, acc_lower, acc_upper), std::invalid_argument);
+}
+
 TEST(Preview, RejectsBadConfigurationAndInput) {
   GaitConfig gait;
   PreviewConfig config;
@@ -396,8 +470,19 @@ TEST(Preview, RejectsBadConfigurationAndInput) {
   config.intervals = 7;  // 0.7 s of single support would leave a 0.7 s horizon
   EXPECT_THROW(Preview(config, GaitTimeline(gait)), std::invalid_argument);
   config = PreviewConfig{};
-  config.intervals = 20;  // 2.0 s > two step periods
-  EXPECT_THROW(Preview(config, GaitTimeline(gait)), std::invalid_argument);
+  config.intervals = 20;  // 2.0 s: up to three landings, three footstep slots
+  EXPECT_EQ(Preview(config, GaitTimeline(gait)).max_steps(), 3);
+  EXPECT_EQ(Preview(PreviewConfig{}, GaitTimeline(gait)).max_steps(), 2);
+  // A re-timable gait: as many slots as the shortest steps (0.3 + 0.1 s) fit in 1.6 s, and its
+  // limits must be multiples of the interval and keep the landing in the horizon.
+  GaitConfig adaptive = gait;
+  adaptive.adaptive = true;
+  EXPECT_EQ(Preview(PreviewConfig{}, GaitTimeline(adaptive)).max_steps(), 4);
+  adaptive.limits.min_single_support = 0.35;
+  EXPECT_THROW(Preview(PreviewConfig{}, GaitTimeline(adaptive)), std::invalid_argument);
+  adaptive.limits.min_single_support = 0.3;
+  adaptive.limits.max_single_support = 1.6;
+  EXPECT_THROW(Preview(PreviewConfig{}, GaitTimeline(adaptive)), std::invalid_argument);
   config = PreviewConfig{};
   config.step_lateral_range = Eigen::Vector2d(0.3, 0.2);
   try {

@@ -57,8 +57,11 @@ double distance_outside(const Eigen::Vector2d& p, const std::vector<Footstep>& f
 }
 
 WalkingResult run_walking(const WalkingOptions& options) {
-  const GaitTimeline timeline(options.gait);
-  Preview preview(options.preview, timeline);
+  GaitConfig gait = options.gait;
+  gait.adaptive = gait.adaptive || options.adaptive;
+  Preview preview(options.preview, GaitTimeline(gait));
+  StepTimer timer(options.timing);
+  const GaitTimeline& timeline = preview.timeline();  // re-timed by the timer
   const int nw = preview.num_variables();
   const int n = preview.intervals();
   const double ratio = options.preview.interval / options.dt;
@@ -100,6 +103,7 @@ WalkingResult run_walking(const WalkingOptions& options) {
       // from it is recorded separately.
       Footstep& landed = feet.of(previous_phase.swing);
       landed = planned_landing;
+      result.landings.push_back(t);
       result.footholds.push_back(landed);
       result.landing_errors.push_back(
           (swing.position_world.head<2>() - planned_landing.p_world).norm());
@@ -118,6 +122,28 @@ WalkingResult run_walking(const WalkingOptions& options) {
     const Eigen::Vector2d com(x_axis[0][0], x_axis[1][0]);
     const Eigen::Vector2d com_velocity(x_axis[0][1], x_axis[1][1]);
     preview.update(t, com, com_velocity, feet, &swing);
+    double timing_margin = 0.0;
+    if (options.adaptive) {
+      StepTimingInputs in;
+      in.walk = options.velocity_reference(t).norm() > 1e-3;
+      in.acc_lower = in.acc_upper = Eigen::Vector2d(x_axis[0][2], x_axis[1][2]);  // pinned
+      if (phase.kind == Phase::Kind::kSingle && planned_landing.foot == phase.swing) {
+        in.swing = &swing;
+        in.swing_target = planned_landing.p_world;
+      }
+      const StepTimingDecision& decision = timer.choose(t, preview, in);
+      timing_margin = decision.margin;
+      if (options.on_timing)
+        options.on_timing(t, timer);
+      if (decision.changed) {
+        // Re-timed events lie in the future: the phase now is unchanged.
+        preview.update(t, com, com_velocity, feet, &swing);
+      }
+    }
+    if (phase.kind == Phase::Kind::kSingle &&
+        (result.lift_offs.empty() || result.lift_offs.back() < phase.t_start - 1e-9)) {
+      result.lift_offs.push_back(phase.t_start);
+    }
 
     hls::Level& bounds = problem.levels[0];
     for (int i = 0; i < nw; ++i) {
@@ -179,6 +205,7 @@ WalkingResult run_walking(const WalkingOptions& options) {
     sample.swing = swing.position_world;
     sample.solved = solution.status == hls::Status::kOptimal;
     sample.iterations = solution.iterations;
+    sample.timing_margin = timing_margin;
     sample.capture_violation = preview.capturability().value(w).norm();
     for (int axis = 0; axis < 2; ++axis) {
       sample.cop[axis] = x_axis[axis][0] - x_axis[axis][2] / w2;

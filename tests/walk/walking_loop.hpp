@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "poise/walk/preview.hpp"
+#include "poise/walk/step_timing.hpp"
 
 namespace poise::walk::testing {
 
@@ -31,6 +32,11 @@ struct WalkingOptions {
   double com_velocity_gain = 3.0;
   double swing_jerk_gain = 1e-3;
   double swing_ground_height = 0.0;
+  // Step timing adaptation (gait.adaptive is set when true): StepTimer re-times the plan every
+  // tick; walking is asked for while the velocity reference is not zero.
+  bool adaptive = false;
+  StepTimingConfig timing;
+  std::function<void(double, const StepTimer&)> on_timing;  // after each choice (diagnostics)
 };
 
 struct WalkingSample {
@@ -42,6 +48,7 @@ struct WalkingSample {
   double capture_violation = 0.0;  // |capturability rows| after the solve
   bool solved = true;              // solver status optimal
   int iterations = 0;
+  double timing_margin = 0.0;      // adaptive: the chosen plan's DCM margin (m)
 };
 
 struct WalkingResult {
@@ -50,6 +57,7 @@ struct WalkingResult {
   std::vector<double> landing_errors;  // |swing foot position - planned footstep| at touchdown
   double max_cop_outside = 0.0;
   int failed_solves = 0;
+  std::vector<double> lift_offs, landings;  // s, in order
 };
 
 WalkingResult run_walking(const WalkingOptions& options);

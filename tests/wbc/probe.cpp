@@ -68,6 +68,16 @@ int main(int argc, char** argv) {
       config.levels.cop_velocity.weight = num();
     else if (key == "w_jerk")
       config.levels.swing_jerk.weight = num();
+    else if (key == "w_am")
+      config.levels.angular_momentum.weight = num();
+    else if (key == "am")
+      config.levels.angular_momentum.enabled = num() != 0;
+    else if (key == "am_level")
+      config.levels.angular_momentum.level = static_cast<int>(num());
+    else if (key == "am_kd")
+      config.gains.angular_momentum_kd = num();
+    else if (key == "gait")
+      config.gait.adaptive = val == "adaptive";
     else if (key == "w_force")
       config.levels.contact_forces.weight = num();
     else if (key == "hand_kp")

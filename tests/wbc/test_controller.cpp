@@ -34,7 +34,7 @@ TEST(Levels, DefaultHierarchyFollowsTheThesisSplit) {
   EXPECT_EQ(p.levels[0].rows(), 0);  // simple bounds only
   EXPECT_EQ(p.levels[0].bounds.size(), (hrp2().nv() - 6) +
                                            2 * (kGeneratorsPerFoot + kMomentsPerFoot) +
-                                           2 * c.preview().intervals() + 2 * walk::kMaxSteps);
+                                           2 * c.preview().intervals() + 2 * c.preview().max_steps());
   EXPECT_EQ(owners_of_level(c, 1),
             (std::set<std::string>{"dynamics", "torque_limits", "contacts_held", "cop_in_sole",
                                    "torsional_friction", "com_height", "com_coupling",

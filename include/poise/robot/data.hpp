@@ -44,6 +44,12 @@ class Data {
   const Eigen::Vector3d& com_velocity() const { return com_velocity_; }
   const Eigen::Matrix<double, 3, Eigen::Dynamic>& com_jacobian() const { return J_com_; }
   const Eigen::Vector3d& com_jdot_v() const { return com_jdot_v_; }  // c̈ = J_com v̇ + this
+  // Centroidal angular momentum (about the CoM, world frame): L = A_L v, L̇ = A_L v̇ + this
+  // (the centroidal momentum matrix's angular rows, from MuJoCo's composite inertias and motion
+  // subspaces; docs/robot.md).
+  const Eigen::Vector3d& angular_momentum() const { return angular_momentum_; }
+  const Eigen::Matrix<double, 3, Eigen::Dynamic>& angular_momentum_matrix() const { return A_L_; }
+  const Eigen::Vector3d& angular_momentum_bias() const { return angular_momentum_bias_; }
 
   const Eigen::VectorXd& q() const { return q_; }
   const Eigen::VectorXd& v() const { return v_; }
@@ -61,6 +67,9 @@ class Data {
   Eigen::Vector3d com_velocity_ = Eigen::Vector3d::Zero();
   Eigen::Matrix<double, 3, Eigen::Dynamic> J_com_;
   Eigen::Vector3d com_jdot_v_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d angular_momentum_ = Eigen::Vector3d::Zero();
+  Eigen::Matrix<double, 3, Eigen::Dynamic> A_L_;
+  Eigen::Vector3d angular_momentum_bias_ = Eigen::Vector3d::Zero();
   // Row-major scratch for MuJoCo's 3 x nv Jacobians and nv x nv mass matrix.
   Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor> jacp_, jacr_;
 };

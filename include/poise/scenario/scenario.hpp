@@ -21,14 +21,19 @@ namespace poise::scenario {
 
 enum class SimulationMode { kPhysics, kIdeal };
 
+// The controller's gait: the paper's fixed timeline, or step timing decided every tick.
+enum class GaitMode { kFixed, kAdaptive };
+
 // The robot sites a scenario may name. Same set as robot::Site; spelled like the YAML values.
 enum class SiteName { kLeftSole, kRightSole, kRightHand, kLeftHand, kTorso, kHead };
 
 const char* to_string(SimulationMode mode);  // "physics" | "ideal"
 const char* to_string(SiteName site);        // "left_sole", "right_hand", ...
+const char* to_string(GaitMode mode);        // "fixed" | "adaptive"
 // Throw std::invalid_argument listing the valid spellings.
 SimulationMode parse_simulation_mode(std::string_view text);
 SiteName parse_site_name(std::string_view text);
+GaitMode parse_gait_mode(std::string_view text);
 
 // The hand target jumps to `position_world` at time `t` and stays there until the next waypoint.
 struct Waypoint {
@@ -56,6 +61,7 @@ struct Push {
 struct ControllerOverrides {
   // flags
   std::optional<bool> capturability;  // the terminal capturability constraint on/off
+  std::optional<GaitMode> gait;       // fixed (the paper's) | adaptive (the default)
   // horizon and step timing
   std::optional<int> preview_intervals;          // N
   std::optional<double> preview_interval;        // T, s
@@ -82,8 +88,8 @@ struct ControllerOverrides {
   bool empty() const;
 };
 
-// One documented controller key: its YAML name, value type ("bool", "int", "number") and
-// meaning. This list is the single source of truth for valid `controller:` keys.
+// One documented controller key: its YAML name, value type ("bool", "int", "number", "gait":
+// fixed | adaptive) and meaning. This list is the single source of truth for valid `controller:` keys.
 struct ControllerKey {
   const char* name;
   const char* type;

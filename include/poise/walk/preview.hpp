@@ -10,18 +10,23 @@
 // is an exact warm start. The input of interval k is the CoP at its end, z_{k+1}; the CoP moves
 // linearly inside an interval (zero-order hold on ż, discretised exactly, docs/walk.md).
 //
-// Decision block w (size num_variables() = 2 + 2N + 2 kMaxSteps):
-//   w = [ c̈₀ (x, y) | ẑ_0 .. ẑ_{N-1} (x, y each) | Δp̂_0, Δp̂_1 (x, y each) ]
+// Decision block w (size num_variables() = 2 + 2N + 2 max_steps()):
+//   w = [ c̈₀ (x, y) | ẑ_0 .. ẑ_{N-1} (x, y each) | Δp̂_0 .. Δp̂_{K_max-1} (x, y each) ]
 // - c̈₀: the CoM acceleration now (the coupling to the whole body, eq. 15).
 // - ẑ_k: the CoP at the end of interval k, in the frame of its support (z_world = o_k + R_k ẑ_k):
-//   SS: the stance foot; TDS: the foot that just landed; DS with both feet known and aligned: the
-//   midpoint of the feet with the box spanning both; otherwise the support foot. The DS interval
-//   that ends at a lift-off is bounded by the stance foot (docs/walk.md).
-// - Δp̂_j: the j-th variable footstep (the next landings, in order) in the frame of the foot it
-//   follows (p_{j} = p_{j-1} + R_{j-1} Δp̂_j, p_{-1} = the current stance foot or, in double
-//   support, the stance foot of the next step). A slot whose step is not in the horizon is fixed
-//   at 0 by its bounds and has zero columns everywhere, so the layout never changes size.
-// Footstep orientations are fixed in advance (yaw of the reference foot + turn_per_step per step).
+//   SS: the stance foot; DS with both feet on the ground and aligned: the midpoint of the feet
+//   with the box spanning both; DS after a landing still to come: that foot. The DS interval that
+//   ends at a lift-off is bounded by the stance foot (docs/walk.md).
+// - Δp̂_j: the j-th variable footstep (the next landings, in order) in the frame of the stance
+//   foot of its step (alternating feet: the previous footstep, p_{j} = p_{j-1} + R_{j-1} Δp̂_j;
+//   p_{-1} = the current stance foot or, in double support, the stance foot of the next step). A
+//   slot whose step is not in the horizon is fixed at 0 by its bounds and has zero columns
+//   everywhere, so the layout never changes size.
+// Footstep orientations are fixed in advance (yaw of the stance foot + turn_per_step).
+//
+// The gait plan is the preview's own GaitTimeline (plan()); a re-timable plan may be changed
+// between updates. capture_range() evaluates the capturability of a candidate plan in O(N)
+// without changing the preview (docs/walk.md, "Step timing").
 //
 // After update() every quantity is an AffineRows (value = A w + b) or a simple bound on w. No heap
 // allocation happens in update() or the accessors; footsteps() (a convenience) allocates.
@@ -34,8 +39,6 @@
 #include "poise/walk/gait.hpp"
 
 namespace poise::walk {
-
-inline constexpr int kMaxSteps = 2;  // variable footsteps in the horizon
 
 struct Footstep {
   Eigen::Vector2d p_world = Eigen::Vector2d::Zero();  // origin of the foot frame on the ground
@@ -68,6 +71,9 @@ struct PreviewConfig {
   Eigen::Vector2d step_x_range{-0.2, 0.2};         // Δp̂ x, previous-foot frame, m
   Eigen::Vector2d step_lateral_range{0.19, 0.30};  // |Δp̂ y|, sign given by the landing foot, m
   double step_height = 0.07;   // swing apex above ground_height, reached at mid-swing, m
+  // Swings shorter than this rise proportionally less (a re-timed quick step must come down in
+  // time; docs/walk.md), s.
+  double step_height_duration = 0.7;
   double turn_per_step = 0.0;  // yaw of each planned step relative to the previous foot, rad
   // Lower clamp of the remaining time l in the swing cubic: near touchdown (l -> 0) the cubic's
   // gains 6/l², 12/l³ would explode; below it the cubic acts as a fixed-gain tracker
@@ -94,6 +100,22 @@ struct CopSupport {
   Eigen::Vector2d upper = Eigen::Vector2d::Zero();
 };
 
+// What a candidate plan allows for the capturability rows r = ċ_N + c̈_N/ω (eq. 14), along two
+// ground axes (along and across a heading): the range [lower, upper] each component takes over
+// the box of the plan's ẑ, Δp̂ bounds and c̈₀ within the given bounds (each component on its
+// own: a necessary condition for both at once, exact when nothing rotates), and the
+// sensitivity of r to the DCM now, ∂r/∂ξ₀ with ξ = c + ċ/ω.
+struct CaptureRange {
+  Eigen::Vector2d lower = Eigen::Vector2d::Zero();
+  Eigen::Vector2d upper = Eigen::Vector2d::Zero();
+  Eigen::Vector2d sensitivity = Eigen::Vector2d::Ones();
+  int steps_in_horizon = 0;
+  // Signed distance of r = 0 inside the range per axis, as a DCM offset now (m): how far the DCM
+  // could move and the plan stay capturable; negative: by how much it is not capturable.
+  Eigen::Vector2d dcm_margin() const;
+  double margin() const { return dcm_margin().minCoeff(); }
+};
+
 // Exact discretisation of one interval of the point-mass model, per axis (docs/walk.md).
 struct IntervalModel {
   Eigen::Matrix3d A_zoh;  // x+ = A_zoh x + B_zoh ż (ż constant over the interval)
@@ -107,16 +129,22 @@ IntervalModel discretize(double omega, double duration);
 class Preview {
  public:
   // Throws std::invalid_argument naming the PreviewConfig / GaitConfig field: non-positive sizes,
-  // inverted ranges, gait durations that are not multiples of `interval`, a single support longer
-  // than (N-1) T (the current landing would leave the horizon) or more than kMaxSteps landings
-  // in N T.
+  // inverted ranges, gait durations (and limits, when adaptive) that are not multiples of
+  // `interval`, or a single support longer than (N-1) T (the current landing would leave the
+  // horizon).
   Preview(const PreviewConfig& config, const GaitTimeline& timeline);
 
   const PreviewConfig& config() const { return config_; }
   const GaitTimeline& timeline() const { return timeline_; }
+  // The plan, to be re-timed between updates (GaitConfig::adaptive). Its events in the horizon
+  // must lie on the grid (multiples of `interval`): update() throws otherwise.
+  GaitTimeline& plan() { return timeline_; }
   double omega() const { return omega_; }
   int intervals() const { return config_.intervals; }
-  int num_variables() const { return 2 + 2 * config_.intervals + 2 * kMaxSteps; }
+  // Variable footstep slots: the most landings the horizon can hold (fixed gait: its steps;
+  // adaptive: with the shortest single and double supports).
+  int max_steps() const { return max_steps_; }
+  int num_variables() const { return 2 + 2 * config_.intervals + 2 * max_steps_; }
   int com_acc_index() const { return 0; }                                    // + axis (0 x, 1 y)
   int cop_index(int k) const { return 2 + 2 * k; }                           // ẑ_k x; y = +1
   int step_index(int j) const { return 2 + 2 * config_.intervals + 2 * j; }  // Δp̂_j x; y = +1
@@ -135,11 +163,15 @@ class Preview {
   const Phase& phase() const { return phase_; }  // timeline phase now
   double interval_duration(int k) const { return k == 0 ? first_duration_ : config_.interval; }
   double interval_end_time(int k) const;  // absolute time of z_{k+1}
-  const CopSupport& cop_support(int k) const { return supports_[k]; }
-  int steps_in_horizon() const { return steps_in_horizon_; }  // K in 0..kMaxSteps
-  int first_variable_step() const { return first_step_; }     // timeline step of Δp̂_0
+  const CopSupport& cop_support(int k) const { return layout_.supports[k]; }
+  int steps_in_horizon() const { return layout_.steps_in_horizon; }  // K in 0..max_steps()
+  int first_variable_step() const { return layout_.first_step; }     // timeline step of Δp̂_0
   bool swing_active() const { return phase_.kind == Phase::Kind::kSingle; }
-  const Footstep& reference_foot() const { return reference_foot_; }  // p_{-1}
+  const Footstep& reference_foot() const { return layout_.reference_foot; }  // p_{-1}
+  double planned_yaw(int j) const { return layout_.step_yaw[j]; }  // of footstep j, world
+  // The swing apex height of a single support lasting `duration` (step_height_duration).
+  double step_height(double duration) const;
+  const Footholds& footholds() const { return feet_; }  // as given to update()
 
   const AffineRows& com_states() const { return states_; }        // 6N rows, see state_row()
   const AffineRows& cop_positions() const { return cop_world_; }  // 2N rows, world, row 2k+axis
@@ -162,6 +194,15 @@ class Preview {
   // Planned footsteps in the horizon (steps_in_horizon() of them), world. Allocates.
   std::vector<Footstep> footsteps(const Eigen::VectorXd& w) const;
   Footstep footstep(int j, const Eigen::VectorXd& w) const;  // j < steps_in_horizon()
+  // Footstep j's position as affine rows in w (2 rows, world x, y); j < steps_in_horizon().
+  void footstep_rows(int j, Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::Vector2d> b) const;
+
+  // The capturability range of `candidate` (a plan that agrees with plan() on the past) at this
+  // update's time and state, with c̈₀ in [acc_lower, acc_upper] (world, per axis), along and
+  // across `heading` (rad, world yaw; 0: the world axes). O(N); no allocation. A plan whose
+  // events in the horizon are not on the grid throws.
+  CaptureRange capture_range(const GaitTimeline& candidate, const Eigen::Vector2d& acc_lower,
+                             const Eigen::Vector2d& acc_upper, double heading = 0.0);
 
   // Warm start: how the layout moved since the previous update() (0 on the first one).
   int cop_shift() const { return cop_shift_; }    // intervals the grid advanced
@@ -172,7 +213,20 @@ class Preview {
   void shift_guess(Eigen::VectorXd& w) const;
 
  private:
-  void compute_supports(const Footholds& feet);
+  // What a plan decides for the variables: supports, footstep chain, bounds.
+  struct SupportLayout {
+    int first_step = 0;
+    int steps_in_horizon = 0;
+    Footstep reference_foot;
+    std::vector<CopSupport> supports;  // N
+    std::vector<double> step_yaw;      // max_steps
+    std::vector<Foot> step_foot;       // max_steps, the landing foot
+    // Variable footstep positions: p_j = reference + steps_A[j] Δp̂ (2 x 2 max_steps).
+    std::vector<Eigen::MatrixXd> steps_A;
+    Eigen::VectorXd lower, upper;  // nw
+    void resize(int intervals, int max_steps, int nw);
+  };
+  void compute_supports(const GaitTimeline& plan, const Footholds& feet, SupportLayout& out) const;
   void compute_cop_maps();
   void compute_condensed(const Eigen::Vector2d& com, const Eigen::Vector2d& com_velocity);
   void compute_swing(const SwingState& swing);
@@ -180,21 +234,23 @@ class Preview {
   PreviewConfig config_;
   GaitTimeline timeline_;
   double omega_ = 0.0;
+  int max_steps_ = 2;
 
   double t_ = 0.0;
   Phase phase_;
   long grid_index_ = -1;  // index of the grid point that starts interval 0 (the one before t)
-  int first_step_ = 0;
-  int steps_in_horizon_ = 0;
   int cop_shift_ = 0, step_shift_ = 0;
   int previous_steps_in_horizon_ = 0;
   bool updated_ = false;
   double first_duration_ = 0.0;
-  Footstep reference_foot_;
-  std::vector<CopSupport> supports_;  // N, sized at construction
-  std::vector<double> step_yaw_;      // kMaxSteps
-  // Variable footstep positions: p_j = reference + steps_A_[j] Δp̂ (2 x 2 kMaxSteps blocks).
-  std::vector<Eigen::Matrix<double, 2, 2 * kMaxSteps>> steps_A_;
+  Footholds feet_;
+  SupportLayout layout_;     // of plan()
+  SupportLayout candidate_;  // scratch of capture_range()
+  // Capturability row per interval: r = capture_free_ · (c, ċ, c̈₀) + Σ_k capture_gain_[k] z_{k+1}.
+  Eigen::Vector3d capture_free_ = Eigen::Vector3d::Zero();
+  Eigen::VectorXd capture_gain_;
+  Eigen::VectorXd step_coefficient_;  // scratch of capture_range()
+  Eigen::Vector2d com_, com_velocity_;
 
   // Exact per-interval maps x_{k+1} = Abar x_k + bbar z_{k+1} (same for both axes).
   IntervalModel first_model_, model_;

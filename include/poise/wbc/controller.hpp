@@ -21,6 +21,7 @@
 #include "poise/robot/model.hpp"
 #include "poise/walk/gait.hpp"
 #include "poise/walk/preview.hpp"
+#include "poise/walk/step_timing.hpp"
 #include "poise/wbc/layout.hpp"
 
 namespace poise::wbc {
@@ -67,6 +68,9 @@ struct LevelMap {
   Placement torso_orientation{true, 3, 1.0};  // eq. 18, 3 rows
   Placement swing_orientation{true, 3, 1.0};  // eq. 16 rotation, 3 rows (inert in DS)
   // Weighted objectives.
+  // Not in the paper: the centroidal angular momentum decays (L̇ = −kd L), so that recovering
+  // from a push does not swing the arms (docs/wbc.md).
+  Placement angular_momentum{true, 4, 1.0};
   Placement hand{true, 4, 1.0};            // eq. 17, 3 rows
   Placement posture{true, 4, 1.0};         // eq. 19, nv-6 rows
   Placement swing_jerk{true, 4, 1.0};      // eq. 20, 3 rows
@@ -84,6 +88,7 @@ struct Gains {
   double torso_kp = 30.0, torso_kd = -1.0;
   double swing_kp = 100.0, swing_kd = -1.0;  // swing-foot orientation
   double com_height_kp = 30.0, com_height_kd = -1.0;
+  double angular_momentum_kd = 5.0;  // 1/s, L̇ = −kd L
 };
 
 struct Limits {
@@ -94,8 +99,27 @@ struct Limits {
   double torque_scale = 1.0;          // multiplies the model's torque limits
 };
 
+// When the robot needs to walk for the hand (stepping on demand, docs/wbc.md). It walks while
+// the hand is further than `reached` from its target and either the target is out of reach —
+// its horizontal distance from the hand's shoulder exceeds the horizontal reach its height
+// leaves, sqrt((reach_fraction L)² − dz²) with L the arm's length from the model, at least
+// min_horizontal_reach (± hysteresis) — or the hand has stopped getting closer (less than
+// stall_speed for stall_time).
+struct Stepping {
+  double reach_fraction = 0.95;
+  double min_horizontal_reach = 0.3;  // m
+  double hysteresis = 0.02;           // m
+  double reached = 0.02;              // m
+  double stall_speed = 0.02;          // m/s
+  double stall_time = 0.5;            // s
+};
+
 struct ControllerConfig {
+  // gait.adaptive (the default): the step timing is decided every tick by `timing`
+  // (walk::StepTimer); false: the paper's fixed timeline.
   walk::GaitConfig gait;
+  walk::StepTimingConfig timing;
+  Stepping stepping;
   walk::PreviewConfig preview;
   bool capturability = true;   // the terminal constraint (level 2) on/off
   bool hand_objective = true;  // the hand objective (eq. 17) on/off
@@ -137,7 +161,7 @@ struct TickReport {
   // general rows and non-fixed bound rows with a finite side and l < u. Inert rows not counted.
   int variables = 0, equalities = 0, inequalities = 0;
   walk::Phase phase;
-  std::vector<walk::Footstep> planned_footsteps;            // capacity walk::kMaxSteps, world frame
+  std::vector<walk::Footstep> planned_footsteps;            // capacity max_steps(), world frame
   Eigen::Vector2d cop_world = Eigen::Vector2d::Zero();      // of the total contact wrench
   Eigen::Vector2d capture_point = Eigen::Vector2d::Zero();  // c + ċ/ω, measured
   std::vector<Eigen::Vector2d> previewed_cop;               // N entries, world, z_1..z_N
@@ -145,6 +169,9 @@ struct TickReport {
   Eigen::VectorXd level_violation;                          // ||v_k|| per level
   Eigen::Vector3d hand_error_world = Eigen::Vector3d::Zero();  // target − hand (0 w/o target),
                                                                // also with the objective off
+  // Adaptive gait: whether walking was asked for, and the step timing decision of this tick.
+  bool walk_demand = false;
+  walk::StepTimingDecision timing;
 };
 
 class Controller {
@@ -185,6 +212,7 @@ class Controller {
   struct Impl;
   void build_units();
   void update_contacts_and_footholds(double t);
+  void choose_step_timing(double t, const walk::SwingState* swing, const HandTarget* target);
   void fill_problem(const HandTarget* target);
   void extract_solution();
   void fallback(std::string_view status);
@@ -193,8 +221,8 @@ class Controller {
   ControllerConfig config_;
   VariableLayout layout_;
   std::unique_ptr<robot::Data> data_;
-  std::unique_ptr<walk::GaitTimeline> timeline_;
-  std::unique_ptr<walk::Preview> preview_;
+  std::unique_ptr<walk::Preview> preview_;  // owns the gait plan (Preview::timeline())
+  std::unique_ptr<walk::StepTimer> timer_;  // adaptive gait only
   std::unique_ptr<Impl> impl_;
   hls::Problem problem_;
   Eigen::VectorXd tau_, qdd_;

@@ -122,8 +122,8 @@ class StepBounds : public Unit {  // eq. 12
  public:
   std::string_view name() const override { return "step_bounds"; }
   bool is_bounds() const override { return true; }
-  int rows(const VariableLayout&, const walk::Preview&) const override {
-    return 2 * walk::kMaxSteps;
+  int rows(const VariableLayout&, const walk::Preview& p) const override {
+    return 2 * p.max_steps();
   }
   void fill_bounds(const TickInputs& in, BoundRows rows) const override;
 };
@@ -211,6 +211,12 @@ class SwingOrientation : public Unit {  // eq. 16 (rotation)
 class HandObjective : public Unit {  // eq. 17, saturated PD on the hand position
  public:
   std::string_view name() const override { return "hand"; }
+  int rows(const VariableLayout&, const walk::Preview&) const override { return 3; }
+  void fill(const TickInputs& in, Rows rows) const override;
+};
+class AngularMomentum : public Unit {  // not in the paper: L̇ = −kd L (centroidal, world)
+ public:
+  std::string_view name() const override { return "angular_momentum"; }
   int rows(const VariableLayout&, const walk::Preview&) const override { return 3; }
   void fill(const TickInputs& in, Rows rows) const override;
 };

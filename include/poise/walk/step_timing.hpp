@@ -1,0 +1,102 @@
+// Step timing adaptation and stepping on demand (docs/walk.md, "Step timing").
+//
+// Every tick, before the whole-body problem is built, StepTimer re-decides the future of the
+// preview's re-timable gait plan (GaitConfig::adaptive): in single support the current step's
+// landing time, in double support when the next step lifts off (or that it does not: the robot
+// stands) and with which foot, and the single/double support durations of the steps after. Each
+// candidate is a plan whose events lie on the preview's grid; it is scored with
+// Preview::capture_range (O(N), no solve) and the lexicographically best is kept:
+//   1. the capturability margin (the DCM offset the plan could still absorb, m, along and across
+//      the heading), saturated at required_margin: every plan that keeps that margin is equally
+//      good on this level;
+//   2. a cost: steps nobody asks for (or standing while something asks to walk), a cadence
+//      faster than nominal, moving an event away from the current plan.
+// The current plan needs only required_margin to be kept; any other `switch_margin` more, so the
+// choice does not chatter. A landing moved earlier must leave the swing cubic's acceleration
+// within max_swing_acceleration.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <vector>
+
+#include "poise/walk/gait.hpp"
+#include "poise/walk/preview.hpp"
+
+namespace poise::walk {
+
+struct StepTimingConfig {
+  // m of DCM offset the chosen plan must still absorb, along and across the heading. Across,
+  // every plan's margin dips to a few mm at each lift-off (the DCM must be on its way to the
+  // stance foot), so only infeasibility counts there.
+  Eigen::Vector2d required_margin{0.02, 0.0};
+  double switch_margin = 0.005;  // m more needed to switch to another plan
+  double max_swing_acceleration = 30.0;  // m/s², per axis, of the swing cubic after re-timing
+  double start_delay = 0.2;  // s from the decision to walk to the lift-off of the first step
+  double lift_off_window = 0.6;  // s: lift-off candidates up to this far ahead (double support)
+  // Cost weights (level 2 of the choice).
+  double unwanted_cost = 1.0;  // standing while walking is asked for, or stepping when it is not
+  double fast_cadence_cost = 0.2;    // the shortest steps instead of the nominal ones
+  double deviation_cost = 0.5;       // per s an event moves away from the current plan
+};
+
+// What the rest of the controller says this tick.
+struct StepTimingInputs {
+  bool walk = false;  // something asks for steps (a hand target out of reach, a speed reference)
+  // Bounds of c̈₀ (world, per axis) for the evaluation: the CoP now within the current support.
+  Eigen::Vector2d acc_lower = Eigen::Vector2d::Constant(-1e9);
+  Eigen::Vector2d acc_upper = Eigen::Vector2d::Constant(1e9);
+  // Single support: the swing foot now and where it is planned to land (world x, y).
+  const SwingState* swing = nullptr;
+  Eigen::Vector2d swing_target = Eigen::Vector2d::Zero();
+  double heading = 0.0;  // rad, world yaw of the robot's forward direction
+  // Nominal cadence of the steps to come (s); <= 0: the gait configuration's.
+  double nominal_single = 0.0, nominal_double = 0.0;
+};
+
+struct StepTimingDecision {
+  StepPlan plan;
+  double margin = 0.0;          // of the chosen plan, m
+  Eigen::Vector2d axis_margin = Eigen::Vector2d::Zero();  // along, across the heading
+  double current_margin = 0.0;  // of the plan before this tick, m
+  double cost = 0.0;
+  int candidates = 0;  // evaluated
+  bool changed = false;
+};
+
+class StepTimer {
+ public:
+  // Throws std::invalid_argument naming the StepTimingConfig field for negative values.
+  explicit StepTimer(const StepTimingConfig& config = {});
+
+  const StepTimingConfig& config() const { return config_; }
+
+  // Chooses the plan for this tick after `preview.update(t, ...)` with the current plan, and
+  // applies it to preview.plan(). When it changed (decision.changed) the caller updates the
+  // preview again. No allocation after the first call.
+  const StepTimingDecision& choose(double t, Preview& preview, const StepTimingInputs& in);
+  const StepTimingDecision& last() const { return decision_; }
+
+  struct Candidate {
+    StepPlan plan;
+    double margin = 0.0;
+    Eigen::Vector2d axis_margin = Eigen::Vector2d::Zero();
+    double cost = 0.0;
+    bool current = false;
+  };
+  // The candidates of the last choose(), the current plan first (diagnostics and tests).
+  const std::vector<Candidate>& candidates() const { return candidates_; }
+
+ private:
+  void evaluate(double t, Preview& preview, const StepTimingInputs& in, const StepPlan& plan,
+                const StepPlan& current, bool walking_plan, double extra_cost);
+  bool swing_feasible(double t, const Phase& phase, double landing, const StepTimingInputs& in,
+                      const Preview& preview) const;
+
+  StepTimingConfig config_;
+  GaitTimeline scratch_{GaitConfig{}};
+  std::vector<Candidate> candidates_;
+  StepTimingDecision decision_;
+};
+
+}  // namespace poise::walk

@@ -1,0 +1,163 @@
+// Step timing adaptation on the point-mass walk (walking_loop.hpp with StepTimer): the nominal
+// gait is kept when nothing happens, a push right after a lift-off is caught by landing earlier
+// where the fixed gait cannot catch it, the model stands when nothing asks for steps and steps
+// when a push needs it, and the swing cubic's acceleration stays within its limit.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "poise/walk/step_timing.hpp"
+#include "walking_loop.hpp"
+
+namespace poise::walk::testing {
+namespace {
+
+// Fell: the CoM far from the last two feet at the end, or capturability still violated then.
+bool fell(const WalkingResult& r, double duration) {
+  const Eigen::Vector2d mid =
+      0.5 * (r.footholds.back().p_world + r.footholds[r.footholds.size() - 2].p_world);
+  double late = 0.0;
+  for (const WalkingSample& s : r.samples) {
+    if (s.t > duration - 1.0)
+      late = std::max(late, s.capture_violation);
+  }
+  return (r.samples.back().com - mid).norm() > 0.3 || late > 1e-3;
+}
+
+WalkingOptions walk(bool adaptive, double duration = 8.0) {
+  WalkingOptions o;
+  o.adaptive = adaptive;
+  o.duration = duration;
+  return o;
+}
+
+TEST(StepTiming, NominalGaitIsKeptWithoutPushes) {
+  const WalkingResult fixed = run_walking(walk(false));
+  const WalkingResult adaptive = run_walking(walk(true));
+  ASSERT_EQ(adaptive.landings.size(), fixed.landings.size());
+  for (std::size_t i = 0; i < fixed.landings.size(); ++i)
+    EXPECT_NEAR(adaptive.landings[i], fixed.landings[i], 1e-9) << i;
+  ASSERT_EQ(adaptive.footholds.size(), fixed.footholds.size());
+  for (std::size_t i = 0; i < fixed.footholds.size(); ++i) {
+    EXPECT_LT((adaptive.footholds[i].p_world - fixed.footholds[i].p_world).norm(), 1e-6) << i;
+  }
+  EXPECT_EQ(adaptive.failed_solves, 0);
+}
+
+TEST(StepTiming, AForwardPushAfterLiftOffIsCaughtByLandingEarlier) {
+  // 0.3 m/s forward 0.05 s after the left foot lifts off (1.9 s; it would land at 2.6 s).
+  for (const bool adaptive : {false, true}) {
+    WalkingOptions o = walk(adaptive);
+    o.push_time = 1.95;
+    o.push = Eigen::Vector2d(0.3, 0.0);
+    const WalkingResult r = run_walking(o);
+    SCOPED_TRACE(adaptive ? "adaptive" : "fixed");
+    EXPECT_EQ(fell(r, o.duration), !adaptive);
+    if (adaptive) {
+      ASSERT_GE(r.landings.size(), 3u);
+      EXPECT_LT(r.landings[2], 2.6 - 0.05);  // the swinging step lands earlier
+      EXPECT_LT(r.max_cop_outside, 1e-6);
+    }
+  }
+}
+
+TEST(StepTiming, StandsWhenNothingAsksAndStepsWhenAPushNeedsIt) {
+  WalkingOptions o = walk(true, 6.0);
+  o.velocity_reference = [](double) { return Eigen::Vector2d::Zero(); };
+  const WalkingResult still = run_walking(o);
+  EXPECT_TRUE(still.lift_offs.empty());
+  EXPECT_LT(still.samples.back().com.norm(), 1e-6);
+  EXPECT_LT(still.max_cop_outside, 1e-9);
+
+  // Pushed forward while standing, beyond what the CoP can absorb (the DCM jumps 0.35 / ω =
+  // 0.10 m, the CoP box ends 0.069 m ahead): it steps forward, then stands again. (Sideways,
+  // the CoP box of both feet absorbs up to 0.124 m, and beyond that no step of this model can
+  // help: the other foot would carry the CoP away from the DCM during the swing.)
+  o.push_time = 2.0;
+  o.push = Eigen::Vector2d(0.35, 0.0);
+  const WalkingResult pushed = run_walking(o);
+  EXPECT_FALSE(fell(pushed, o.duration));
+  ASSERT_FALSE(pushed.lift_offs.empty());
+  EXPECT_GE(pushed.lift_offs.front(), 2.0);
+  EXPECT_LT(pushed.lift_offs.front(), 2.5);
+  EXPECT_LT(pushed.lift_offs.back(), o.duration - 1.5);  // standing again well before the end
+  EXPECT_GT(pushed.footholds[2].p_world.x(), 0.1);  // a real step forward
+  EXPECT_LT(pushed.samples.back().com_velocity.norm(), 0.02);
+  EXPECT_LT(pushed.max_cop_outside, 1e-6);
+}
+
+TEST(StepTiming, PointMassPushMapBeatsTheFixedGait) {
+  // 0.26 m/s (15 N*s on 58 kg) in 8 directions at two instants of the cycle: just after the
+  // left foot lifts off and just after the right one does.
+  int survived[2] = {0, 0};
+  for (const bool adaptive : {false, true}) {
+    for (int d = 0; d < 8; ++d) {
+      for (const double t : {1.95, 2.75}) {
+        WalkingOptions o = walk(adaptive);
+        o.push_time = t;
+        const double a = d * M_PI / 4;
+        o.push = 0.26 * Eigen::Vector2d(std::cos(a), std::sin(a));
+        survived[adaptive] += fell(run_walking(o), o.duration) ? 0 : 1;
+      }
+    }
+  }
+  std::printf("point-mass map, 16 pushes: fixed %d, adaptive %d survive\n", survived[0],
+              survived[1]);
+  EXPECT_LE(survived[0], 6);
+  EXPECT_GE(survived[1], 11);
+}
+
+TEST(StepTiming, MovedLandingsKeepTheSwingAccelerationWithinItsLimit) {
+  GaitConfig gait;
+  gait.adaptive = true;
+  Preview preview(PreviewConfig{}, GaitTimeline(gait));
+  // Single support of step 0 (0.3 - 1.0), at 0.45 s: the swing foot still near lift-off.
+  SwingState swing;
+  swing.position_world = Eigen::Vector3d(0.01, 0.095, 0.03);
+  swing.velocity_world = Eigen::Vector3d(0.1, 0.0, 0.2);
+  const Footholds feet;
+  const double t = 0.45;
+  // A push to the front: the plan would like to land early.
+  preview.update(t, Eigen::Vector2d(0.0, -0.05), Eigen::Vector2d(0.6, 0.0), feet, &swing);
+  StepTimingInputs in;
+  in.walk = true;
+  in.swing = &swing;
+  in.swing_target = Eigen::Vector2d(0.4, 0.095);
+  // c̈₀ with the CoP now in the stance foot's box (right foot at (0, -0.095)).
+  const double w2 = preview.omega() * preview.omega();
+  in.acc_lower = w2 * Eigen::Vector2d(0.0 - 0.0686, -0.05 - (-0.095 + 0.029));
+  in.acc_upper = w2 * Eigen::Vector2d(0.0 + 0.0686, -0.05 - (-0.095 - 0.029));
+  // Without a limit worth the name the landing moves well before the nominal 1.0 s.
+  StepTimingConfig free_config;
+  free_config.max_swing_acceleration = 1e6;
+  StepTimer free_timer(free_config);
+  {
+    Preview copy = preview;
+    EXPECT_TRUE(free_timer.choose(t, copy, in).changed);
+    EXPECT_LT(free_timer.last().plan.next_event, 0.9);
+  }
+  // With 8 m/s²: 6 (0.4 - 0.01) / l² <= 8 needs l >= 0.54 s, only the nominal 1.0 s is left.
+  StepTimingConfig config;
+  config.max_swing_acceleration = 8.0;
+  StepTimer timer(config);
+  const StepTimingDecision& decision = timer.choose(t, preview, in);
+  int earlier = 0;
+  for (const StepTimer::Candidate& c : timer.candidates()) {
+    const double l = c.plan.next_event - t;
+    if (std::abs(c.plan.next_event - 1.0) < 1e-9)
+      continue;
+    earlier += c.plan.next_event < 1.0 ? 1 : 0;
+    for (int axis = 0; axis < 2; ++axis) {
+      const SwingCubic cubic = SwingCubic::through(
+          swing.position_world[axis], swing.velocity_world[axis], in.swing_target[axis], l);
+      EXPECT_LE(std::abs(cubic.acceleration(0.0)), config.max_swing_acceleration + 1e-9)
+          << c.plan.next_event;
+    }
+  }
+  EXPECT_EQ(earlier, 0);  // later landings remain candidates
+  EXPECT_GE(decision.plan.next_event, 1.0 - 1e-9);
+}
+
+}  // namespace
+}  // namespace poise::walk::testing
