@@ -39,15 +39,16 @@ int phase_code(walk::Phase::Kind kind) {
 }
 
 // Extra log.csv columns after the simulator's own (docs/experiment.md). The order here is the
-// order of Recorder::log_row's writes below.
+// order of Recorder::log_row's writes below; the tracked tasks' columns follow.
 const std::vector<std::string>& extra_columns() {
   static const std::vector<std::string> columns = {
-      "target_x", "target_y",  "target_z",   "waypoint",     "com_vx",       "com_vy",
-      "com_vz",   "left_held", "right_held", "phase",        "support_x",    "support_y",
-      "cop_x",    "cop_y",     "capture_x",  "capture_y",    "step0_x",      "step0_y",
-      "step1_x",  "step1_y",   "hand_error", "solve_ms",     "iterations",   "iteration_limit",
-      "tick_ms",  "variables", "equalities", "inequalities", "controller_ok", "walk_demand",
-      "timing_margin", "margin_x", "margin_y", "replanned", "phase_end"};
+      "target_x",      "target_y",   "target_z",     "waypoint",        "com_vx",
+      "com_vy",        "com_vz",     "left_held",    "right_held",      "phase",
+      "support_x",     "support_y",  "cop_x",        "cop_y",           "capture_x",
+      "capture_y",     "step0_x",    "step0_y",      "step1_x",         "step1_y",
+      "hand_error",    "solve_ms",   "iterations",   "iteration_limit", "tick_ms",
+      "variables",     "equalities", "inequalities", "controller_ok",   "walk_demand",
+      "timing_margin", "margin_x",   "margin_y",     "replanned",       "phase_end"};
   return columns;
 }
 
@@ -67,6 +68,11 @@ sim::SimConfig sim_config_for(scenario::SimulationMode mode) {
   return config;
 }
 
+// What counts as reaching a waypoint, by the kind of error a task type measures.
+double reach_tolerance(const std::string& type) {
+  return type == "site_orientation" ? kGazeTolerance : kReachTolerance;
+}
+
 robot::Model load_model(const scenario::Scenario& scenario) {
   const std::filesystem::path path =
       scenario.robot.empty() ? default_robot_model() : scenario.robot;
@@ -82,15 +88,15 @@ struct ClosedLoop::Recorder {
   Eigen::VectorXd extra;
   std::filesystem::path problems_dir;
 
-  void log_row(const sim::Simulator& sim, const wbc::Controller& controller, int waypoint,
-               const wbc::HandTarget& target, const TickSample& sample) {
+  void log_row(const sim::Simulator& sim, const wbc::Controller& controller,
+               const std::optional<Eigen::Vector3d>& target, const TickSample& sample) {
     const wbc::TickReport& report = controller.report();
     const walk::Footstep& support = controller.footholds().of(report.phase.support);
     const auto& planned = report.planned_footsteps;
     int i = 0;
     for (int axis = 0; axis < 3; ++axis)
-      extra[i++] = waypoint >= 0 ? target.p_world[axis] : kNaN;
-    extra[i++] = waypoint;
+      extra[i++] = target ? (*target)[axis] : kNaN;
+    extra[i++] = sample.waypoint;
     for (int axis = 0; axis < 3; ++axis)
       extra[i++] = sample.com_velocity_world[axis];
     extra[i++] = sample.left_held ? 1.0 : 0.0;
@@ -106,7 +112,7 @@ struct ClosedLoop::Recorder {
       extra[i++] = j < planned.size() ? planned[j].p_world.x() : kNaN;
       extra[i++] = j < planned.size() ? planned[j].p_world.y() : kNaN;
     }
-    extra[i++] = waypoint >= 0 ? report.hand_error_world.norm() : kNaN;
+    extra[i++] = target ? (*target - sample.hand_world).norm() : kNaN;
     extra[i++] = report.solve_ms;
     extra[i++] = report.iterations;
     extra[i++] = report.iteration_limit ? 1.0 : 0.0;
@@ -121,8 +127,14 @@ struct ClosedLoop::Recorder {
     extra[i++] = report.timing.candidates > 0 ? report.timing.axis_margin.y() : kNaN;
     extra[i++] = report.timing.changed ? 1.0 : 0.0;
     extra[i++] = std::isfinite(report.phase.t_end) ? report.phase.t_end : -1.0;
+    for (const TaskTrack& track : *tracks) {
+      const TaskSample& t = track.samples.back();
+      extra[i++] = t.active ? t.error : kNaN;
+      extra[i++] = t.violation;
+    }
     log->record(sim, extra);
   }
+  const std::vector<TaskTrack>* tracks = nullptr;
 
   void problem_file(const wbc::Controller& controller, const std::string& scenario, int tick,
                     double t) const {
@@ -151,27 +163,59 @@ ClosedLoop::ClosedLoop(const scenario::Scenario& scenario, const robot::Model& m
       recorder_(std::make_unique<Recorder>()) {
   num_ticks_ = static_cast<int>(std::lround(scenario_.duration / sim_config_.control_period));
   if (scenario_.hand_target)
-    target_.site = to_robot_site(scenario_.hand_target->site);
+    hand_site_ = to_robot_site(scenario_.hand_target->site);
+  build();
+  recorder_->tracks = &tracks_;
   if (!options_.out_dir.empty())
     prepare_dir(options_.out_dir, "output");
   if (!options_.out_dir.empty() && options_.write_log) {
     log_path_ = options_.out_dir / "log.csv";
-    recorder_->log = std::make_unique<sim::TickLog>(log_path_.string(), model_, extra_columns());
-    recorder_->extra.resize(static_cast<Eigen::Index>(extra_columns().size()));
+    std::vector<std::string> columns = extra_columns();
+    for (const TaskTrack& track : tracks_) {
+      columns.push_back("task." + track.name + ".error");
+      columns.push_back("task." + track.name + ".violation");
+    }
+    recorder_->log = std::make_unique<sim::TickLog>(log_path_.string(), model_, columns);
+    recorder_->extra.resize(static_cast<Eigen::Index>(columns.size()));
   }
   if (!options_.record_problems_dir.empty()) {
     prepare_dir(options_.record_problems_dir, "problem");
     recorder_->problems_dir = options_.record_problems_dir;
   }
-  build();
 }
 
 ClosedLoop::~ClosedLoop() = default;
 
 void ClosedLoop::build() {
   sim_ = std::make_unique<sim::Simulator>(model_, sim_config_);
-  controller_ = std::make_unique<wbc::Controller>(model_, controller_config_);
+  try {
+    controller_ = std::make_unique<wbc::Controller>(model_, controller_config_);
+  } catch (const wbc::TaskError& e) {
+    throw std::invalid_argument(scenario_error(scenario_, e));  // a site the model lacks, ...
+  }
   controller_->reset(sim_->time(), sim_->q(), sim_->v());
+  tracks_.clear();
+  tracked_tasks_.clear();
+  for (int i = 0; i < controller_->num_tasks(); ++i) {
+    if (!controller_->task(i).has_status())
+      continue;
+    TaskTrack track;
+    track.name = controller_->task_info(i).name;
+    track.type = controller_->task_info(i).type;
+    track.tolerance = reach_tolerance(track.type);
+    if (const wbc::PointReference* ref = controller_->task(i).reference()) {
+      if (ref->kind == wbc::PointReference::Kind::kWaypoints) {
+        for (const auto& w : ref->waypoints) {
+          track.waypoint_times.push_back(w.t);
+          track.waypoint_positions.push_back(w.p_world);
+        }
+      }
+    }
+    if (options_.keep_samples)
+      track.samples.reserve(static_cast<std::size_t>(num_ticks_) + 1);
+    tracks_.push_back(std::move(track));
+    tracked_tasks_.push_back(i);
+  }
   ticks_done_ = 0;
   next_push_ = 0;
   target_override_.reset();
@@ -209,7 +253,7 @@ void ClosedLoop::push(const Eigen::Vector3d& impulse_world, robot::Site site) {
 }
 
 void ClosedLoop::set_hand_target(const Eigen::Vector3d& target_world) {
-  if (scenario_.hand_target)
+  if (scenario_.hand_target && controller_->set_target("hand", target_world))
     target_override_ = target_world;
 }
 
@@ -232,20 +276,17 @@ void ClosedLoop::step() {
   const Eigen::VectorXd& q = sim_->q();
   const Eigen::VectorXd& v = sim_->v();
 
-  const int waypoint =
-      scenario_.hand_target ? scenario_.hand_target->active_index(t + kTimeSlack) : -1;
-  const std::optional<Eigen::Vector3d> target = hand_target();
-  if (target)
-    target_.p_world = *target;
-
-  // Control: the whole tick, the controller's robot-model update and its hierarchy solve.
+  // Control: the whole tick, the controller's robot-model update and its hierarchy solve. The
+  // hand target is the controller's own `hand` task reference (controller_config()).
   const auto start = std::chrono::steady_clock::now();
-  const wbc::TickReport& report = controller_->tick(t, q, v, target ? &target_ : nullptr);
+  const wbc::TickReport& report = controller_->tick(t, q, v);
   const auto stop = std::chrono::steady_clock::now();
   held_ = controller_->contacts();
 
-  record(t, target_override_ ? -1 : waypoint, report,
-         std::chrono::duration<double, std::milli>(stop - start).count());
+  const int waypoint = scenario_.hand_target && !target_override_
+                           ? scenario_.hand_target->active_index(t + kTimeSlack)
+                           : -1;
+  record(t, waypoint, report, std::chrono::duration<double, std::milli>(stop - start).count());
   actuate();
   ++ticks_done_;
 }
@@ -258,7 +299,7 @@ void ClosedLoop::record(double t, int waypoint, const wbc::TickReport& report, d
   sample.t = t;
   sample.com_world = data.com();
   sample.com_velocity_world = data.com_velocity();
-  sample.hand_world = data.frame(target_.site).p_world;
+  sample.hand_world = data.frame(hand_site_).p_world;
   sample.waypoint = waypoint;
   sample.left_held = held_.left;
   sample.right_held = held_.right;
@@ -276,8 +317,21 @@ void ClosedLoop::record(double t, int waypoint, const wbc::TickReport& report, d
   sample.controller_ok = report.ok;
   if (options_.keep_samples)
     samples_.push_back(sample);
+  for (std::size_t j = 0; j < tracks_.size(); ++j) {
+    const wbc::TaskStatus status = controller_->task_status(tracked_tasks_[j]);
+    TaskSample ts;
+    ts.active = status.active;
+    ts.error = status.error;
+    ts.violation = status.violation;
+    ts.waypoint = status.waypoint;
+    std::vector<TaskSample>& series = tracks_[j].samples;
+    if (options_.keep_samples || series.empty())
+      series.push_back(ts);
+    else
+      series.back() = ts;  // interactive: the latest only
+  }
   if (recorder_->log)
-    recorder_->log_row(*sim_, *controller_, waypoint, target_, sample);
+    recorder_->log_row(*sim_, *controller_, hand_target(), sample);
   if (!recorder_->problems_dir.empty())
     recorder_->problem_file(*controller_, scenario_.name, ticks_done_, t);
 }
@@ -289,8 +343,9 @@ void ClosedLoop::actuate() {
 Summary ClosedLoop::summary() const {
   const sim::FallState fall = sim_->fall();
   const RunEnd end{fall.fell, fall.time, fall.reason};
-  Summary s = summarize(samples_, scenario_, mode_, end, pushes_, model_.sole_half_size());
+  Summary s = summarize(samples_, scenario_, mode_, end, pushes_, model_.sole_half_size(), tracks_);
   s.torque_clamped_ticks = sim_->total_clamped_ticks();
+  s.hierarchy = controller_->hierarchy_description();
   return s;
 }
 
@@ -306,7 +361,9 @@ RunResult ClosedLoop::finish() {
     write_summary(result.summary_path, result.summary);
   }
   result.ticks = std::move(samples_);
+  result.tasks = std::move(tracks_);
   samples_.clear();
+  tracks_.clear();
   return result;
 }
 

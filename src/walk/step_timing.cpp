@@ -82,10 +82,11 @@ void StepTimer::evaluate(double t, Preview& preview, const StepTimingInputs& in,
   Candidate c;
   c.plan = plan;
   c.axis_margin = range.dcm_margin();
+  c.current = same_plan(plan, current);
   // The shortfall against the requirement, worst axis (>= 0: met).
   const double extra = c.current ? 0.0 : config_.switch_margin;
-  c.margin = (c.axis_margin - config_.required_margin - Eigen::Vector2d::Constant(extra)).minCoeff();
-  c.current = same_plan(plan, current);
+  c.margin =
+      (c.axis_margin - config_.required_margin - Eigen::Vector2d::Constant(extra)).minCoeff();
   // Steps nobody asked for cost per step in the horizon; standing while asked to walk, once.
   c.cost = extra_cost;
   if (in.walk && !walking_plan)
@@ -125,8 +126,9 @@ const StepTimingDecision& StepTimer::choose(double t, Preview& preview,
       {limits.min_single_support, limits.min_double_support, true, config_.fast_cadence_cost},
       {nominal_single, StepPlan::kNever, false, 0.0},
   };
-  const bool current_walks = std::isfinite(current.double_support) &&
-                             (phase.kind == Phase::Kind::kSingle || std::isfinite(current.next_event));
+  const bool current_walks =
+      std::isfinite(current.double_support) &&
+      (phase.kind == Phase::Kind::kSingle || std::isfinite(current.next_event));
   // The current plan, as it is (its cadence costs what the same cadence costs below).
   {
     double cost = 0.0;
@@ -146,7 +148,8 @@ const StepTimingDecision& StepTimer::choose(double t, Preview& preview,
 
   if (phase.kind == Phase::Kind::kSingle) {
     const double lift_off = phase.t_start;
-    const long first = first_grid_point(std::max(lift_off + limits.min_single_support, t + 1e-6), T);
+    const long first =
+        first_grid_point(std::max(lift_off + limits.min_single_support, t + 1e-6), T);
     const long last = first_grid_point(lift_off + limits.max_single_support, T);
     for (long k = first; k <= last; ++k) {
       const double landing = static_cast<double>(k) * T;
@@ -172,13 +175,13 @@ const StepTimingDecision& StepTimer::choose(double t, Preview& preview,
     const int next = phase.step_index;
     const double last_landing = next > 0 ? timeline.landing_time(next - 1) : -1e9;
     const double earliest = std::max(t + 1e-6, last_landing + limits.min_double_support);
-    const bool standing = !std::isfinite(current.next_event) ||
-                          phase.kind == Phase::Kind::kInitialDouble;
+    const bool standing =
+        !std::isfinite(current.next_event) || phase.kind == Phase::Kind::kInitialDouble;
     // Where a lift-off is preferred: the planned one; from standing, start_delay from now when
     // walking is asked for, as early as possible for balance.
     const double preferred = std::isfinite(current.next_event) ? current.next_event
-                             : in.walk ? t + config_.start_delay
-                                       : earliest;
+                             : in.walk                         ? t + config_.start_delay
+                                                               : earliest;
     StepPlan stand = current;
     stand.next_event = StepPlan::kNever;
     stand.single_support = nominal_single;
