@@ -61,10 +61,22 @@ void prepare_dir(const std::filesystem::path& dir, const char* what) {
   }
 }
 
-sim::SimConfig sim_config_for(scenario::SimulationMode mode) {
+sim::SimConfig sim_config_for(const scenario::Scenario& scenario, scenario::SimulationMode mode,
+                              std::uint64_t seed) {
+  const scenario::Imperfections& imperfections = scenario.imperfections;
+  if (mode == scenario::SimulationMode::kIdeal &&
+      (!imperfections.model_errors.empty() || imperfections.torque_noise.any())) {
+    throw std::invalid_argument(
+        scenario.source.string() +
+        ": simulation.model_errors and simulation.torque_noise need the physics simulation; the "
+        "ideal one integrates the controller's accelerations (no masses or torques to get "
+        "wrong); use mode: physics");
+  }
   sim::SimConfig config;
   config.mode =
       mode == scenario::SimulationMode::kPhysics ? sim::Mode::kPhysics : sim::Mode::kIdeal;
+  config.model_errors = model_errors(imperfections.model_errors);
+  config.seed = seed;
   return config;
 }
 
@@ -158,10 +170,13 @@ ClosedLoop::ClosedLoop(const scenario::Scenario& scenario, const robot::Model& m
       options_(options),
       mode_(options.simulation.value_or(scenario.simulation)),
       model_(model),
-      sim_config_(sim_config_for(mode_)),
+      sim_config_(
+          sim_config_for(scenario, mode_, options.seed.value_or(scenario.imperfections.seed))),
       controller_config_(options.controller ? *options.controller : controller_config(scenario)),
       recorder_(std::make_unique<Recorder>()) {
   num_ticks_ = static_cast<int>(std::lround(scenario_.duration / sim_config_.control_period));
+  seed_ = sim_config_.seed;
+  disturbance_config_ = disturbance_config(scenario_.imperfections);
   if (scenario_.hand_target)
     hand_site_ = to_robot_site(scenario_.hand_target->site);
   build();
@@ -187,7 +202,12 @@ ClosedLoop::ClosedLoop(const scenario::Scenario& scenario, const robot::Model& m
 ClosedLoop::~ClosedLoop() = default;
 
 void ClosedLoop::build() {
-  sim_ = std::make_unique<sim::Simulator>(model_, sim_config_);
+  sim_ = std::make_unique<sim::Simulator>(model_, sim_config_);  // its own model, with errors
+  disturbances_ = std::make_unique<sim::Disturbances>(model_, disturbance_config_, seed_);
+  truth_.reset();
+  if (scenario_.imperfections.any())
+    truth_ = std::make_unique<robot::Data>(sim_->model());
+  nonfinite_torque_ticks_ = 0;
   try {
     controller_ = std::make_unique<wbc::Controller>(model_, controller_config_);
   } catch (const wbc::TaskError& e) {
@@ -272,9 +292,10 @@ void ClosedLoop::step() {
   const double t = sim_->time();
   disturb(t);
 
-  // Sense: the controller sees the simulated robot's exact state.
-  const Eigen::VectorXd& q = sim_->q();
-  const Eigen::VectorXd& v = sim_->v();
+  // Sense: the simulated robot's state through the sensors (exact without sensor noise).
+  disturbances_->measure(sim_->q(), sim_->v());
+  const Eigen::VectorXd& q = disturbances_->q();
+  const Eigen::VectorXd& v = disturbances_->v();
 
   // Control: the whole tick, the controller's robot-model update and its hierarchy solve. The
   // hand target is the controller's own `hand` task reference (controller_config()).
@@ -282,6 +303,8 @@ void ClosedLoop::step() {
   const wbc::TickReport& report = controller_->tick(t, q, v);
   const auto stop = std::chrono::steady_clock::now();
   held_ = controller_->contacts();
+  if (!controller_->tau().allFinite())
+    ++nonfinite_torque_ticks_;
 
   const int waypoint = scenario_.hand_target && !target_override_
                            ? scenario_.hand_target->active_index(t + kTimeSlack)
@@ -292,7 +315,10 @@ void ClosedLoop::step() {
 }
 
 void ClosedLoop::record(double t, int waypoint, const wbc::TickReport& report, double tick_ms) {
-  const robot::Data& data = controller_->robot_data();
+  // What the run is judged by is the robot's true state, not what the controller believes.
+  if (truth_)
+    truth_->update(sim_->q(), sim_->v());
+  const robot::Data& data = truth_ ? *truth_ : controller_->robot_data();
   const robot::Frame& left = data.frame(robot::Site::kLeftSole);
   const robot::Frame& right = data.frame(robot::Site::kRightSole);
   TickSample sample;
@@ -337,7 +363,8 @@ void ClosedLoop::record(double t, int waypoint, const wbc::TickReport& report, d
 }
 
 void ClosedLoop::actuate() {
-  sim_->step(controller_->tau(), controller_->qdd(), sim::ContactSet{held_.left, held_.right});
+  disturbances_->command(controller_->tau(), controller_->qdd());
+  sim_->step(disturbances_->tau(), disturbances_->qdd(), sim::ContactSet{held_.left, held_.right});
 }
 
 Summary ClosedLoop::summary() const {
@@ -345,6 +372,10 @@ Summary ClosedLoop::summary() const {
   const RunEnd end{fall.fell, fall.time, fall.reason};
   Summary s = summarize(samples_, scenario_, mode_, end, pushes_, model_.sole_half_size(), tracks_);
   s.torque_clamped_ticks = sim_->total_clamped_ticks();
+  s.nonfinite_torque_ticks = nonfinite_torque_ticks_;
+  s.seed = seed_;
+  s.nominal_mass = model_.mass();
+  s.simulated_mass = sim_->model().mass();
   s.hierarchy = controller_->hierarchy_description();
   return s;
 }

@@ -3,6 +3,9 @@
 #include <sys/wait.h>
 
 #include <cstdlib>
+#include <stdexcept>
+
+#include "poise/robot/data_dir.hpp"
 
 namespace poise::experiment {
 
@@ -25,7 +28,11 @@ std::string python_interpreter() {
 }  // namespace
 
 std::filesystem::path plot_script() {
-  return POISE_PLOT_SCRIPT;
+  return robot::data_dir() / "tools" / "plot_run.py";
+}
+
+std::filesystem::path pushmap_plot_script() {
+  return robot::data_dir() / "tools" / "plot_pushmap.py";
 }
 
 namespace {
@@ -56,15 +63,19 @@ PlotOutcome run_plot_script(const std::filesystem::path& script, const std::file
 }  // namespace
 
 PlotOutcome make_plots(const std::filesystem::path& run_dir) {
-  return run_plot_script(plot_script(), run_dir);
-}
-
-std::filesystem::path pushmap_plot_script() {
-  return POISE_PUSHMAP_PLOT_SCRIPT;
+  try {
+    return run_plot_script(plot_script(), run_dir);
+  } catch (const std::runtime_error& e) {  // no data folder
+    return {false, e.what()};
+  }
 }
 
 PlotOutcome make_pushmap_plots(const std::filesystem::path& map_dir) {
-  return run_plot_script(pushmap_plot_script(), map_dir);
+  try {
+    return run_plot_script(pushmap_plot_script(), map_dir);
+  } catch (const std::runtime_error& e) {
+    return {false, e.what()};
+  }
 }
 
 }  // namespace poise::experiment

@@ -12,6 +12,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "poise/robot/data_dir.hpp"
+
 namespace poise::experiment {
 
 namespace {
@@ -49,7 +51,7 @@ class ProgressBar {
 }  // namespace
 
 std::filesystem::path default_robot_model() {
-  return POISE_HRP2LIKE_MODEL;
+  return robot::default_model_path();
 }
 
 namespace {
@@ -201,6 +203,30 @@ void apply_overrides(const scenario::ControllerOverrides& o, wbc::ControllerConf
     else
       set_twice(e.name, "enabled");
   }
+}
+
+sim::ModelErrors model_errors(const scenario::ModelErrors& e) {
+  sim::ModelErrors out;
+  for (const auto& m : e.mass)
+    out.mass.push_back({m.body, m.scale, m.random, m.random_min, m.random_max, m.origin});
+  for (const auto& c : e.com_shift)
+    out.com_shift.push_back({c.body, c.offset_body, c.origin});
+  out.friction_scale = e.friction;
+  out.friction_origin = e.friction_origin;
+  out.torque_limit_scale = e.torque_limits;
+  out.torque_limit_origin = e.torque_limits_origin;
+  return out;
+}
+
+sim::DisturbanceConfig disturbance_config(const scenario::Imperfections& im) {
+  sim::DisturbanceConfig out;
+  const scenario::SensorNoise& n = im.sensor_noise;
+  // q's deviation (rad) covers the joint angles and the base orientation, v's (rad/s) the joint
+  // velocities and the base angular velocity.
+  out.sensor = {n.q, n.v, n.base_position, n.q, n.base_velocity, n.v};
+  out.delay_ticks = im.delay;
+  out.torque = {im.torque_noise.absolute, im.torque_noise.relative};
+  return out;
 }
 
 wbc::TaskParams hand_target_reference(const scenario::HandTarget& target) {

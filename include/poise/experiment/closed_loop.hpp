@@ -10,22 +10,27 @@
 // One tick (step()) is four stages, in this order, each a private member so that what happens
 // between the robot and the controller (sensing, actuation) has one place:
 //   1. disturb:  pushes due at this tick are applied to the simulated robot;
-//   2. sense:    the state the controller sees (today the simulator's exact q, v);
+//   2. sense:    the state the controller sees (sim::Disturbances: the simulator's q, v with the
+//                scenario's sensor noise, exact without);
 //   3. control:  Controller::tick with the hand target in force;
-//   4. actuate:  the simulator steps with the controller's torques (or q̈ in ideal mode);
+//   4. actuate:  the simulator steps with the controller's torques (or q̈ in ideal mode), through
+//                the scenario's delay and torque noise;
 // and the tick is recorded (TickSample, log.csv row, problem file) between 3 and 4.
 #pragma once
 
 #include <Eigen/Core>
 
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <optional>
 #include <vector>
 
 #include "poise/experiment/metrics.hpp"
+#include "poise/robot/data.hpp"
 #include "poise/robot/model.hpp"
 #include "poise/scenario/scenario.hpp"
+#include "poise/sim/disturbances.hpp"
 #include "poise/sim/simulator.hpp"
 #include "poise/wbc/controller.hpp"
 
@@ -34,8 +39,10 @@ namespace poise::experiment {
 struct RunOptions {
   // Folder for summary.json and log.csv (created if missing); empty: write nothing.
   std::filesystem::path out_dir;
-  // Overrides the scenario's `simulation:`.
+  // Overrides the scenario's simulation mode.
   std::optional<scenario::SimulationMode> simulation;
+  // Overrides the scenario's `simulation.seed` (`poise run --seed`).
+  std::optional<std::uint64_t> seed;
   // Folder for one hls JSON problem file per tick (tick_000123.json); empty: off. Recording
   // copies each tick's problem (allocates): meant for replay and debugging, not for timing.
   std::filesystem::path record_problems_dir;
@@ -59,9 +66,11 @@ struct RunResult {
 
 class ClosedLoop {
  public:
-  // Loads the scenario's model (or the project's default one). Throws std::runtime_error /
-  // std::invalid_argument for a model that does not load, a bad configuration, or an output
-  // folder that cannot be written.
+  // Loads the scenario's model (or the project's default one). The simulator gets the scenario's
+  // model errors on its own copy of the model, the controller the nominal model. Throws
+  // std::runtime_error / std::invalid_argument for a model that does not load, a bad
+  // configuration (also: model errors or torque noise with the ideal simulation, a model error
+  // naming a body the model does not have), or an output folder that cannot be written.
   explicit ClosedLoop(const scenario::Scenario& scenario, const RunOptions& options = {});
   // Same with an already loaded model (shared, not copied).
   ClosedLoop(const scenario::Scenario& scenario, const robot::Model& model,
@@ -93,7 +102,8 @@ class ClosedLoop {
   int num_ticks() const { return num_ticks_; }  // the scenario's duration in control ticks
   const scenario::Scenario& scenario() const { return scenario_; }
   scenario::SimulationMode mode() const { return mode_; }
-  const robot::Model& model() const { return model_; }
+  const robot::Model& model() const { return model_; }  // the controller's (nominal) model
+  std::uint64_t seed() const { return seed_; }
   const sim::Simulator& simulator() const { return *sim_; }
   const wbc::Controller& controller() const { return *controller_; }
   const wbc::TickReport& report() const { return controller_->report(); }
@@ -120,8 +130,15 @@ class ClosedLoop {
   robot::Model model_;
   sim::SimConfig sim_config_;
   wbc::ControllerConfig controller_config_;
+  std::uint64_t seed_ = 0;
+  sim::DisturbanceConfig disturbance_config_;
   std::unique_ptr<sim::Simulator> sim_;
+  std::unique_ptr<sim::Disturbances> disturbances_;
   std::unique_ptr<wbc::Controller> controller_;
+  // The simulated robot's true state on its own model, for the samples when the controller's
+  // view differs from it (any imperfection); null otherwise.
+  std::unique_ptr<robot::Data> truth_;
+  long nonfinite_torque_ticks_ = 0;
   struct Recorder;
   std::unique_ptr<Recorder> recorder_;
 

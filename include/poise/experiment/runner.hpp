@@ -3,6 +3,7 @@
 // optionally the run folder (summary.json, log.csv, recorded problems); docs/experiment.md.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <vector>
@@ -10,11 +11,14 @@
 #include "poise/experiment/closed_loop.hpp"
 #include "poise/experiment/metrics.hpp"
 #include "poise/scenario/scenario.hpp"
+#include "poise/sim/disturbances.hpp"
+#include "poise/sim/model_errors.hpp"
 #include "poise/wbc/controller.hpp"
 
 namespace poise::experiment {
 
-// The project's default robot model (used when a scenario has no `robot:`).
+// The project's default robot model (used when a scenario has no `robot:`):
+// robot::default_model_path(), found in the build or the installed tree.
 std::filesystem::path default_robot_model();
 
 // `controller.hierarchy`: replaces config.hierarchy by the scenario's levels (a task named like
@@ -39,6 +43,11 @@ wbc::TaskParams hand_target_reference(const scenario::HandTarget& target);
 // task's reference (no hand task without one), then the overrides.
 wbc::ControllerConfig controller_config(const scenario::Scenario& scenario);
 
+// The scenario's imperfections as the simulator's model errors and the closed loop's sensing and
+// actuation disturbances (one-to-one; docs/scenarios.md).
+sim::ModelErrors model_errors(const scenario::ModelErrors& errors);
+sim::DisturbanceConfig disturbance_config(const scenario::Imperfections& imperfections);
+
 // A task's configuration error located in the scenario file:
 //   "<file>:<line>: controller.tasks.<task>.<field>: <detail>"
 // (the line of the field's value, or of its task's entry; "controller: task '...'" when the
@@ -51,7 +60,9 @@ wbc::TaskParams describe_hierarchy(const scenario::Scenario& scenario);
 std::string format_hierarchy(const wbc::TaskParams& description);
 
 // Runs the scenario. Throws std::runtime_error / std::invalid_argument for a model that does not
-// load, a bad configuration, or an output folder that cannot be written.
+// load, a bad configuration (also: model errors or torque noise in the ideal simulation, which
+// integrates the controller's q̈ and has neither masses nor torques to get wrong; a body a model
+// error names that the model does not have), or an output folder that cannot be written.
 RunResult run(const scenario::Scenario& scenario, const RunOptions& options = {});
 
 // Writes `summary` as pretty-printed JSON; throws std::runtime_error naming the path on failure.
