@@ -1,7 +1,8 @@
 // One control tick (robot update + fill + warm-started solve + torques) over the ticks of a
 // walking run towards the paper's hand target, in ideal integration. The loop advances the state
 // between ticks outside the timed region, so every tick sees a new state as in closed loop.
-// Counters: median_ms / p90_ms / max_ms of one tick, solve_ms (solver only, mean), iterations.
+// Counters: mean_ms / median_ms / p90_ms / max_ms of one tick, solve_ms (solver only, mean),
+// iterations.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -15,13 +16,19 @@ namespace {
 
 using namespace poise;
 
-void run_ticks(benchmark::State& state, bool with_target) {
+void run_ticks(benchmark::State& state, bool with_target, bool adaptive = false) {
   const robot::Model model = robot::Model::load(POISE_HRP2LIKE_MODEL);
   // The paper's hierarchy; the hand task with the paper's target, or without a target (its rows
   // inert) for stepping in place.
   wbc::ControllerConfig config;
   if (with_target)
     config.hierarchy.at("hand").params["target"] = {1.0, -0.3, 0.8};
+  // The adaptive gait as the push maps run it (docs/wbc.md): step timing every tick, the
+  // angular momentum task on.
+  if (adaptive) {
+    config.gait.adaptive = true;
+    config.hierarchy.at("angular_momentum").enabled = true;
+  }
   wbc::Controller controller(model, config);
   const double dt = 0.005;
   wbc::testing::IdealLoop loop(model, dt);
@@ -50,6 +57,10 @@ void run_ticks(benchmark::State& state, bool with_target) {
   }
   const auto n = static_cast<double>(tick_ms.size());
   std::sort(tick_ms.begin(), tick_ms.end());
+  double total_ms = 0.0;
+  for (const double ms : tick_ms)
+    total_ms += ms;
+  state.counters["mean_ms"] = total_ms / n;
   state.counters["median_ms"] = tick_ms[tick_ms.size() / 2];
   state.counters["p90_ms"] = tick_ms[tick_ms.size() * 9 / 10];
   state.counters["max_ms"] = tick_ms.back();
@@ -64,8 +75,20 @@ void BM_TickStepInPlace(benchmark::State& state) {
   run_ticks(state, false);
 }
 
+void BM_TickWalkingAdaptive(benchmark::State& state) {
+  run_ticks(state, true, true);
+}
+void BM_TickStandingAdaptive(benchmark::State& state) {
+  run_ticks(state, false, true);
+}
+
 BENCHMARK(BM_TickWalking)->Unit(benchmark::kMillisecond)->Iterations(1600)->UseManualTime();
 BENCHMARK(BM_TickStepInPlace)->Unit(benchmark::kMillisecond)->Iterations(1600)->UseManualTime();
+BENCHMARK(BM_TickWalkingAdaptive)->Unit(benchmark::kMillisecond)->Iterations(1600)->UseManualTime();
+BENCHMARK(BM_TickStandingAdaptive)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1600)
+    ->UseManualTime();
 
 }  // namespace
 
