@@ -1060,6 +1060,8 @@ std::string to_yaml(const Scenario& s) {
             text = *value ? "true" : "false";
           } else if constexpr (std::is_same_v<decltype(member), IntField>) {
             text = std::to_string(*value);
+          } else if constexpr (std::is_same_v<decltype(member), GaitField>) {
+            text = to_string(*value);
           } else {
             text = yaml_number(*value);
           }

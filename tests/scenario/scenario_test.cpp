@@ -309,7 +309,7 @@ hand_target:
   site: left_hand
   waypoints: [{t: 0, position: [1, 2, 3]}, {t: 0.1, position: [-0.1, 0.30000000000000004, 1e-300]}]
 pushes: [{t: 2, impulse: [1, 2, 3], site: head}, {t: 1, impulse: [0, 0, 0]}]
-controller: {capturability: false, preview_intervals: 9, hand_kp: 0.1, max_iterations: 3}
+controller: {capturability: false, gait: adaptive, preview_intervals: 9, hand_kp: 0.1, max_iterations: 3}
 )",
                            R"(
 controller:
