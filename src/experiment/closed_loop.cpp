@@ -42,11 +42,13 @@ int phase_code(walk::Phase::Kind kind) {
 // order of Recorder::log_row's writes below; the tracked tasks' columns follow.
 const std::vector<std::string>& extra_columns() {
   static const std::vector<std::string> columns = {
-      "target_x", "target_y",  "target_z",   "waypoint",     "com_vx",       "com_vy",
-      "com_vz",   "left_held", "right_held", "phase",        "support_x",    "support_y",
-      "cop_x",    "cop_y",     "capture_x",  "capture_y",    "step0_x",      "step0_y",
-      "step1_x",  "step1_y",   "hand_error", "solve_ms",     "iterations",   "iteration_limit",
-      "tick_ms",  "variables", "equalities", "inequalities", "controller_ok"};
+      "target_x",      "target_y",   "target_z",     "waypoint",        "com_vx",
+      "com_vy",        "com_vz",     "left_held",    "right_held",      "phase",
+      "support_x",     "support_y",  "cop_x",        "cop_y",           "capture_x",
+      "capture_y",     "step0_x",    "step0_y",      "step1_x",         "step1_y",
+      "hand_error",    "solve_ms",   "iterations",   "iteration_limit", "tick_ms",
+      "variables",     "equalities", "inequalities", "controller_ok",   "walk_demand",
+      "timing_margin", "margin_x",   "margin_y",     "replanned",       "phase_end"};
   return columns;
 }
 
@@ -131,6 +133,12 @@ struct ClosedLoop::Recorder {
     extra[i++] = report.equalities;
     extra[i++] = report.inequalities;
     extra[i++] = report.ok ? 1.0 : 0.0;
+    extra[i++] = report.walk_demand ? 1.0 : 0.0;
+    extra[i++] = report.timing.candidates > 0 ? report.timing.margin : kNaN;
+    extra[i++] = report.timing.candidates > 0 ? report.timing.axis_margin.x() : kNaN;
+    extra[i++] = report.timing.candidates > 0 ? report.timing.axis_margin.y() : kNaN;
+    extra[i++] = report.timing.changed ? 1.0 : 0.0;
+    extra[i++] = std::isfinite(report.phase.t_end) ? report.phase.t_end : -1.0;
     for (const TaskTrack& track : *tracks) {
       const TaskSample& t = track.samples.back();
       extra[i++] = t.active ? t.error : kNaN;

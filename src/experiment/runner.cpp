@@ -164,6 +164,8 @@ void apply_overrides(const scenario::ControllerOverrides& o, wbc::ControllerConf
     task_of_key(c, "capturability", "capturability").enabled = *o.capturability;
     set.insert("capturability.enabled");
   }
+  if (o.gait)
+    c.gait.adaptive = *o.gait == scenario::GaitMode::kAdaptive;
   assign_if(o.preview_intervals, c.preview.intervals);
   assign_if(o.preview_interval, c.preview.interval);
   assign_if(o.tds_duration, c.gait.transitional_double_support);

@@ -99,6 +99,17 @@ void ControllerConfig::validate() const {
           "the hierarchy needs an enabled task of type " + name + " (" + type.required + ")");
     }
   }
+  const Stepping& st = stepping;
+  const std::pair<double, const char*> stepping_fields[] = {
+      {st.reach_fraction, "reach_fraction"}, {st.min_horizontal_reach, "min_horizontal_reach"},
+      {st.hysteresis, "hysteresis"},         {st.reached, "reached"},
+      {st.stall_speed, "stall_speed"},       {st.stall_time, "stall_time"}};
+  for (const auto& [value, field] : stepping_fields) {
+    if (!(value >= 0.0) || !std::isfinite(value)) {
+      throw std::invalid_argument(std::string("ControllerConfig.stepping.") + field +
+                                  ": expected a finite value >= 0, got " + std::to_string(value));
+    }
+  }
   if (!(limits.sole_margin >= 0.0)) {
     throw std::invalid_argument("ControllerConfig.limits.sole_margin: expected >= 0, got " +
                                 std::to_string(limits.sole_margin));
@@ -120,6 +131,18 @@ struct PlacedTask {
   std::unique_ptr<Task> task;
 };
 
+// A site_position task that may ask for steps (stepping on demand): the top of its site's chain
+// (the shoulder of a hand) and the chain's length.
+struct Reacher {
+  int task = -1;
+  int frame = -1;
+  int top_body = 0;
+  double length = 0.0;
+  double last_error = -1.0, last_t = -1.0, stalled_since = -1.0;
+  bool latched = false;  // stalled once: walks until the target is reached (or changes)
+  int waypoint = -1;
+};
+
 struct Controller::Impl {
   std::vector<PlacedTask> tasks;  // enabled, in hierarchy order
   TickInputs in;
@@ -135,14 +158,17 @@ struct Controller::Impl {
   int steps_landed = 0;
   double ground_height = 0.0;
   bool has_tau = false;
+  std::vector<Reacher> reachers;
+  bool walking = false;  // stepping on demand: a reaching task needs the robot to walk
 };
 
 Controller::Controller(const robot::Model& model, const ControllerConfig& config)
     : model_(model), config_(config), impl_(std::make_unique<Impl>()) {
   config_.validate();
   data_ = std::make_unique<robot::Data>(model_);
-  timeline_ = std::make_unique<walk::GaitTimeline>(config_.gait);
-  preview_ = std::make_unique<walk::Preview>(config_.preview, *timeline_);
+  preview_ = std::make_unique<walk::Preview>(config_.preview, walk::GaitTimeline(config_.gait));
+  if (config_.gait.adaptive)
+    timer_ = std::make_unique<walk::StepTimer>(config_.timing);
   layout_ = VariableLayout::make(model_.nv(), preview_->num_variables());
 
   const Eigen::Vector2d cop_half =
@@ -157,13 +183,14 @@ Controller::Controller(const robot::Model& model, const ControllerConfig& config
 
   build_tasks();
   layout_problem();
+  find_reachers();
 
   tau_ = Eigen::VectorXd::Zero(model_.num_actuated());
   qdd_ = Eigen::VectorXd::Zero(model_.nv());
   impl_->x_guess = Eigen::VectorXd::Zero(layout_.num_variables);
   impl_->w_scratch = Eigen::VectorXd::Zero(layout_.preview.size);
   impl_->cop_scratch = Eigen::VectorXd::Zero(2 * preview_->intervals());
-  report_.planned_footsteps.reserve(walk::kMaxSteps);
+  report_.planned_footsteps.reserve(preview_->max_steps());
   report_.previewed_cop.assign(preview_->intervals(), Eigen::Vector2d::Zero());
   footstep_record_.reserve(4096);
   impl_->solver.set_options(config_.solver);
@@ -353,11 +380,17 @@ void Controller::reset(double t, const Eigen::VectorXd& q, const Eigen::VectorXd
   const double com_height = data_->com().z() - ground;
   impl_->in.com_height_ref =
       config_.com_height_from_state ? data_->com().z() : ground + config_.preview.com_height;
-  if (config_.com_height_from_state) {
-    walk::PreviewConfig pc = config_.preview;
+  // A new preview: the gait plan starts again from the configuration.
+  walk::PreviewConfig pc = config_.preview;
+  if (config_.com_height_from_state)
     pc.com_height = com_height;
-    preview_ = std::make_unique<walk::Preview>(pc, *timeline_);
-    impl_->in.preview = preview_.get();
+  preview_ = std::make_unique<walk::Preview>(pc, walk::GaitTimeline(config_.gait));
+  impl_->in.preview = preview_.get();
+  impl_->walking = false;
+  for (Reacher& r : impl_->reachers) {
+    r.last_error = r.last_t = r.stalled_since = -1.0;
+    r.latched = false;
+    r.waypoint = -1;
   }
   impl_->in.t = t;
   for (PlacedTask& task : impl_->tasks)
@@ -370,10 +403,11 @@ void Controller::reset(double t, const Eigen::VectorXd& q, const Eigen::VectorXd
 }
 
 void Controller::update_contacts_and_footholds(double t_rel) {
-  const int landed = timeline_->steps_landed(t_rel);
+  const walk::GaitTimeline& plan = preview_->timeline();
+  const int landed = plan.steps_landed(t_rel);
   while (impl_->steps_landed < landed) {
     // A step just landed: its actual sole pose becomes the foothold (and the next reference).
-    const walk::Foot foot = timeline_->swing_foot(impl_->steps_landed);
+    const walk::Foot foot = plan.swing_foot(impl_->steps_landed);
     const robot::Frame& sole = data_->frame(sole_site(foot));
     walk::Footstep& f = footholds_.of(foot);
     f.p_world = sole.p_world.head<2>();
@@ -461,7 +495,7 @@ const TickReport& Controller::tick(double t, const Eigen::VectorXd& q, const Eig
   const double t_rel = std::max(0.0, t - impl_->t0);
   data_->update(q, v);
   update_contacts_and_footholds(t_rel);
-  const walk::Phase phase = timeline_->at(t_rel);
+  const walk::Phase phase = preview_->timeline().at(t_rel);
   contacts_.left = phase.double_support || phase.support == walk::Foot::kLeft;
   contacts_.right = phase.double_support || phase.support == walk::Foot::kRight;
 
@@ -475,6 +509,16 @@ const TickReport& Controller::tick(double t, const Eigen::VectorXd& q, const Eig
   }
   preview_->update(t_rel, data_->com().head<2>(), data_->com_velocity().head<2>(), footholds_,
                    single ? &swing : nullptr);
+  rep.timing = walk::StepTimingDecision{};
+  rep.walk_demand = false;
+  if (timer_) {
+    impl_->in.t = t;
+    choose_step_timing(t_rel, single ? &swing : nullptr);
+    if (rep.timing.changed) {
+      preview_->update(t_rel, data_->com().head<2>(), data_->com_velocity().head<2>(), footholds_,
+                       single ? &swing : nullptr);
+    }
+  }
   fill_problem(t);
 
   hls::Solver& solver = impl_->solver;
@@ -615,6 +659,121 @@ void Controller::extract_solution() {
   rep.equalities = equalities;
   rep.inequalities = inequalities;
   impl_->has_tau = true;
+}
+
+void Controller::find_reachers() {
+  const mjModel* m = model_.mj();
+  const int head_body = m->site_bodyid[model_.site_id(robot::Site::kHead)];
+  const auto is_ancestor_or_self = [m](int ancestor, int body) {
+    for (int b = body; b > 0; b = m->body_parentid[b]) {
+      if (b == ancestor)
+        return true;
+    }
+    return ancestor == 0;
+  };
+  TaskContext context{&model_, data_.get(), &layout_, preview_.get()};
+  impl_->reachers.clear();
+  for (int i = 0; i < num_tasks(); ++i) {
+    const TaskInfo& info = task_info(i);
+    if (info.type != "site_position" || info.level < 0 || !info.params.contains("site"))
+      continue;
+    Reacher r;
+    r.task = i;
+    r.frame = context.site(info.params["site"].get<std::string>(), "site");
+    const int site_id = data_->frame_site_id(r.frame);
+    // Up from the site's body to the first body below one that carries the head: the shoulder.
+    r.length = Eigen::Map<const Eigen::Vector3d>(m->site_pos + 3 * site_id).norm();
+    int body = m->site_bodyid[site_id];
+    while (body > 0 && !is_ancestor_or_self(m->body_parentid[body], head_body)) {
+      r.length += Eigen::Map<const Eigen::Vector3d>(m->body_pos + 3 * body).norm();
+      body = m->body_parentid[body];
+    }
+    r.top_body = body;
+    impl_->reachers.push_back(r);
+  }
+}
+
+bool Controller::walk_demand(double t_rel) {
+  const Stepping& st = config_.stepping;
+  bool any = false;
+  for (Reacher& r : impl_->reachers) {
+    const TaskStatus s = task(r.task).status(impl_->in);
+    if (!s.active || !s.target.allFinite()) {
+      r.last_error = r.last_t = r.stalled_since = -1.0;
+      r.latched = false;
+      continue;
+    }
+    if (s.waypoint != r.waypoint) {
+      r.waypoint = s.waypoint;
+      r.latched = false;
+    }
+    const Eigen::Vector3d top =
+        Eigen::Map<const Eigen::Vector3d>(data_->mj()->xpos + 3 * r.top_body);
+    const Eigen::Vector3d d = s.target - top;
+    const double reach = st.reach_fraction * r.length;
+    const double horizontal_reach =
+        std::max(st.min_horizontal_reach, std::sqrt(std::max(0.0, reach * reach - d.z() * d.z())));
+    const double hysteresis = impl_->walking ? -st.hysteresis : st.hysteresis;
+    const bool out_of_reach = d.head<2>().norm() > horizontal_reach + hysteresis;
+    const double error = (s.target - data_->frame(r.frame).p_world).norm();
+    // Stall: the error shrinks slower than stall_speed.
+    if (r.last_error >= 0.0 && t_rel > r.last_t) {
+      const double closing = (r.last_error - error) / (t_rel - r.last_t);
+      if (closing < st.stall_speed && error > st.reached) {
+        if (r.stalled_since < 0.0)
+          r.stalled_since = t_rel;
+      } else {
+        r.stalled_since = -1.0;
+      }
+    }
+    r.last_error = error;
+    r.last_t = t_rel;
+    // A stall starts the walk; once walking, getting closer does not stop it, only reaching.
+    const bool stalled = r.stalled_since >= 0.0 && t_rel - r.stalled_since >= st.stall_time;
+    // Stops once the site is within `reached`; starts again only twice as far.
+    const bool far = error > (impl_->walking ? st.reached : 2.0 * st.reached);
+    r.latched = far && (r.latched || stalled);
+    any = any || (far && (out_of_reach || r.latched));
+  }
+  impl_->walking = any;
+  return any;
+}
+
+void Controller::choose_step_timing(double t_rel, const walk::SwingState* swing) {
+  TickReport& rep = report_;
+  rep.walk_demand = walk_demand(t_rel);
+  walk::StepTimingInputs in;
+  in.walk = rep.walk_demand;
+  const walk::Phase& phase = preview_->phase();
+  in.heading = footholds_.of(phase.support).yaw;
+  // c̈₀ such that the point-mass CoP now, c − c̈₀/ω², is in the current support: the sole boxes
+  // of the whole-body CoP constraint (eq. 7), their bounding box in the world.
+  const Eigen::Vector2d half = impl_->in.contact.cop_half_size;
+  Eigen::Vector2d z_lo = Eigen::Vector2d::Constant(kInf), z_hi = Eigen::Vector2d::Constant(-kInf);
+  for (const walk::Foot foot : kFeet) {
+    if (!phase.double_support && foot != phase.support)
+      continue;
+    const walk::Footstep& f = footholds_.of(foot);
+    for (const double sx : {-1.0, 1.0}) {
+      for (const double sy : {-1.0, 1.0}) {
+        const Eigen::Vector2d corner =
+            f.p_world + f.R_world_foot() * Eigen::Vector2d(sx * half.x(), sy * half.y());
+        z_lo = z_lo.cwiseMin(corner);
+        z_hi = z_hi.cwiseMax(corner);
+      }
+    }
+  }
+  const double w2 = preview_->omega() * preview_->omega();
+  const Eigen::Vector2d c = data_->com().head<2>();
+  in.acc_lower = w2 * (c - z_hi);
+  in.acc_upper = w2 * (c - z_lo);
+  // The swing foot and where the last solve planned it to land.
+  if (swing != nullptr && !rep.planned_footsteps.empty() &&
+      rep.planned_footsteps.front().foot == phase.swing) {
+    in.swing = swing;
+    in.swing_target = rep.planned_footsteps.front().p_world;
+  }
+  rep.timing = timer_->choose(t_rel, *preview_, in);
 }
 
 void Controller::fallback(std::string_view status) {

@@ -32,6 +32,9 @@ Hierarchy Hierarchy::paper() {
     {"torso_orientation",    "site_orientation",   true,  3,    1.0,    // eq. 18
      {{"site", "torso"}, {"reference", "initial_yaw"}, {"kp", 30.0}}},
     {"swing_orientation",    "swing_orientation",  true,  3,    1.0,   {{"kp", 100.0}}},  // eq. 16
+    // Not in the paper, off: the angular momentum decays, so that a push is not answered by
+    // swinging the arms; with the adaptive gait it helps hard pushes (docs/wbc.md).
+    {"angular_momentum",     "angular_momentum",   false, 4,    0.1},
     {"hand",                 "site_position",      true,  4,    1.0,    // eq. 17
      {{"site", "right_hand"}, {"kp", 10.0}, {"max_error", 0.15}}},
     {"posture",              "posture",            true,  4,    0.05,   // eq. 19

@@ -313,6 +313,78 @@ TEST_P(ClosedLoop, TableHandStaysAboveTheTopAndLandsSmoothly) {
   EXPECT_LT(lowest_free, kTableTop - 0.01) << "the constraint is what holds the hand up";
 }
 
+// ---- the adaptive gait (gait: adaptive, docs/walk.md "Step timing") ----
+
+// A scenario with the adaptive gait and the angular momentum task on.
+scenario::Scenario adaptive(scenario::Scenario s) {
+  s.controller.gait = scenario::GaitMode::kAdaptive;
+  scenario::TaskEntry am;
+  am.name = "angular_momentum";
+  am.field = "controller.tasks.angular_momentum";
+  am.enabled = true;
+  s.controller.tasks.push_back(am);
+  return s;
+}
+
+Summary run_summary(const scenario::Scenario& s, SimulationMode mode) {
+  RunOptions options;
+  options.simulation = mode;
+  return run(s, options).summary;
+}
+
+TEST_P(ClosedLoop, AdaptiveGaitTest1ReachWalksToEveryTarget) {
+  const Summary s = run_summary(adaptive(scenario_named("reach")), GetParam());
+  expect_no_fall(s);
+  expect_every_waypoint_reached(s);
+  EXPECT_GT(s.com_final_world.x() - s.com_initial_world.x(), 0.3) << describe(s);
+  expect_steps_react_to_target_changes(s);
+  EXPECT_FALSE(s.com_outside_feet_time.has_value()) << describe(s);
+}
+
+// Stepping on demand: nothing to reach, nothing pushing, the robot stands (the fixed gait steps
+// in place, AblationNoHandWalksInPlace).
+TEST_P(ClosedLoop, AdaptiveGaitStandsWithNothingToDo) {
+  const Summary s = run_summary(adaptive(scenario_named("ablation_no_hand")), GetParam());
+  expect_no_fall(s);
+  EXPECT_EQ(s.steps, 0) << describe(s);
+  EXPECT_LT(s.com_max_displacement, 0.02) << describe(s);
+}
+
+TEST_P(ClosedLoop, AdaptiveGaitWithoutCapturabilityStillLosesBalance) {
+  const Summary s = run_summary(adaptive(scenario_named("ablation_no_capturability")), GetParam());
+  EXPECT_TRUE(s.fell || s.com_outside_feet_time.has_value()) << describe(s);
+}
+
+// Pushes of the paper's size (15 N·s, on the torso) that the fixed gait falls under while walking
+// to a far target (the baseline map, docs/notes/push-recovery.md): the mirror of Test 2's push
+// and a push back-right, both in the middle of the left swing, and pushes to the left and
+// forward-left just before the next lift-off. The adaptive gait re-times the steps and survives
+// every one; the fixed gait falls under most (a fall is sensitive to the last digit of the push,
+// so one of them may survive). Physics only: falls are judged against MuJoCo's contacts.
+TEST_P(ClosedLoop, AdaptiveGaitSurvivesPushesTheFixedGaitFallsUnder) {
+  if (GetParam() != SimulationMode::kPhysics)
+    GTEST_SKIP() << "physics only";
+  struct Case {
+    double t, direction_deg;  // 0 deg = +x (forward), 90 deg = +y, as in `poise pushmap`
+  };
+  int fixed_falls = 0;
+  for (const Case& c : {Case{2.5, 270.0}, Case{2.5, 315.0}, Case{3.3, 90.0}, Case{3.3, 45.0}}) {
+    scenario::Scenario base = scenario_named("pushmap_walk");
+    base.duration = c.t + 5.0;
+    scenario::Push push;
+    push.t = c.t;
+    const double a = c.direction_deg * std::numbers::pi / 180.0;
+    push.impulse_world = 15.0 * Eigen::Vector3d(std::cos(a), std::sin(a), 0.0);
+    base.pushes.push_back(push);
+    const Summary fixed = run_summary(base, GetParam());
+    const Summary timed = run_summary(adaptive(base), GetParam());
+    fixed_falls += fixed.fell ? 1 : 0;
+    EXPECT_FALSE(timed.fell) << "push " << c.direction_deg << " deg at " << c.t
+                             << " s: " << describe(timed);
+  }
+  EXPECT_GE(fixed_falls, 3) << "the fixed gait survives these pushes now: pick others";
+}
+
 INSTANTIATE_TEST_SUITE_P(Physics, ClosedLoop, ::testing::Values(SimulationMode::kPhysics));
 INSTANTIATE_TEST_SUITE_P(Ideal, ClosedLoop, ::testing::Values(SimulationMode::kIdeal));
 

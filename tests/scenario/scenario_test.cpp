@@ -105,7 +105,10 @@ TEST(Scenario, UnknownControllerKeyListsEveryControllerKey) {
 TEST(Scenario, EveryControllerKeyParsesWithItsType) {
   for (const auto& key : controller_keys()) {
     const std::string type = key.type;
-    const std::string value = type == "bool" ? "false" : type == "int" ? "3" : "0.25";
+    const std::string value = type == "bool"   ? "false"
+                              : type == "int"  ? "3"
+                              : type == "gait" ? "fixed"
+                                               : "0.25";
     const Scenario s =
         parse("controller: {" + std::string(key.name) + ": " + value + "}\n", kOrigin);
     EXPECT_FALSE(s.controller.empty()) << key.name;
@@ -130,6 +133,7 @@ TEST(Scenario, WrongTypesAndValuesNameTheField) {
       {"duration: -1\n", "duration", "positive"},
       {"duration: fast\n", "duration", "'fast'"},
       {"simulation: rigid\n", "simulation", "physics or ideal"},
+      {"controller: {gait: free}\n", "controller.gait", "fixed or adaptive"},
       {"robot: [a]\n", "robot", "text"},
       {"pushes:\n  - {t: 1, impulse: [0, 1, 0]}\n  - {t: 2, impulse: [0, 1]}\n",
        "pushes[1].impulse", "3 numbers"},
@@ -305,7 +309,7 @@ hand_target:
   site: left_hand
   waypoints: [{t: 0, position: [1, 2, 3]}, {t: 0.1, position: [-0.1, 0.30000000000000004, 1e-300]}]
 pushes: [{t: 2, impulse: [1, 2, 3], site: head}, {t: 1, impulse: [0, 0, 0]}]
-controller: {capturability: false, preview_intervals: 9, hand_kp: 0.1, max_iterations: 3}
+controller: {capturability: false, gait: adaptive, preview_intervals: 9, hand_kp: 0.1, max_iterations: 3}
 )",
                            R"(
 controller:

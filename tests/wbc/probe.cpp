@@ -80,6 +80,16 @@ int main(int argc, char** argv) {
       config.hierarchy.at("cop_velocity").weight = num();
     else if (key == "w_jerk")
       config.hierarchy.at("swing_jerk").weight = num();
+    else if (key == "w_am")
+      config.hierarchy.at("angular_momentum").weight = num();
+    else if (key == "am")
+      config.hierarchy.at("angular_momentum").enabled = num() != 0;
+    else if (key == "am_level")
+      config.hierarchy.at("angular_momentum").level = num();
+    else if (key == "am_kd")
+      config.hierarchy.at("angular_momentum").params["kd"] = num();
+    else if (key == "gait")
+      config.gait.adaptive = val == "adaptive";
     else if (key == "w_force")
       config.hierarchy.at("contact_forces").weight = num();
     else if (key == "hand_kp")

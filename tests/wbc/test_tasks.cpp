@@ -221,6 +221,26 @@ TEST(ContactsHeld, RowsEqualTheSoleAccelerationByFiniteDifferences) {
   EXPECT_LT((residual.tail(6) - right).norm(), 1e-4 * (1 + right.norm()));
 }
 
+// Row value minus its target = L̇ + kd L, with L̇ from finite differences of robot::Data's
+// angular momentum along q(t) = q ⊕ (t v + t²/2 q̈): zero iff the momentum decays at the rate kd.
+TEST(AngularMomentum, RowsEqualTheMomentumRatePlusItsDecay) {
+  const State s = generic_state(31);
+  Bench b(s);
+  const double kd = 3.0;
+  const auto f = b.fill(b.make("angular_momentum", {{"kd", kd}}));
+  const Eigen::VectorXd qdd = random_vector(hrp2().nv(), 32, 2.0);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(b.layout.num_variables);
+  x.head(hrp2().nv()) = qdd;
+  const Eigen::VectorXd residual = f.A * x - f.lower;
+  const Eigen::VectorXd rate = fd_acceleration(
+      s, qdd, [](const robot::Data& d) { return Eigen::VectorXd(d.angular_momentum()); });
+  const Eigen::VectorXd expected = rate + kd * b.data.angular_momentum();
+  ASSERT_GT(b.data.angular_momentum().norm(), 0.1);  // the state moves: kd L matters
+  EXPECT_LT((residual - expected).norm(), 1e-4 * (1 + expected.norm()))
+      << residual.transpose() << " vs " << expected.transpose();
+  EXPECT_EQ(f.lower, f.upper);
+}
+
 TEST(ContactsHeld, FootInTheAirLeavesItsRowsInert) {
   Bench b(generic_state(5));
   b.in.contacts = ContactState{false, true};

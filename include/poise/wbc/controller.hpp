@@ -21,6 +21,7 @@
 #include "poise/robot/model.hpp"
 #include "poise/walk/gait.hpp"
 #include "poise/walk/preview.hpp"
+#include "poise/walk/step_timing.hpp"
 #include "poise/wbc/hierarchy.hpp"
 #include "poise/wbc/layout.hpp"
 #include "poise/wbc/task.hpp"
@@ -34,8 +35,28 @@ struct Limits {
   double sole_margin = 0.01;         // m, the CoP stays this far inside the sole box (eq. 7)
 };
 
+// When a reaching task needs the robot to walk (stepping on demand, docs/wbc.md). Every enabled
+// site_position task with a target in force asks for steps while its site is further than
+// `reached` from the target and either the target is out of reach — its horizontal distance from
+// the top of the site's chain (the shoulder, for a hand) exceeds the horizontal reach its height
+// leaves, sqrt((reach_fraction L)² − dz²) with L the chain's length in the model, at least
+// min_horizontal_reach (± hysteresis) — or the site has stopped getting closer (less than
+// stall_speed for stall_time).
+struct Stepping {
+  double reach_fraction = 0.95;
+  double min_horizontal_reach = 0.3;  // m
+  double hysteresis = 0.02;           // m
+  double reached = 0.02;              // m
+  double stall_speed = 0.02;          // m/s
+  double stall_time = 0.5;            // s
+};
+
 struct ControllerConfig {
+  // gait.adaptive: the step timing is decided every tick by `timing` (walk::StepTimer) and the
+  // robot steps on demand (`stepping`); false (the default): the paper's fixed timeline.
   walk::GaitConfig gait;
+  walk::StepTimingConfig timing;
+  Stepping stepping;
   walk::PreviewConfig preview;
   // Take the preview's CoM height from the state at reset() (CoM above the soles) instead of
   // preview.com_height; the com_height task holds the same value.
@@ -68,12 +89,15 @@ struct TickReport {
   // general rows and non-fixed bound rows with a finite side and l < u. Inert rows not counted.
   int variables = 0, equalities = 0, inequalities = 0;
   walk::Phase phase;
-  std::vector<walk::Footstep> planned_footsteps;            // capacity walk::kMaxSteps, world frame
+  std::vector<walk::Footstep> planned_footsteps;            // capacity max_steps(), world frame
   Eigen::Vector2d cop_world = Eigen::Vector2d::Zero();      // of the total contact wrench
   Eigen::Vector2d capture_point = Eigen::Vector2d::Zero();  // c + ċ/ω, measured
   std::vector<Eigen::Vector2d> previewed_cop;               // N entries, world, z_1..z_N
   std::array<ContactWrench, 2> wrenches;                    // [left, right]
   Eigen::VectorXd level_violation;                          // ||v_k|| per level
+  // Adaptive gait: whether a reaching task asked for steps, and this tick's step timing decision.
+  bool walk_demand = false;
+  walk::StepTimingDecision timing;
 };
 
 // One task of the solved hierarchy.
@@ -149,7 +173,10 @@ class Controller {
   struct Impl;
   void build_tasks();
   void layout_problem();
+  void find_reachers();
   void update_contacts_and_footholds(double t);
+  bool walk_demand(double t_rel);
+  void choose_step_timing(double t_rel, const walk::SwingState* swing);
   void fill_problem(double t);
   void extract_solution();
   void fallback(std::string_view status);
@@ -158,8 +185,8 @@ class Controller {
   ControllerConfig config_;
   VariableLayout layout_;
   std::unique_ptr<robot::Data> data_;
-  std::unique_ptr<walk::GaitTimeline> timeline_;
-  std::unique_ptr<walk::Preview> preview_;
+  std::unique_ptr<walk::Preview> preview_;  // owns the gait plan (Preview::timeline())
+  std::unique_ptr<walk::StepTimer> timer_;  // adaptive gait only
   std::unique_ptr<Impl> impl_;
   hls::Problem problem_;
   Eigen::VectorXd tau_, qdd_;

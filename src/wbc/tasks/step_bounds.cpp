@@ -8,12 +8,12 @@ namespace {
 class StepBounds final : public Task {
  public:
   RowKind kind() const override { return RowKind::kBounds; }
-  int rows(const VariableLayout&, const walk::Preview&) const override {
-    return 2 * walk::kMaxSteps;
+  int rows(const VariableLayout&, const walk::Preview& p) const override {
+    return 2 * p.max_steps();
   }
   void fill_bounds(const TickInputs& in, BoundRows rows) const override {
     const walk::Preview& p = *in.preview;
-    for (int j = 0; j < walk::kMaxSteps; ++j) {
+    for (int j = 0; j < p.max_steps(); ++j) {
       for (int a = 0; a < 2; ++a) {
         const int w = p.step_index(j) + a;
         rows.index[2 * j + a] = in.layout->preview.offset + w;

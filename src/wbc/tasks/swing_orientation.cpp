@@ -19,12 +19,10 @@ class SwingOrientation final : public Task {
   int rows(const VariableLayout&, const walk::Preview&) const override { return 3; }
   void fill(const TickInputs& in, Rows rows) const override {
     const walk::Preview& p = *in.preview;
-    if (!p.swing_active())
+    if (!p.swing_active() || p.steps_in_horizon() == 0)
       return;
     const Eigen::Matrix3d R_ref =
-        Eigen::AngleAxisd(p.reference_foot().yaw + p.config().turn_per_step,
-                          Eigen::Vector3d::UnitZ())
-            .toRotationMatrix();
+        Eigen::AngleAxisd(p.planned_yaw(0), Eigen::Vector3d::UnitZ()).toRotationMatrix();
     const robot::Frame& sole = in.robot->frame(sole_site(p.phase().swing));
     const Eigen::Vector3d wanted =
         kp_ * orientation_error(R_ref, sole.R_world) - kd_ * sole.velocity.tail<3>();

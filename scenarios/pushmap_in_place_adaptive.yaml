@@ -1,0 +1,10 @@
+# The same base as pushmap_in_place.yaml with the adaptive gait (step timing decided every tick, stepping
+# on demand) and the angular momentum task on: the "after" map of docs/notes/push-recovery.md.
+description: "Push-map base: no hand target (adaptive gait)"
+duration: 15.0
+simulation: physics
+robot: ../models/hrp2like/hrp2like.xml
+controller:
+  gait: adaptive
+  tasks:
+    angular_momentum: {enabled: true}
