@@ -40,7 +40,8 @@ int main(int argc, char** argv) {
   }
   try {
     for (std::size_t i = 0; i < subs.size(); ++i) {
-      if (subs[i]->parsed()) return actions[i]();
+      if (subs[i]->parsed())
+        return actions[i]();
     }
   } catch (const std::exception& e) {
     std::cerr << "poise: " << e.what() << "\n";

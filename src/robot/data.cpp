@@ -163,7 +163,8 @@ void Data::update(const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
     const mjtNum* i = d_->crb + 10 * m->dof_bodyid[j];
     Eigen::Matrix3d I_O;
     I_O << i[0], i[3], i[4], i[3], i[1], i[5], i[4], i[5], i[2];
-    const Eigen::Map<const Eigen::Vector3d> h(i + 6), omega(d_->cdof + 6 * j), v(d_->cdof + 6 * j + 3);
+    const Eigen::Map<const Eigen::Vector3d> h(i + 6), omega(d_->cdof + 6 * j),
+        v(d_->cdof + 6 * j + 3);
     A_L_.col(j) = I_O * omega + h.cross(v);
   }
   angular_momentum_.noalias() = A_L_ * v_;

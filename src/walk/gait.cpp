@@ -52,10 +52,10 @@ GaitTimeline::GaitTimeline(const GaitConfig& config) : config_(config) {
           "] s: expected it to contain single_support = " + std::to_string(config.single_support));
     }
     if (l.min_double_support > config.transitional_double_support + kTimeEpsilon) {
-      throw std::invalid_argument("GaitConfig.limits.min_double_support = " +
-                                  std::to_string(l.min_double_support) +
-                                  " s: expected <= transitional_double_support = " +
-                                  std::to_string(config.transitional_double_support));
+      throw std::invalid_argument(
+          "GaitConfig.limits.min_double_support = " + std::to_string(l.min_double_support) +
+          " s: expected <= transitional_double_support = " +
+          std::to_string(config.transitional_double_support));
     }
   }
   anchor_ = 0;

@@ -265,10 +265,10 @@ void Preview::compute_supports(const GaitTimeline& plan, const Footholds& feet,
       return;
     const double ratio = time / config_.interval;
     if (std::abs(ratio - std::round(ratio)) > 1e-6) {
-      throw std::invalid_argument(std::string("Preview: the gait plan's ") + what + " at " +
-                                  std::to_string(time) +
-                                  " s is not a multiple of PreviewConfig.interval = " +
-                                  std::to_string(config_.interval) + " s");
+      throw std::invalid_argument(
+          std::string("Preview: the gait plan's ") + what + " at " + std::to_string(time) +
+          " s is not a multiple of PreviewConfig.interval = " + std::to_string(config_.interval) +
+          " s");
     }
   };
 
@@ -291,8 +291,8 @@ void Preview::compute_supports(const GaitTimeline& plan, const Footholds& feet,
   // The footstep chain: step j is placed in the frame of its stance foot, which is the latest
   // variable footstep of that foot or, if none, its foothold. With alternating feet every chain
   // starts at the same fixed foot, the reference (the stance foot of the first variable step).
-  const Foot reference = now.kind == Phase::Kind::kFinalDouble ? now.support
-                                                               : plan.stance_foot(first);
+  const Foot reference =
+      now.kind == Phase::Kind::kFinalDouble ? now.support : plan.stance_foot(first);
   out.reference_foot = feet.of(reference);
   for (int j = 0; j < max_steps_; ++j) {
     out.steps_A[j].setZero();
@@ -597,10 +597,10 @@ Footstep Preview::footstep(int j, const Eigen::VectorXd& w) const {
 void Preview::footstep_rows(int j, Eigen::Ref<Eigen::MatrixXd> A,
                             Eigen::Ref<Eigen::Vector2d> b) const {
   if (j < 0 || j >= layout_.steps_in_horizon || A.rows() != 2 || A.cols() != num_variables()) {
-    throw std::invalid_argument("Preview::footstep_rows: index " + std::to_string(j) +
-                                ": expected 0 <= index < steps_in_horizon() = " +
-                                std::to_string(layout_.steps_in_horizon) +
-                                " and A of size 2 x num_variables()");
+    throw std::invalid_argument(
+        "Preview::footstep_rows: index " + std::to_string(j) +
+        ": expected 0 <= index < steps_in_horizon() = " + std::to_string(layout_.steps_in_horizon) +
+        " and A of size 2 x num_variables()");
   }
   A.setZero();
   A.middleCols(step_index(0), 2 * max_steps_) = layout_.steps_A[j];

@@ -17,6 +17,7 @@
 
 #include <unistd.h>
 
+#include "level_comparison.hpp"
 #include "poise/experiment/closed_loop.hpp"
 #include "poise/hls/io.hpp"
 #include "poise/hls/solver.hpp"
@@ -27,58 +28,8 @@ namespace poise::experiment {
 namespace {
 
 namespace fs = std::filesystem;
-
-// Levels agree when |a - b| <= kAgree * max(1, |b|) (the violations are O(1e-3..1e2)).
-constexpr double kAgree = 1e-7;
-
-bool agree(double a, double b) {
-  return std::abs(a - b) <= kAgree * std::max(1.0, std::abs(b));
-}
-
-// ||v_k|| of x per level, from the raw rows.
-Eigen::VectorXd violations_of(const hls::Problem& problem, const Eigen::VectorXd& x) {
-  auto viol = [](double ax, double lo, double up) {
-    return ax > up ? ax - up : (ax < lo ? ax - lo : 0.0);
-  };
-  Eigen::VectorXd out(problem.num_levels());
-  for (int k = 0; k < problem.num_levels(); ++k) {
-    const hls::Level& level = problem.levels[static_cast<std::size_t>(k)];
-    double sum = 0.0;
-    for (int i = 0; i < level.rows(); ++i) {
-      const double v = viol(level.A.row(i).dot(x), level.lower[i], level.upper[i]);
-      sum += v * v;
-    }
-    for (int i = 0; i < level.bounds.size(); ++i) {
-      const double v = viol(x[level.bounds.index[i]], level.bounds.lower[i], level.bounds.upper[i]);
-      sum += v * v;
-    }
-    out[k] = std::sqrt(sum);
-  }
-  return out;
-}
-
-// Lexicographic comparison of the solver's level violations with the reference's: +1 if the
-// solver is worse (by more than kAgree at the first level where they part), -1 if it is better
-// there (by more than rounding, 1e-13 relative: the reference then gave up a level above for
-// one below, which strict priorities forbid), 0 if they agree on every level.
-int lexicographic_compare(const Eigen::VectorXd& mine, const Eigen::VectorXd& theirs) {
-  for (int k = 0; k < mine.size(); ++k) {
-    const double s = std::max(1.0, std::abs(theirs[k]));
-    if (mine[k] > theirs[k] + kAgree * s)
-      return +1;
-    if (mine[k] < theirs[k] - 1e-13 * s)
-      return -1;
-  }
-  return 0;
-}
-
-// The first level where a and b differ; -1 if they agree on all.
-int first_difference(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-  for (int k = 0; k < a.size(); ++k)
-    if (!agree(a[k], b[k]))
-      return k;
-  return -1;
-}
+using hls::testing::first_difference;
+using hls::testing::lexicographic_compare;
 
 struct Recorded {
   std::vector<hls::io::ProblemFile> ticks;
@@ -137,8 +88,8 @@ TEST(SolverReplay, ColdEqualsWarmOnEveryTick) {
                                         : warm.solve(problem, previous);
     ASSERT_EQ(warm_status, hls::Status::kOptimal) << "tick " << t;
     previous = warm.solution();
-    const Eigen::VectorXd vc = violations_of(problem, cold.solution().x);
-    const Eigen::VectorXd vw = violations_of(problem, warm.solution().x);
+    const Eigen::VectorXd vc = hls::io::level_violations(problem, cold.solution().x);
+    const Eigen::VectorXd vw = hls::io::level_violations(problem, warm.solution().x);
     const int k = first_difference(vc, vw);
     ASSERT_EQ(k, -1) << "tick " << t << " level " << k << ": cold " << vc[std::max(k, 0)]
                      << " warm " << vw[std::max(k, 0)];
@@ -171,8 +122,8 @@ TEST(SolverReplay, ColdMatchesTheReferenceOnSampledTicks) {
     const auto ref = hls::testing::reference_cascade(problem);
     if (!ref.converged)
       continue;  // the reference cycles on rare degenerate ticks
-    const Eigen::VectorXd mine = violations_of(problem, solver.solution().x);
-    const Eigen::VectorXd theirs = violations_of(problem, ref.x);
+    const Eigen::VectorXd mine = hls::io::level_violations(problem, solver.solution().x);
+    const Eigen::VectorXd theirs = hls::io::level_violations(problem, ref.x);
     EXPECT_LE(lexicographic_compare(mine, theirs), 0)
         << "tick " << t << ": solver " << mine.transpose() << ", reference " << theirs.transpose();
   }

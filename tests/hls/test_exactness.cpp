@@ -7,6 +7,7 @@
 #include <cmath>
 #include <string>
 
+#include "level_comparison.hpp"
 #include "poise/hls/io.hpp"
 #include "poise/hls/solver.hpp"
 #include "random_problems.hpp"
@@ -15,58 +16,10 @@
 namespace poise::hls {
 namespace {
 
+using testing::first_difference;
+using testing::lexicographic_compare;
 using testing::ProblemGenerator;
 using testing::reference_cascade;
-
-constexpr double kAgree = 1e-7;  // relative to max(1, |value|)
-
-bool agree(double a, double b) {
-  return std::abs(a - b) <= kAgree * std::max(1.0, std::abs(b));
-}
-
-Eigen::VectorXd violations_of(const Problem& problem, const Eigen::VectorXd& x) {
-  auto viol = [](double ax, double lo, double up) {
-    return ax > up ? ax - up : (ax < lo ? ax - lo : 0.0);
-  };
-  Eigen::VectorXd out(problem.num_levels());
-  for (int k = 0; k < problem.num_levels(); ++k) {
-    const Level& level = problem.levels[static_cast<std::size_t>(k)];
-    double sum = 0.0;
-    for (int i = 0; i < level.rows(); ++i) {
-      const double v = viol(level.A.row(i).dot(x), level.lower[i], level.upper[i]);
-      sum += v * v;
-    }
-    for (int i = 0; i < level.bounds.size(); ++i) {
-      const double v = viol(x[level.bounds.index[i]], level.bounds.lower[i], level.bounds.upper[i]);
-      sum += v * v;
-    }
-    out[k] = std::sqrt(sum);
-  }
-  return out;
-}
-
-// Lexicographic comparison of the solver's level violations with the reference's: +1 if the
-// solver is worse (by more than kAgree at the first level where they part), -1 if it is better
-// there (by more than rounding, 1e-13 relative: the reference then gave up a level above for
-// one below, which strict priorities forbid), 0 if they agree on every level.
-int lexicographic_compare(const Eigen::VectorXd& mine, const Eigen::VectorXd& theirs) {
-  for (int k = 0; k < mine.size(); ++k) {
-    const double s = std::max(1.0, std::abs(theirs[k]));
-    if (mine[k] > theirs[k] + kAgree * s)
-      return +1;
-    if (mine[k] < theirs[k] - 1e-13 * s)
-      return -1;
-  }
-  return 0;
-}
-
-// -1 if a and b agree on every level, else the first level where they differ.
-int first_difference(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-  for (int k = 0; k < a.size(); ++k)
-    if (!agree(a[k], b[k]))
-      return k;
-  return -1;
-}
 
 // The defect in its smallest form. Level 1 holds x0 = 1; level 2 holds
 // 600 (x0 + 4e-11 x1) = 600, i.e. x1 = 0 exactly (a row independent of level 1 only by a tail
@@ -91,7 +44,7 @@ TEST(SolverExactness, ARowIndependentByATinyTailStaysHeld) {
   problem.levels[2].upper << 1000.0;
   Solver solver;
   ASSERT_EQ(solver.solve(problem), Status::kOptimal);
-  const Eigen::VectorXd v = violations_of(problem, solver.solution().x);
+  const Eigen::VectorXd v = io::level_violations(problem, solver.solution().x);
   EXPECT_LE(v[0], 1e-12);
   EXPECT_LE(v[1], 1e-9) << "x = " << solver.solution().x.transpose();
   EXPECT_NEAR(v[2], 1000.0, 1e-6);
@@ -107,14 +60,14 @@ TEST_P(RecordedTick, ColdAndWarmReachTheOptimum) {
       io::read_problem_file(std::string(POISE_HLS_FIXTURES_DIR) + "/" + GetParam());
   ASSERT_TRUE(file.solution.has_value());
   const Problem& problem = file.problem;
-  const Eigen::VectorXd stored = violations_of(problem, *file.solution);
+  const Eigen::VectorXd stored = io::level_violations(problem, *file.solution);
   Solver cold;
   ASSERT_EQ(cold.solve(problem), Status::kOptimal);
-  const Eigen::VectorXd vc = violations_of(problem, cold.solution().x);
+  const Eigen::VectorXd vc = io::level_violations(problem, cold.solution().x);
   Solver warm;
   const WarmStart guess{&*file.solution, nullptr};
   ASSERT_EQ(warm.solve(problem, guess), Status::kOptimal);
-  const Eigen::VectorXd vw = violations_of(problem, warm.solution().x);
+  const Eigen::VectorXd vw = io::level_violations(problem, warm.solution().x);
   for (const Eigen::VectorXd* v : {&vc, &vw}) {
     const int k = first_difference(*v, stored);
     EXPECT_EQ(k, -1) << (v == &vc ? "cold" : "warm") << " level " << k << ": " << (*v)[k]
@@ -157,8 +110,8 @@ TEST(SolverExactness, ControllerRealisticFamilyAgainstTheReference) {
     }
     ASSERT_EQ(status, Status::kOptimal) << "trial " << trial;
     const auto ref = reference_cascade(problem);
-    const Eigen::VectorXd mine = violations_of(problem, solver.solution().x);
-    const Eigen::VectorXd theirs = violations_of(problem, ref.x);
+    const Eigen::VectorXd mine = io::level_violations(problem, solver.solution().x);
+    const Eigen::VectorXd theirs = io::level_violations(problem, ref.x);
     const int order = lexicographic_compare(mine, theirs);
     ASSERT_LE(order, 0) << "trial " << trial << ": solver " << mine.transpose() << ", reference "
                         << theirs.transpose();

@@ -325,7 +325,8 @@ Eigen::Vector3d angular_momentum_by_bodies(const Model& m, const Data& d) {
     mj_jacBodyCom(mm, d.mj(), jp.data(), jr.data(), b);
     const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d.mj()->ximat + 9 * b);
     const Eigen::Matrix3d I =
-        R * Eigen::Map<const Eigen::Vector3d>(mm->body_inertia + 3 * b).asDiagonal() * R.transpose();
+        R * Eigen::Map<const Eigen::Vector3d>(mm->body_inertia + 3 * b).asDiagonal() *
+        R.transpose();
     const Eigen::Vector3d x = Eigen::Map<const Eigen::Vector3d>(d.mj()->xipos + 3 * b);
     L += I * (jr * d.v()) + mm->body_mass[b] * (x - d.com()).cross(jp * d.v());
   }

@@ -82,7 +82,7 @@ TEST(StepTiming, StandsWhenNothingAsksAndStepsWhenAPushNeedsIt) {
   EXPECT_GE(pushed.lift_offs.front(), 2.0);
   EXPECT_LT(pushed.lift_offs.front(), 2.5);
   EXPECT_LT(pushed.lift_offs.back(), o.duration - 1.5);  // standing again well before the end
-  EXPECT_GT(pushed.footholds[2].p_world.x(), 0.1);  // a real step forward
+  EXPECT_GT(pushed.footholds[2].p_world.x(), 0.1);       // a real step forward
   EXPECT_LT(pushed.samples.back().com_velocity.norm(), 0.02);
   EXPECT_LT(pushed.max_cop_outside, 1e-6);
 }

@@ -19,13 +19,21 @@ int main(int argc, char** argv) {
       for (int i = 0; i < 8; ++i) {
         WalkingOptions o;
         o.adaptive = adaptive;
-        if (std::getenv("COP_Y")) o.preview.cop_half_size.y() = std::atof(std::getenv("COP_Y"));
-        if (std::getenv("COP_X")) o.preview.cop_half_size.x() = std::atof(std::getenv("COP_X"));
-        if (std::getenv("STEP_X")) o.preview.step_x_range = Eigen::Vector2d(-std::atof(std::getenv("STEP_X")), std::atof(std::getenv("STEP_X")));
-        if (std::getenv("WIDTH_MAX")) o.preview.step_lateral_range[1] = std::atof(std::getenv("WIDTH_MAX"));
-        if (std::getenv("WIDTH")) o.preview.step_lateral_range[0] = std::atof(std::getenv("WIDTH"));
-        if (argc > 3) o.timing.required_margin.x() = std::atof(argv[3]);
-        if (argc > 4) o.timing.switch_margin = std::atof(argv[4]);
+        if (std::getenv("COP_Y"))
+          o.preview.cop_half_size.y() = std::atof(std::getenv("COP_Y"));
+        if (std::getenv("COP_X"))
+          o.preview.cop_half_size.x() = std::atof(std::getenv("COP_X"));
+        if (std::getenv("STEP_X"))
+          o.preview.step_x_range =
+              Eigen::Vector2d(-std::atof(std::getenv("STEP_X")), std::atof(std::getenv("STEP_X")));
+        if (std::getenv("WIDTH_MAX"))
+          o.preview.step_lateral_range[1] = std::atof(std::getenv("WIDTH_MAX"));
+        if (std::getenv("WIDTH"))
+          o.preview.step_lateral_range[0] = std::atof(std::getenv("WIDTH"));
+        if (argc > 3)
+          o.timing.required_margin.x() = std::atof(argv[3]);
+        if (argc > 4)
+          o.timing.switch_margin = std::atof(argv[4]);
         o.duration = 8.0;
         o.velocity_reference = [speed](double) { return Eigen::Vector2d(speed, 0.0); };
         o.push_time = 1.9 + 0.2 * i;
@@ -34,15 +42,19 @@ int main(int argc, char** argv) {
         const WalkingResult r = run_walking(o);
         // Fell: the CoM far from the last two feet at the end, or capturability violated late.
         const auto& end = r.samples.back();
-        const Eigen::Vector2d mid = 0.5 * (r.footholds.back().p_world + r.footholds[r.footholds.size() - 2].p_world);
+        const Eigen::Vector2d mid =
+            0.5 * (r.footholds.back().p_world + r.footholds[r.footholds.size() - 2].p_world);
         double late_violation = 0.0;
         for (const auto& s : r.samples)
-          if (s.t > o.duration - 1.0) late_violation = std::max(late_violation, s.capture_violation);
+          if (s.t > o.duration - 1.0)
+            late_violation = std::max(late_violation, s.capture_violation);
         const bool fine = (end.com - mid).norm() < 0.3 && late_violation < 1e-3;
         ok += fine;
         if (d == 0 && i == 0) {
           std::printf("[landings:");
-          for (double l : r.landings) if (l < o.push_time) std::printf(" %.1f", l);
+          for (double l : r.landings)
+            if (l < o.push_time)
+              std::printf(" %.1f", l);
           std::printf("]");
         }
         ++total;

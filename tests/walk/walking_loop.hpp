@@ -49,7 +49,7 @@ struct WalkingSample {
   double capture_violation = 0.0;  // |capturability rows| after the solve
   bool solved = true;              // solver status optimal
   int iterations = 0;
-  double timing_margin = 0.0;      // adaptive: the chosen plan's DCM margin (m)
+  double timing_margin = 0.0;  // adaptive: the chosen plan's DCM margin (m)
 };
 
 struct WalkingResult {

@@ -32,9 +32,9 @@ TEST(Levels, DefaultHierarchyFollowsTheThesisSplit) {
   const hls::Problem& p = c.problem();
   ASSERT_EQ(p.num_levels(), 5);
   EXPECT_EQ(p.levels[0].rows(), 0);  // simple bounds only
-  EXPECT_EQ(p.levels[0].bounds.size(), (hrp2().nv() - 6) +
-                                           2 * (kGeneratorsPerFoot + kMomentsPerFoot) +
-                                           2 * c.preview().intervals() + 2 * c.preview().max_steps());
+  EXPECT_EQ(p.levels[0].bounds.size(),
+            (hrp2().nv() - 6) + 2 * (kGeneratorsPerFoot + kMomentsPerFoot) +
+                2 * c.preview().intervals() + 2 * c.preview().max_steps());
   EXPECT_EQ(owners_of_level(c, 1),
             (std::set<std::string>{"dynamics", "torque_limits", "contacts_held", "cop_in_sole",
                                    "torsional_friction", "com_height", "com_coupling",

@@ -70,7 +70,7 @@ struct PreviewConfig {
   Eigen::Vector2d cop_half_size{0.0686, 0.029};    // CoP box of one foot, foot frame, m
   Eigen::Vector2d step_x_range{-0.2, 0.2};         // Δp̂ x, previous-foot frame, m
   Eigen::Vector2d step_lateral_range{0.19, 0.30};  // |Δp̂ y|, sign given by the landing foot, m
-  double step_height = 0.07;   // swing apex above ground_height, reached at mid-swing, m
+  double step_height = 0.07;  // swing apex above ground_height, reached at mid-swing, m
   // Swings shorter than this rise proportionally less (a re-timed quick step must come down in
   // time; docs/walk.md), s.
   double step_height_duration = 0.7;
@@ -168,7 +168,7 @@ class Preview {
   int first_variable_step() const { return layout_.first_step; }     // timeline step of Δp̂_0
   bool swing_active() const { return phase_.kind == Phase::Kind::kSingle; }
   const Footstep& reference_foot() const { return layout_.reference_foot; }  // p_{-1}
-  double planned_yaw(int j) const { return layout_.step_yaw[j]; }  // of footstep j, world
+  double planned_yaw(int j) const { return layout_.step_yaw[j]; }            // of footstep j, world
   // The swing apex height of a single support lasting `duration` (step_height_duration).
   double step_height(double duration) const;
   const Footholds& footholds() const { return feet_; }  // as given to update()

@@ -30,14 +30,14 @@ struct StepTimingConfig {
   // every plan's margin dips to a few mm at each lift-off (the DCM must be on its way to the
   // stance foot), so only infeasibility counts there.
   Eigen::Vector2d required_margin{0.02, 0.0};
-  double switch_margin = 0.005;  // m more needed to switch to another plan
+  double switch_margin = 0.005;          // m more needed to switch to another plan
   double max_swing_acceleration = 30.0;  // m/s², per axis, of the swing cubic after re-timing
-  double start_delay = 0.2;  // s from the decision to walk to the lift-off of the first step
+  double start_delay = 0.2;      // s from the decision to walk to the lift-off of the first step
   double lift_off_window = 0.6;  // s: lift-off candidates up to this far ahead (double support)
   // Cost weights (level 2 of the choice).
   double unwanted_cost = 1.0;  // standing while walking is asked for, or stepping when it is not
-  double fast_cadence_cost = 0.2;    // the shortest steps instead of the nominal ones
-  double deviation_cost = 0.5;       // per s an event moves away from the current plan
+  double fast_cadence_cost = 0.2;  // the shortest steps instead of the nominal ones
+  double deviation_cost = 0.5;     // per s an event moves away from the current plan
 };
 
 // What the rest of the controller says this tick.
@@ -56,9 +56,9 @@ struct StepTimingInputs {
 
 struct StepTimingDecision {
   StepPlan plan;
-  double margin = 0.0;          // of the chosen plan, m
+  double margin = 0.0;                                    // of the chosen plan, m
   Eigen::Vector2d axis_margin = Eigen::Vector2d::Zero();  // along, across the heading
-  double current_margin = 0.0;  // of the plan before this tick, m
+  double current_margin = 0.0;                            // of the plan before this tick, m
   double cost = 0.0;
   int candidates = 0;  // evaluated
   bool changed = false;

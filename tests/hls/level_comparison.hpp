@@ -1,0 +1,42 @@
+// Comparing two solutions of one hierarchy by their level violations (io::level_violations):
+// agreement within a relative tolerance, and the lexicographic order that strict priorities
+// define. Shared by the exactness tests and the replay of recorded controller problems.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <cmath>
+
+namespace poise::hls::testing {
+
+// Levels agree when |a - b| <= kAgree * max(1, |b|).
+constexpr double kAgree = 1e-7;
+
+inline bool agree(double a, double b) {
+  return std::abs(a - b) <= kAgree * std::max(1.0, std::abs(b));
+}
+
+// The first level where a and b differ; -1 if they agree on all.
+inline int first_difference(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  for (int k = 0; k < a.size(); ++k)
+    if (!agree(a[k], b[k]))
+      return k;
+  return -1;
+}
+
+// +1 if `mine` is worse than `theirs` (by more than kAgree at the first level where they part),
+// -1 if it is better there (by more than rounding, 1e-13 relative: the other solution then gave
+// up a level above for one below, which strict priorities forbid), 0 if they agree throughout.
+inline int lexicographic_compare(const Eigen::VectorXd& mine, const Eigen::VectorXd& theirs) {
+  for (int k = 0; k < mine.size(); ++k) {
+    const double s = std::max(1.0, std::abs(theirs[k]));
+    if (mine[k] > theirs[k] + kAgree * s)
+      return +1;
+    if (mine[k] < theirs[k] - 1e-13 * s)
+      return -1;
+  }
+  return 0;
+}
+
+}  // namespace poise::hls::testing
