@@ -104,6 +104,14 @@ struct Solver::Impl {
   std::vector<int> f_row;  // F row -> global row id
   std::vector<int> f_pos;  // global row id -> F row, -1 if not stored
   int rh = 0, rw = 0, md = 0, hd = 0;
+  // The current level is the last one and damped: its working rows stay unreduced (all in the
+  // dependent block) and each step is one QR of [F_W; mu I] in the free columns (see
+  // compute_damped_step). Its pivots would only serve later levels, and there are none.
+  bool unreduced = false;
+  // Bumped by every change of F or Q: the least-squares factorization in `ls` (Householder
+  // vectors below its diagonal, their coefficients in ls_tau) is reused while it matches.
+  long frame_version = 0, ls_version = -1;
+  int ls_rows = 0, ls_cols = 0, ls_rh = -1;
 
   Eigen::VectorXd x, p;
   Eigen::VectorXd f_new;  // one row in the frame
@@ -111,6 +119,7 @@ struct Solver::Impl {
   Eigen::VectorXd householder_work;
   Eigen::VectorXd rhs, y, gradient, frame_gradient, mu, residual_n;
   Eigen::MatrixXd ls;         // least-squares workspace
+  Eigen::VectorXd ls_tau;     // its Householder coefficients
   std::vector<int> row_list;  // scratch list of row ids
 
   const Problem* problem = nullptr;
@@ -162,6 +171,9 @@ struct Solver::Impl {
 
   // Active-set pieces.
   void compute_step(int k);
+  void compute_damped_step(double damping);
+  bool factorize_least_squares(int rows_data, int cols, double damping);
+  void solve_least_squares(int rows_ls, int cols);
   void compute_slopes(int k);
   bool ratio_test(int k, double& alpha, int& blocking, ActiveState& side);
   void compute_hard_multipliers(int k);
@@ -230,6 +242,7 @@ void Solver::Impl::reserve(const Problem& pr) {
   mu.setZero(n);
   residual_n.setZero(n);
   ls.setZero(capacity + n, n);
+  ls_tau.setZero(n);
   solution.x.setZero(n);
   solution.level_violation.setZero(levels);
   solution.active.resize(levels);
@@ -330,6 +343,7 @@ void Solver::Impl::refresh_values(int end_row) {
 // Factorization primitives
 
 void Solver::Impl::move_f_row(int from, int to) {
+  ++frame_version;
   F.row(to) = F.row(from);
   f_row[to] = f_row[from];
   f_pos[f_row[to]] = to;
@@ -338,6 +352,7 @@ void Solver::Impl::move_f_row(int from, int to) {
 void Solver::Impl::swap_f_rows(int s, int t) {
   if (s == t)
     return;
+  ++frame_version;
   F.row(s).swap(F.row(t));
   std::swap(f_row[s], f_row[t]);
   f_pos[f_row[s]] = s;
@@ -346,6 +361,7 @@ void Solver::Impl::swap_f_rows(int s, int t) {
 
 // Removes F row t; the caller adjusts the block counts.
 void Solver::Impl::erase_f_row(int t) {
+  ++frame_version;
   f_pos[f_row[t]] = -1;
   const int end = stored();
   for (int i = t; i + 1 < end; ++i)
@@ -356,6 +372,7 @@ void Solver::Impl::erase_f_row(int t) {
 
 // Inserts a row at F row t, shifting the rows from t on; the caller adjusts the block counts.
 void Solver::Impl::insert_f_row(int t, int g, const Eigen::VectorXd& frame_row) {
+  ++frame_version;
   for (int i = stored(); i > t; --i)
     move_f_row(i - 1, i);
   F.row(t) = frame_row.transpose();
@@ -380,6 +397,7 @@ void Solver::Impl::reflect_segment(Eigen::Ref<Eigen::RowVectorXd> v, int c, int 
   }
   if (count == 0)
     return;
+  ++frame_version;
   const int rows_affected = stored() - row_begin;
   if (count == 1) {
     if (nonzero != 0) {
@@ -415,6 +433,7 @@ void Solver::Impl::reflect_row_tail(int t, int c) {
 }
 
 void Solver::Impl::rotate(int c1, int c2, const Eigen::JacobiRotation<double>& G, int row_begin) {
+  ++frame_version;
   Q.applyOnTheRight(c1, c2, G);
   const int count = stored() - row_begin;
   if (count > 0)
@@ -431,6 +450,10 @@ double Solver::Impl::tail_norm(int t, int c) const {
 // A working row of the current level enters: a pivot if it reaches far enough into the free
 // columns, else a dependent row (kept whole).
 void Solver::Impl::add_work(int g) {
+  if (unreduced) {
+    append_dependent(g);
+    return;
+  }
   load_frame_row(g, f_new);
   const int t = work_end();
   insert_f_row(t, g, f_new);
@@ -458,7 +481,7 @@ void Solver::Impl::append_dependent(int g) {
 // Dependent working rows that reach into the free columns beyond the rank tolerance become
 // pivots, the largest first (a row-pivoted Householder triangularization from column rh+rw).
 void Solver::Impl::promote_dependent() {
-  while (md > 0 && rh + rw < n) {
+  while (!unreduced && md > 0 && rh + rw < n) {
     const int c = rh + rw;
     int best = -1;
     double best_ratio = 1.0;
@@ -596,6 +619,7 @@ void Solver::Impl::close_hard_gap() {
 
 // Rebuilds the frame from the raw rows for the current roles (after a failed certificate).
 void Solver::Impl::refactorize(int k) {
+  ++frame_version;
   Q.setIdentity();
   F.topRows(stored()).setZero();
   int count = 0;
@@ -674,11 +698,57 @@ void Solver::Impl::compute_slopes(int k) {
     slope[g] = dot(g, p);
 }
 
+// Householder QR of ls's top (rows_data + [damping > 0] * cols) x cols block: the data rows
+// F[rh.., rh..rh+cols) and, with damping, mu I below them. Reused while the frame and the block
+// shape are unchanged (the refinement step of a level re-solves with the same rows). Returns
+// the row count of the factorized block.
+bool Solver::Impl::factorize_least_squares(int rows_data, int cols, double damping) {
+  const int rows_ls = rows_data + (damping > 0.0 ? cols : 0);
+  if (ls_version == frame_version && ls_rows == rows_ls && ls_cols == cols && ls_rh == rh)
+    return false;
+  ls.topLeftCorner(rows_data, cols) = F.block(rh, rh, rows_data, cols);
+  if (damping > 0.0) {
+    ls.block(rows_data, 0, cols, cols).setIdentity();
+    ls.block(rows_data, 0, cols, cols) *= damping;
+  }
+  for (int j = 0; j < cols; ++j) {
+    auto column = ls.col(j).segment(j, rows_ls - j);
+    double tau = 0.0, beta = 0.0;
+    column.makeHouseholderInPlace(tau, beta);
+    const auto essential = column.tail(rows_ls - j - 1);
+    ls.block(j, j + 1, rows_ls - j, cols - j - 1)
+        .applyHouseholderOnTheLeft(essential, tau, householder_work.data());
+    ls(j, j) = beta;
+    ls_tau[j] = tau;
+  }
+  ls_version = frame_version;
+  ls_rows = rows_ls;
+  ls_cols = cols;
+  ls_rh = rh;
+  return true;
+}
+
+// y.head(cols) = the least-squares solution for rhs.head(ls_rows) with the factorization above.
+void Solver::Impl::solve_least_squares(int rows_ls, int cols) {
+  for (int j = 0; j < cols; ++j) {
+    const auto essential = ls.col(j).segment(j + 1, rows_ls - j - 1);
+    rhs.segment(j, rows_ls - j)
+        .applyHouseholderOnTheLeft(essential, ls_tau[j], householder_work.data());
+  }
+  auto yw = y.head(cols);
+  yw = rhs.head(cols);
+  ls.topLeftCorner(cols, cols).triangularView<Eigen::Upper>().solveInPlace(yw);
+}
+
 // p = the least-squares step of the working rows within the hard rows' nullspace: the
 // minimal-norm one, or with damping mu the minimiser of ||A_W (x+p) - t||^2 + mu^2 ||x+p||^2.
 void Solver::Impl::compute_step(int k) {
   p.setZero();
   const double damping = problem->levels[k].damping;
+  if (unreduced) {
+    compute_damped_step(damping);
+    return;
+  }
   for (int attempt = 0; rw > 0; ++attempt) {
     const int m = rw + md;
     for (int i = 0; i < m; ++i) {
@@ -691,28 +761,10 @@ void Solver::Impl::compute_step(int k) {
       yw = rhs.head(rw);
       F.block(rh, rh, rw, rw).triangularView<Eigen::Lower>().solveInPlace(yw);
     } else {
-      int rows_ls = m;
-      ls.topLeftCorner(m, rw) = F.block(rh, rh, m, rw);
-      if (damping > 0.0) {
-        ls.block(m, 0, rw, rw).setIdentity();
-        ls.block(m, 0, rw, rw) *= damping;
+      if (damping > 0.0)
         rhs.segment(m, rw).noalias() = -damping * (Q.middleCols(rh, rw).transpose() * x);
-        rows_ls += rw;
-      }
-      // Householder QR of the (rows_ls x rw) full-column-rank block, applied to rhs.
-      for (int j = 0; j < rw; ++j) {
-        auto column = ls.col(j).segment(j, rows_ls - j);
-        double tau = 0.0, beta = 0.0;
-        column.makeHouseholderInPlace(tau, beta);
-        const auto essential = column.tail(rows_ls - j - 1);
-        ls.block(j, j + 1, rows_ls - j, rw - j - 1)
-            .applyHouseholderOnTheLeft(essential, tau, householder_work.data());
-        rhs.segment(j, rows_ls - j)
-            .applyHouseholderOnTheLeft(essential, tau, householder_work.data());
-        ls(j, j) = beta;
-      }
-      yw = rhs.head(rw);
-      ls.topLeftCorner(rw, rw).triangularView<Eigen::Upper>().solveInPlace(yw);
+      factorize_least_squares(m, rw, damping);
+      solve_least_squares(ls_rows, rw);
     }
     // ||B y|| <= ||r||, so ||r|| / ||y|| bounds the working block's smallest singular value
     // from above. A step that reveals a singular value below the rank tolerance comes from a
@@ -737,6 +789,24 @@ void Solver::Impl::compute_step(int k) {
     yf.noalias() = Q.rightCols(free).transpose() * x;
     p.noalias() -= Q.rightCols(free) * yf;
   }
+}
+
+// The step of the damped last level, whose working rows are unreduced: with Z = Q[:, rh:n] the
+// hard rows' nullspace, p = Z y for the y minimising ||F_W y - r||^2 + mu^2 ||Z^T x + y||^2, the
+// level's objective along x + Z y (the part of x outside Z is fixed by the hard rows). mu > 0
+// gives the stacked matrix full column rank, so an unpivoted QR is exact.
+void Solver::Impl::compute_damped_step(double damping) {
+  const int cols = n - rh;
+  if (cols == 0)
+    return;
+  for (int i = 0; i < md; ++i) {
+    const int g = f_row[rh + i];
+    rhs[i] = target_of(g) - value[g];
+  }
+  rhs.segment(md, cols).noalias() = -damping * (Q.rightCols(cols).transpose() * x);
+  factorize_least_squares(md, cols, damping);
+  solve_least_squares(ls_rows, cols);
+  p.noalias() = Q.rightCols(cols) * y.head(cols);
 }
 
 // Largest step in [0, 1] keeping every row that is not held inside its sides and every implied
@@ -1192,7 +1262,8 @@ Status Solver::Impl::solve(const Problem& pr, const WarmStart& guess) {
   problem = &pr;
   const int levels = pr.num_levels();
   Q.setIdentity();
-  F.setZero();
+  F.topRows(std::min<Eigen::Index>(stored(), F.rows())).setZero();  // rows below are zero
+  ++frame_version;
   std::fill(f_row.begin(), f_row.end(), -1);
   std::fill(f_pos.begin(), f_pos.end(), -1);
   rh = rw = md = hd = 0;
@@ -1206,6 +1277,8 @@ Status Solver::Impl::solve(const Problem& pr, const WarmStart& guess) {
   solution.certificate = Certificate{};
   Status status = Status::kOptimal;
   for (int k = 0; k < levels && status == Status::kOptimal; ++k) {
+    const bool last = k + 1 == levels;
+    unreduced = last && pr.levels[k].damping > 0.0;
     start_level(k, guess);
     if (options.check_invariants)
       check_invariants("level start");
@@ -1230,12 +1303,14 @@ Status Solver::Impl::solve(const Problem& pr, const WarmStart& guess) {
     }
     if (options.compute_multipliers)
       record_multipliers(k);
-    if (status == Status::kOptimal) {
+    // The last level is not frozen: no level below needs its rows held.
+    if (status == Status::kOptimal && !last) {
       freeze_level(k);
       if (options.check_invariants)
         check_invariants("level frozen");
     }
   }
+  unreduced = false;
   if (!x.allFinite()) {
     status = Status::kNumericalError;
     x.setZero();
