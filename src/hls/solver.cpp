@@ -120,6 +120,10 @@ struct Solver::Impl {
   Eigen::VectorXd rhs, y, gradient, frame_gradient, mu, residual_n;
   Eigen::MatrixXd ls;         // least-squares workspace
   Eigen::VectorXd ls_tau;     // its Householder coefficients
+  // The damped last level's QR (compute_damped_step): the data rows' Householder parts in the
+  // top rows of ls, R in ls_r, and the frame column of each factorized column.
+  Eigen::MatrixXd ls_r;
+  std::vector<int> ls_frame_col;
   std::vector<int> row_list;  // scratch list of row ids
 
   const Problem* problem = nullptr;
@@ -164,7 +168,7 @@ struct Solver::Impl {
   void promote_dependent();
   bool add_hard(int g, bool moved = false);
   void remove_hard(int g);
-  void close_hard_gap();
+  bool close_hard_gap();
   void store_implied(int g);
   void refactorize(int k);
   void check_invariants(const char* where);
@@ -172,6 +176,10 @@ struct Solver::Impl {
   // Active-set pieces.
   void compute_step(int k);
   void compute_damped_step(double damping);
+  bool damped_factorization_valid() const;
+  void damped_reflect_column(int j, double damping);
+  void factorize_damped(double damping);
+  void extend_damped(double damping);
   bool factorize_least_squares(int rows_data, int cols, double damping);
   void solve_least_squares(int rows_ls, int cols);
   void compute_slopes(int k);
@@ -243,6 +251,8 @@ void Solver::Impl::reserve(const Problem& pr) {
   residual_n.setZero(n);
   ls.setZero(capacity + n, n);
   ls_tau.setZero(n);
+  ls_r.setZero(n, n);
+  ls_frame_col.assign(n, 0);
   solution.x.setZero(n);
   solution.level_violation.setZero(levels);
   solution.active.resize(levels);
@@ -572,6 +582,9 @@ void Solver::Impl::store_implied(int g) {
 }
 
 void Solver::Impl::remove_hard(int g) {
+  // The damped last level's QR survives a hard row leaving: the free columns it holds are not
+  // touched, and the freed column is appended to it (extend_damped).
+  const bool extend = unreduced && damped_factorization_valid();
   const int t = f_pos[g];
   rows[g].role = Role::kNone;
   erase_f_row(t);
@@ -582,7 +595,9 @@ void Solver::Impl::remove_hard(int g) {
     rotate(i, i + 1, G, i);
     F(i, i + 1) = 0.0;
   }
-  close_hard_gap();
+  const bool reshaped = close_hard_gap();
+  if (extend && !reshaped)
+    extend_damped(problem->levels.back().damping);
   // Rows skipped as dependent may depend on the row that left.
   for (int k = 0; k < static_cast<int>(rows.size()); ++k) {
     if (rows[k].role == Role::kSkipped)
@@ -593,7 +608,9 @@ void Solver::Impl::remove_hard(int g) {
 // Column rh has just left the hard block: the working pivots move back by one column, a
 // dependent working row may take the freed column, and an implied row that now reaches beyond
 // the hard block becomes a hard pivot again (recomputed from its raw row).
-void Solver::Impl::close_hard_gap() {
+// True if an implied row had to become a hard pivot again (the frame changed beyond column rh).
+bool Solver::Impl::close_hard_gap() {
+  bool reshaped = false;
   Eigen::JacobiRotation<double> G;
   for (int j = 0; j < rw; ++j) {
     const int i = rh + j;
@@ -610,11 +627,13 @@ void Solver::Impl::close_hard_gap() {
       rows[g].role = Role::kNone;
       if (!add_hard(g))
         store_implied(g);
+      reshaped = true;
       t = work_end();  // the blocks moved: start over
     } else {
       ++t;
     }
   }
+  return reshaped;
 }
 
 // Rebuilds the frame from the raw rows for the current roles (after a failed certificate).
@@ -794,19 +813,94 @@ void Solver::Impl::compute_step(int k) {
 // The step of the damped last level, whose working rows are unreduced: with Z = Q[:, rh:n] the
 // hard rows' nullspace, p = Z y for the y minimising ||F_W y - r||^2 + mu^2 ||Z^T x + y||^2, the
 // level's objective along x + Z y (the part of x outside Z is fixed by the hard rows). mu > 0
-// gives the stacked matrix full column rank, so an unpivoted QR is exact.
+// gives the stacked matrix [mu I; F_W] full column rank, so an unpivoted QR is exact. Its
+// reflector j touches only damping row j and the data rows (damping row i > j is still mu e_i),
+// so the damping rows cost nothing beyond R's diagonal, and a column freed by a hard row that
+// leaves is appended without refactorizing.
+bool Solver::Impl::damped_factorization_valid() const {
+  return ls_version == frame_version && ls_rh == rh && ls_cols == n - rh && ls_rows == md;
+}
+
+// Column j of the data block (reflectors 0..j-1 applied) and damping row j (mu e_j) give
+// reflector j, applied to the data block's later columns [j+1, ls_cols).
+void Solver::Impl::damped_reflect_column(int j, double damping) {
+  auto d = ls.col(j).head(md);
+  const double sigma2 = d.squaredNorm();
+  double tau = 0.0, beta = damping;
+  if (sigma2 > 0.0) {
+    beta = -std::sqrt(damping * damping + sigma2);
+    d /= damping - beta;
+    tau = (beta - damping) / beta;
+  }
+  ls_r(j, j) = beta;
+  ls_tau[j] = tau;
+  const int later = ls_cols - j - 1;
+  if (later <= 0 || tau == 0.0)
+    return;
+  auto w = ls_r.row(j).segment(j + 1, later);
+  w.noalias() = d.transpose() * ls.block(0, j + 1, md, later);
+  ls.block(0, j + 1, md, later).noalias() -= (tau * d) * w;
+  w *= -tau;
+}
+
+void Solver::Impl::factorize_damped(double damping) {
+  const int cols = n - rh;
+  ls.topLeftCorner(md, cols) = F.block(rh, rh, md, cols);
+  ls_r.topLeftCorner(cols, cols).setZero();
+  ls_cols = cols;
+  for (int j = 0; j < cols; ++j) {
+    ls_frame_col[j] = rh + j;
+    damped_reflect_column(j, damping);
+  }
+  ls_version = frame_version;
+  ls_rows = md;
+  ls_rh = rh;
+}
+
+// Frame column rh has just been freed: it joins the factorization as its last column.
+void Solver::Impl::extend_damped(double damping) {
+  const int c = ls_cols;
+  auto column = ls.col(c).head(md);
+  column = F.block(rh, rh, md, 1);
+  for (int j = 0; j < c; ++j) {
+    const auto v = ls.col(j).head(md);
+    const double w = v.dot(column);
+    ls_r(j, c) = -ls_tau[j] * w;
+    column -= (ls_tau[j] * w) * v;
+  }
+  ls_r.row(c).head(c).setZero();
+  ls_frame_col[c] = rh;
+  ls_cols = c + 1;
+  damped_reflect_column(c, damping);
+  ls_version = frame_version;
+  ls_rh = rh;
+}
+
 void Solver::Impl::compute_damped_step(double damping) {
   const int cols = n - rh;
   if (cols == 0)
     return;
+  if (!damped_factorization_valid())
+    factorize_damped(damping);
+  auto r_damp = y.head(cols);
+  for (int j = 0; j < cols; ++j)
+    r_damp[j] = -damping * Q.col(ls_frame_col[j]).dot(x);
+  auto r_data = rhs.head(md);
   for (int i = 0; i < md; ++i) {
     const int g = f_row[rh + i];
-    rhs[i] = target_of(g) - value[g];
+    r_data[i] = target_of(g) - value[g];
   }
-  rhs.segment(md, cols).noalias() = -damping * (Q.rightCols(cols).transpose() * x);
-  factorize_least_squares(md, cols, damping);
-  solve_least_squares(ls_rows, cols);
-  p.noalias() = Q.rightCols(cols) * y.head(cols);
+  for (int j = 0; j < cols; ++j) {
+    if (ls_tau[j] == 0.0)
+      continue;
+    const auto v = ls.col(j).head(md);
+    const double w = r_damp[j] + v.dot(r_data);
+    r_damp[j] -= ls_tau[j] * w;
+    r_data -= (ls_tau[j] * w) * v;
+  }
+  ls_r.topLeftCorner(cols, cols).triangularView<Eigen::Upper>().solveInPlace(r_damp);
+  for (int j = 0; j < cols; ++j)
+    p += r_damp[j] * Q.col(ls_frame_col[j]);
 }
 
 // Largest step in [0, 1] keeping every row that is not held inside its sides and every implied
@@ -972,6 +1066,7 @@ void Solver::Impl::add_violated_rows(int k) {
 }
 
 void Solver::Impl::start_level(int k, const WarmStart& guess) {
+  ++frame_version;  // no factorization of the level above is reused
   const Level& level = problem->levels[k];
   for (int g = level_begin[k]; g < level_begin[k + 1]; ++g)
     value[g] = dot(g, x);
