@@ -81,8 +81,9 @@ void Problem::validate() const {
     if (!std::isfinite(level.damping) || level.damping < 0.0) {
       fail(k, "general", -1, "field 'damping' is not a finite number >= 0");
     }
+    const bool all_finite = level.A.allFinite();  // one vectorized pass; the loop names the entry
     for (int i = 0; i < rows; ++i) {
-      for (int j = 0; j < level.A.cols(); ++j) {
+      for (int j = 0; j < level.A.cols() && !all_finite; ++j) {
         if (!std::isfinite(level.A(i, j))) {
           fail(
               k, "general", i,

@@ -376,7 +376,6 @@ void Solver::Impl::erase_f_row(int t) {
   const int end = stored();
   for (int i = t; i + 1 < end; ++i)
     move_f_row(i + 1, i);
-  F.row(end - 1).setZero();
   f_row[end - 1] = -1;
 }
 
@@ -491,7 +490,9 @@ void Solver::Impl::append_dependent(int g) {
 // Dependent working rows that reach into the free columns beyond the rank tolerance become
 // pivots, the largest first (a row-pivoted Householder triangularization from column rh+rw).
 void Solver::Impl::promote_dependent() {
-  while (!unreduced && md > 0 && rh + rw < n) {
+  if (unreduced || md == 0 || rh + rw >= n)
+    return;
+  while (md > 0 && rh + rw < n) {
     const int c = rh + rw;
     int best = -1;
     double best_ratio = 1.0;
@@ -503,7 +504,7 @@ void Solver::Impl::promote_dependent() {
       }
     }
     if (best < 0)
-      return;
+      break;
     swap_f_rows(best, c);
     reflect_row_tail(c, c);
     ++rw;
@@ -640,7 +641,6 @@ bool Solver::Impl::close_hard_gap() {
 void Solver::Impl::refactorize(int k) {
   ++frame_version;
   Q.setIdentity();
-  F.topRows(stored()).setZero();
   int count = 0;
   for (int t = 0; t < stored(); ++t) {
     row_list[count++] = f_row[t];
@@ -1356,8 +1356,7 @@ Status Solver::Impl::solve(const Problem& pr, const WarmStart& guess) {
     reserve(pr);
   problem = &pr;
   const int levels = pr.num_levels();
-  Q.setIdentity();
-  F.topRows(std::min<Eigen::Index>(stored(), F.rows())).setZero();  // rows below are zero
+  Q.setIdentity();  // F needs no reset: only its rows [0, stored()) are ever read
   ++frame_version;
   std::fill(f_row.begin(), f_row.end(), -1);
   std::fill(f_pos.begin(), f_pos.end(), -1);
