@@ -118,8 +118,8 @@ struct Solver::Impl {
   Eigen::VectorXd reflector;
   Eigen::VectorXd householder_work;
   Eigen::VectorXd rhs, y, gradient, frame_gradient, mu, residual_n;
-  Eigen::MatrixXd ls;         // least-squares workspace
-  Eigen::VectorXd ls_tau;     // its Householder coefficients
+  Eigen::MatrixXd ls;      // least-squares workspace
+  Eigen::VectorXd ls_tau;  // its Householder coefficients
   // The damped last level's QR (compute_damped_step): the data rows' Householder parts in the
   // top rows of ls, R in ls_r, and the frame column of each factorized column.
   Eigen::MatrixXd ls_r;
@@ -136,7 +136,7 @@ struct Solver::Impl {
 
   void reserve(const Problem& problem);
   bool same_shape(const Problem& problem) const;
-  void load_rows(const Problem& problem);
+  bool load_rows(const Problem& problem);
   Status solve(const Problem& problem, const WarmStart& guess);
 
   // Row access.
@@ -266,8 +266,14 @@ void Solver::Impl::reserve(const Problem& pr) {
   }
 }
 
-// Row metadata and the sparse copy of every general row (exact zeros dropped).
-void Solver::Impl::load_rows(const Problem& pr) {
+// Row metadata and the sparse copy of every general row (exact zeros dropped). False if a value
+// may be invalid (a non-finite row norm, sides out of order or NaN, a bound index out of range):
+// the caller then runs Problem::validate(), which names the field.
+bool Solver::Impl::load_rows(const Problem& pr) {
+  bool plausible = true;
+  auto sides_plausible = [](double lower, double upper) {
+    return lower <= upper && lower != kInfinity && upper != -kInfinity;  // false for NaN
+  };
   int nz = 0;
   for (int k = 0; k < pr.num_levels(); ++k) {
     const Level& level = pr.levels[k];
@@ -291,6 +297,7 @@ void Solver::Impl::load_rows(const Problem& pr) {
       }
       r.nz_end = nz;
       r.norm = std::sqrt(sum);
+      plausible = plausible && std::isfinite(r.norm) && sides_plausible(r.lower, r.upper);
     }
     for (int i = 0; i < level.bounds.size(); ++i) {
       RowInfo& r = rows[level_begin[k] + level.rows() + i];
@@ -301,9 +308,35 @@ void Solver::Impl::load_rows(const Problem& pr) {
       r.lower = level.bounds.lower[i];
       r.upper = level.bounds.upper[i];
       r.norm = 1.0;
+      if (r.variable < 0 || r.variable >= n) {
+        r.variable = 0;  // never used: validate() throws
+        plausible = false;
+      }
+      plausible = plausible && sides_plausible(r.lower, r.upper);
     }
   }
+  return plausible;
 }
+
+namespace {
+
+// The sizes validate() checks, in O(levels): a problem whose sizes are right can be read.
+bool shapes_plausible(const Problem& pr) {
+  if (pr.num_variables < 0)
+    return false;
+  for (const Level& level : pr.levels) {
+    const Eigen::Index rows = level.A.rows();
+    if ((rows > 0 && level.A.cols() != pr.num_variables) || level.lower.size() != rows ||
+        level.upper.size() != rows || level.bounds.lower.size() != level.bounds.index.size() ||
+        level.bounds.upper.size() != level.bounds.index.size() || !std::isfinite(level.damping) ||
+        level.damping < 0.0) {
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
 
 double Solver::Impl::dot(int g, const Eigen::VectorXd& v) const {
   const RowInfo& r = rows[g];
@@ -1351,7 +1384,10 @@ void Solver::Impl::fill_solution(Status status) {
 }
 
 Status Solver::Impl::solve(const Problem& pr, const WarmStart& guess) {
-  pr.validate();
+  // Validation is folded into reading the rows; the full check (which names the bad field and
+  // throws) runs only when the sizes or a value look wrong.
+  if (!shapes_plausible(pr))
+    pr.validate();
   if (!same_shape(pr))
     reserve(pr);
   problem = &pr;
@@ -1361,7 +1397,8 @@ Status Solver::Impl::solve(const Problem& pr, const WarmStart& guess) {
   std::fill(f_row.begin(), f_row.end(), -1);
   std::fill(f_pos.begin(), f_pos.end(), -1);
   rh = rw = md = hd = 0;
-  load_rows(pr);
+  if (!load_rows(pr))
+    pr.validate();
   if (guess.x != nullptr && guess.x->size() == n && guess.x->allFinite()) {
     x = *guess.x;
   } else {

@@ -170,5 +170,70 @@ TEST(SolverDamping, WarmColdAndReferenceGiveTheSameX) {
   }
 }
 
+// The damped last level keeps one QR of its rows and appends to it the column that a hard row
+// frees when it leaves (docs/hls.md, "Method"). Warm starts that guess every bound active at
+// level 0, at a point that satisfies level 1, make bounds leave during the last level, one after
+// the other; warm, cold and the reference cascade must still give the same (unique, damped) x.
+TEST(SolverDamping, BoundsLeavingDuringTheDampedLastLevel) {
+  ProblemGenerator gen(57);
+  Options options;
+  options.check_invariants = true;
+  Solver cold(options), warm(options);
+  int leaving_trials = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const int n = 6 + trial % 7;
+    Problem problem;
+    problem.num_variables = n;
+    problem.levels.resize(3);
+    Level& bounds = problem.levels[0];
+    bounds.resize(0, n, n);
+    for (int j = 0; j < n; ++j) {
+      bounds.bounds.index[j] = j;
+      bounds.bounds.lower[j] = -1.0;
+      bounds.bounds.upper[j] = 1.0;
+    }
+    // Guess: every bound active, at the side of a random sign; level 1 holds there.
+    Eigen::VectorXd guess(n);
+    ActiveSet active(3);
+    active[0].bounds.assign(n, ActiveState::kUpper);
+    for (int j = 0; j < n; ++j) {
+      const bool upper = gen.normal() > 0.0;
+      active[0].bounds[j] = upper ? ActiveState::kUpper : ActiveState::kLower;
+      guess[j] = upper ? 1.0 : -1.0;
+    }
+    active[1].general.assign(2, ActiveState::kEquality);
+    Level& equalities = problem.levels[1];
+    equalities.resize(2, n);
+    for (int i = 0; i < 2; ++i) {
+      for (int j = 0; j < n; ++j)
+        equalities.A(i, j) = gen.normal();
+      equalities.lower[i] = equalities.upper[i] = equalities.A.row(i).dot(guess);
+    }
+    Level& tasks = problem.levels[2];
+    tasks.resize(n + 4, n);
+    for (int i = 0; i < tasks.rows(); ++i) {
+      for (int j = 0; j < n; ++j)
+        tasks.A(i, j) = gen.normal();
+      tasks.lower[i] = tasks.upper[i] = 0.8 * gen.normal();
+    }
+    tasks.damping = 1e-6;
+    ASSERT_EQ(cold.solve(problem), Status::kOptimal) << "trial " << trial;
+    active[2].general.assign(tasks.rows(), ActiveState::kEquality);
+    ASSERT_EQ(warm.solve(problem, WarmStart{&guess, &active}), Status::kOptimal)
+        << "trial " << trial;
+    if (warm.solution().iterations > 0)
+      ++leaving_trials;
+    // An inexact factorization would show as a failed first certificate (then repaired).
+    EXPECT_EQ(warm.solution().certificate.refactorizations, 0) << "trial " << trial;
+    const Eigen::VectorXd& x = cold.solution().x;
+    EXPECT_LE((warm.solution().x - x).norm(), 1e-8 * (1.0 + x.norm())) << "trial " << trial;
+    const auto ref = reference_cascade(problem);
+    if (ref.converged) {
+      EXPECT_LE((ref.x - x).norm(), 1e-6 * (1.0 + x.norm())) << "trial " << trial;
+    }
+  }
+  EXPECT_GE(leaving_trials, 30);  // the family does exercise bounds leaving
+}
+
 }  // namespace
 }  // namespace poise::hls
