@@ -235,6 +235,13 @@ void Preview::update(double t, const Eigen::Vector2d& com, const Eigen::Vector2d
   com_ = com;
   com_velocity_ = com_velocity;
 
+  touchdown_ = false;
+  if (phase_.kind == Phase::Kind::kSingle) {
+    const double mid = 0.5 * (phase_.t_start + phase_.t_end);
+    touchdown_ = t + kTimeEpsilon >= mid && swing->velocity_world.z() <= 0.0 &&
+                 swing->position_world.z() - swing->ground_height < config_.touchdown_clearance;
+    touchdown_point_ = swing->position_world.head<2>();
+  }
   first_model_ = discretize(omega_, first_duration_);
   compute_supports(timeline_, feet, layout_);
   lower_ = layout_.lower;
@@ -334,20 +341,38 @@ void Preview::compute_supports(const GaitTimeline& plan, const Footholds& feet,
   };
   // Both feet on the ground and known: the box spanning both when they are aligned (same yaw,
   // overlapping along their x axis), centred at their midpoint; otherwise `fallback`'s own box.
+  // The box spanning the sole boxes at `a` (yaw a_yaw, the box's frame) and `b` (yaw b_yaw), in
+  // a's frame and relative to the midpoint; false if the feet are not aligned (yaws further
+  // apart than aligned_yaw_tolerance, or no overlap along x). A yaw difference ε moves b's
+  // boundary by at most ε·|half| from the aligned box's: shrunk by that, the box is inside the
+  // hull of the two soles.
+  auto spanning_box = [&](const Eigen::Vector2d& a, double a_yaw, const Eigen::Vector2d& b,
+                          double b_yaw, Eigen::Vector2d& lower, Eigen::Vector2d& upper) {
+    const double eps = std::abs(wrap_angle(a_yaw - b_yaw));
+    const double shrink = eps * half.norm();
+    const Eigen::Vector2d d = rotation(a_yaw).transpose() * (0.5 * (a - b));
+    if (eps > config_.aligned_yaw_tolerance || std::abs(d.x()) > half.x() - shrink)
+      return false;
+    lower = Eigen::Vector2d(std::abs(d.x()) - half.x(), -std::abs(d.y()) - half.y()).array() +
+            shrink;
+    upper = Eigen::Vector2d(half.x() - std::abs(d.x()), std::abs(d.y()) + half.y()).array() -
+            shrink;
+    return true;
+  };
   auto both_feet = [&](CopSupport& support, Foot fallback) {
     const Footstep& l = feet.left;
     const Footstep& r = feet.right;
     const Eigen::Vector2d mid = 0.5 * (l.p_world + r.p_world);
-    const Eigen::Vector2d d = l.R_world_foot().transpose() * (l.p_world - mid);
-    if (std::abs(wrap_angle(l.yaw - r.yaw)) > 1e-9 || std::abs(d.x()) > half.x()) {
+    Eigen::Vector2d lower, upper;
+    if (!spanning_box(l.p_world, l.yaw, r.p_world, r.yaw, lower, upper)) {
       fixed_foot(support, fallback);
       return;
     }
     support.footstep = -1;
     support.origin_world = mid;
     support.R_world_support = l.R_world_foot();
-    support.lower = Eigen::Vector2d(std::abs(d.x()) - half.x(), -std::abs(d.y()) - half.y());
-    support.upper = Eigen::Vector2d(half.x() - std::abs(d.x()), std::abs(d.y()) + half.y());
+    support.lower = lower;
+    support.upper = upper;
   };
   auto variable_foot = [&](CopSupport& support, int j) {
     support.footstep = j;
@@ -389,6 +414,22 @@ void Preview::compute_supports(const GaitTimeline& plan, const Footholds& feet,
     const int last = phase.step_index - 1;
     if (last >= first && last < first + out.steps_in_horizon) {
       variable_foot(support, last - first);
+      // The current swing touching down lands where it is now: the box spanning both feet
+      // around that point, relative to the (still variable) footstep. Exact if it lands there;
+      // the footstep can only move by what the swing cubic moves it in its last centimetres.
+      const Foot landing = out.step_foot[last - first];
+      const Footstep& other_foot = feet.of(other(landing));
+      Eigen::Vector2d lower, upper;
+      if (last == first && touchdown_ && now.kind == Phase::Kind::kSingle &&
+          now.swing == landing &&
+          spanning_box(touchdown_point_, out.step_yaw[0], other_foot.p_world, other_foot.yaw,
+                       lower, upper)) {
+        // Relative to the landing point: the midpoint is at R^T (other − p) / 2 from it.
+        const Eigen::Vector2d to_mid = rotation(out.step_yaw[0]).transpose() *
+                                       (0.5 * (other_foot.p_world - touchdown_point_));
+        support.lower = lower + to_mid;
+        support.upper = upper + to_mid;
+      }
     } else {
       both_feet(support, phase.support);
     }

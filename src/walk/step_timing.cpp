@@ -151,12 +151,16 @@ const StepTimingDecision& StepTimer::choose(double t, Preview& preview,
     const long first =
         first_grid_point(std::max(lift_off + limits.min_single_support, t + 1e-6), T);
     const long last = first_grid_point(lift_off + limits.max_single_support, T);
+    // A foot coming down and nearly on the ground lands when planned or earlier, never later.
+    const bool touching_down = preview.touching_down();
     for (long k = first; k <= last; ++k) {
       const double landing = static_cast<double>(k) * T;
       if (landing - lift_off > limits.max_single_support + 1e-9)
         break;
       const bool moved = std::abs(landing - current.next_event) > 1e-9;
       if (moved && !swing_feasible(t, phase, landing, in, preview))
+        continue;
+      if (touching_down && landing > current.next_event + 1e-9)
         continue;
       for (const Cadence& c : cadences) {
         StepPlan plan;

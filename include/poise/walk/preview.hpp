@@ -79,6 +79,13 @@ struct PreviewConfig {
   // gains 6/l², 12/l³ would explode; below it the cubic acts as a fixed-gain tracker
   // (docs/walk.md).
   double swing_min_time = 0.04;  // s
+  // A descending swing foot this close to the ground (m) is touching down: it lands where it is
+  // (the step timer no longer postpones its landing), so the double support after its landing
+  // is the box spanning both feet, as for a foothold, instead of the landing foot's own box.
+  double touchdown_clearance = 0.02;
+  // Feet whose yaws differ by at most this much (rad) count as aligned for the box spanning
+  // both, shrunk by the angle times the half diagonal of a sole box (then inside their hull).
+  double aligned_yaw_tolerance = 0.05;
 };
 
 // value = A w + b.
@@ -167,6 +174,8 @@ class Preview {
   int steps_in_horizon() const { return layout_.steps_in_horizon; }  // K in 0..max_steps()
   int first_variable_step() const { return layout_.first_step; }     // timeline step of Δp̂_0
   bool swing_active() const { return phase_.kind == Phase::Kind::kSingle; }
+  // The swing foot is coming down within PreviewConfig::touchdown_clearance of the ground.
+  bool touching_down() const { return touchdown_; }
   const Footstep& reference_foot() const { return layout_.reference_foot; }  // p_{-1}
   double planned_yaw(int j) const { return layout_.step_yaw[j]; }            // of footstep j, world
   // The swing apex height of a single support lasting `duration` (step_height_duration).
@@ -244,6 +253,9 @@ class Preview {
   bool updated_ = false;
   double first_duration_ = 0.0;
   Footholds feet_;
+  // Touching down (PreviewConfig::touchdown_clearance): the swing foot's ground point now.
+  bool touchdown_ = false;
+  Eigen::Vector2d touchdown_point_ = Eigen::Vector2d::Zero();
   SupportLayout layout_;     // of plan()
   SupportLayout candidate_;  // scratch of capture_range()
   // Capturability row per interval: r = capture_free_ · (c, ċ, c̈₀) + Σ_k capture_gain_[k] z_{k+1}.
