@@ -353,10 +353,10 @@ void Preview::compute_supports(const GaitTimeline& plan, const Footholds& feet,
     const Eigen::Vector2d d = rotation(a_yaw).transpose() * (0.5 * (a - b));
     if (eps > config_.aligned_yaw_tolerance || std::abs(d.x()) > half.x() - shrink)
       return false;
-    lower = Eigen::Vector2d(std::abs(d.x()) - half.x(), -std::abs(d.y()) - half.y()).array() +
-            shrink;
-    upper = Eigen::Vector2d(half.x() - std::abs(d.x()), std::abs(d.y()) + half.y()).array() -
-            shrink;
+    lower =
+        Eigen::Vector2d(std::abs(d.x()) - half.x(), -std::abs(d.y()) - half.y()).array() + shrink;
+    upper =
+        Eigen::Vector2d(half.x() - std::abs(d.x()), std::abs(d.y()) + half.y()).array() - shrink;
     return true;
   };
   auto both_feet = [&](CopSupport& support, Foot fallback) {
@@ -420,13 +420,12 @@ void Preview::compute_supports(const GaitTimeline& plan, const Footholds& feet,
       const Foot landing = out.step_foot[last - first];
       const Footstep& other_foot = feet.of(other(landing));
       Eigen::Vector2d lower, upper;
-      if (last == first && touchdown_ && now.kind == Phase::Kind::kSingle &&
-          now.swing == landing &&
-          spanning_box(touchdown_point_, out.step_yaw[0], other_foot.p_world, other_foot.yaw,
-                       lower, upper)) {
+      if (last == first && touchdown_ && now.kind == Phase::Kind::kSingle && now.swing == landing &&
+          spanning_box(touchdown_point_, out.step_yaw[0], other_foot.p_world, other_foot.yaw, lower,
+                       upper)) {
         // Relative to the landing point: the midpoint is at R^T (other − p) / 2 from it.
-        const Eigen::Vector2d to_mid = rotation(out.step_yaw[0]).transpose() *
-                                       (0.5 * (other_foot.p_world - touchdown_point_));
+        const Eigen::Vector2d to_mid =
+            rotation(out.step_yaw[0]).transpose() * (0.5 * (other_foot.p_world - touchdown_point_));
         support.lower = lower + to_mid;
         support.upper = upper + to_mid;
       }

@@ -341,6 +341,55 @@ TEST_P(ClosedLoop, AdaptiveGaitTest1ReachWalksToEveryTarget) {
   EXPECT_FALSE(s.com_outside_feet_time.has_value()) << describe(s);
 }
 
+// Test 2 with the adaptive gait: the same acceptance as the paper's Test 2 with the fixed gait,
+// and after each push the hand is within 3 cm of the target in force again within 2 s (the
+// issue's angular momentum requirement: the arm is not flung away to catch the push). One run
+// per mode, shared by both checks.
+constexpr double kHandBack = 0.03;     // m
+constexpr double kHandBackTime = 2.0;  // s after a push
+
+const RunResult& adaptive_test2(SimulationMode mode) {
+  static std::map<SimulationMode, RunResult> cache;
+  auto found = cache.find(mode);
+  if (found == cache.end()) {
+    RunOptions options;
+    options.simulation = mode;
+    found = cache.emplace(mode, run(adaptive(scenario_named("reach_push")), options)).first;
+  }
+  return found->second;
+}
+
+TEST_P(ClosedLoop, AdaptiveGaitTest2ReachWithPushesStillReaches) {
+  const Summary& s = adaptive_test2(GetParam()).summary;
+  expect_no_fall(s);
+  expect_every_waypoint_reached(s);
+  expect_steps_react_to_target_changes(s);
+  ASSERT_EQ(s.pushes.size(), 2u);
+  EXPECT_FALSE(s.com_outside_feet_time.has_value()) << describe(s);
+}
+
+TEST_P(ClosedLoop, AdaptiveGaitTest2HandIsBackSoonAfterEachPush) {
+  const RunResult& r = adaptive_test2(GetParam());
+  const scenario::Scenario sc = scenario_named("reach_push");
+  const auto& waypoints = sc.hand_target->waypoints;
+  ASSERT_EQ(r.summary.pushes.size(), 2u);
+  for (const auto& push : r.summary.pushes) {
+    double back = -1.0;  // s after the push
+    for (const TickSample& t : r.ticks) {
+      if (t.t < push.applied_t || t.waypoint < 0)
+        continue;
+      const double error =
+          (t.hand_world - waypoints[static_cast<std::size_t>(t.waypoint)].position_world).norm();
+      if (error <= kHandBack) {
+        back = t.t - push.applied_t;
+        break;
+      }
+    }
+    EXPECT_GE(back, 0.0) << "hand never back within 3 cm after the push at " << push.t << " s";
+    EXPECT_LE(back, kHandBackTime) << "push at " << push.t << " s; " << describe(r.summary);
+  }
+}
+
 // Stepping on demand: nothing to reach, nothing pushing, the robot stands (the fixed gait steps
 // in place, AblationNoHandWalksInPlace).
 TEST_P(ClosedLoop, AdaptiveGaitStandsWithNothingToDo) {

@@ -43,7 +43,7 @@ struct Limits {
 // min_horizontal_reach (± hysteresis) — or the site has stopped getting closer (less than
 // stall_speed for stall_time).
 struct Stepping {
-  double reach_fraction = 0.95;
+  double reach_fraction = 0.85;
   double min_horizontal_reach = 0.3;  // m
   double hysteresis = 0.02;           // m
   double reached = 0.02;              // m
