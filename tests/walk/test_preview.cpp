@@ -216,6 +216,29 @@ TEST(Preview, CopFramesFollowTheFootstepChain) {
       w.segment(preview.cop_index(0), 2 * preview.intervals())));
 }
 
+// Feet whose yaws differ a little (as measured in physics) still span one box, shrunk by the
+// angle times the sole box's half diagonal; beyond aligned_yaw_tolerance, one foot's box.
+TEST(Preview, NearlyAlignedFeetSpanAShrunkBox) {
+  PreviewConfig config;
+  Footholds feet;  // (0, ±0.095)
+  feet.left.yaw = 0.01;
+  Preview preview(config, GaitTimeline(GaitConfig{}));
+  preview.update(0.1, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet);
+  const double shrink = 0.01 * config.cop_half_size.norm();
+  // Half the offset between the feet in the left foot's frame (the box's).
+  const double dx = 0.095 * std::sin(0.01), dy = 0.095 * std::cos(0.01);
+  const int k = 0;
+  EXPECT_TRUE(preview.cop_support(k).origin_world.isZero());
+  EXPECT_NEAR(preview.lower()[preview.cop_index(k)], dx - 0.0686 + shrink, 1e-12);
+  EXPECT_NEAR(preview.upper()[preview.cop_index(k)], 0.0686 - dx - shrink, 1e-12);
+  EXPECT_NEAR(preview.upper()[preview.cop_index(k) + 1], dy + 0.029 - shrink, 1e-12);
+  EXPECT_NEAR(preview.lower()[preview.cop_index(k) + 1], -dy - 0.029 + shrink, 1e-12);
+  feet.left.yaw = 0.1;  // > 0.05 rad: not aligned
+  preview.update(0.1, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet);
+  EXPECT_TRUE(preview.cop_support(k).origin_world.isApprox(feet.right.p_world));
+  EXPECT_NEAR(preview.upper()[preview.cop_index(k) + 1], 0.029, 1e-12);
+}
+
 // Initial DS: aligned feet give the box spanning both, centred between them; a slot without a step
 // in the horizon is fixed at zero and has no column anywhere.
 TEST(Preview, InitialDoubleSupportBoxAndUnusedStepSlot) {
@@ -266,11 +289,32 @@ TEST(Preview, FinalDoubleSupportBounds) {
   Preview preview(PreviewConfig{}, GaitTimeline(gait));
   Footholds feet;
   SwingState swing;
+  swing.position_world = Eigen::Vector3d(0.0, -0.095, 0.03);  // 3 cm up: not touching down
+  swing.velocity_world = Eigen::Vector3d(0.0, 0.0, -0.1);
   preview.update(1.5, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet, &swing);
+  EXPECT_FALSE(preview.touching_down());
   EXPECT_EQ(preview.steps_in_horizon(), 1);
   const int last = preview.intervals() - 1;
   EXPECT_EQ(preview.cop_support(last).phase, Phase::Kind::kFinalDouble);
   EXPECT_EQ(preview.cop_support(last).footstep, 0);
+  EXPECT_NEAR(preview.lower()[preview.cop_index(last) + 1], -0.029, 1e-12);
+  EXPECT_NEAR(preview.upper()[preview.cop_index(last) + 1], 0.029, 1e-12);
+
+  // Touching down (5 mm up, coming down, past mid-swing): the box spanning both feet around
+  // where the sole is, relative to the still variable footstep (right foot at y = -0.095, left
+  // at +0.095: from -0.029 to 0.095 + 0.095 + 0.029 in the landing foot's frame).
+  swing.position_world.z() = 0.005;
+  preview.update(1.5, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet, &swing);
+  EXPECT_TRUE(preview.touching_down());
+  EXPECT_EQ(preview.cop_support(last).footstep, 0);
+  EXPECT_NEAR(preview.lower()[preview.cop_index(last) + 1], -0.029, 1e-12);
+  EXPECT_NEAR(preview.upper()[preview.cop_index(last) + 1], 0.219, 1e-12);
+  EXPECT_NEAR(preview.lower()[preview.cop_index(last)], -0.0686, 1e-12);
+  EXPECT_NEAR(preview.upper()[preview.cop_index(last)], 0.0686, 1e-12);
+  // Still rising, or before mid-swing, the same height is no touchdown.
+  swing.velocity_world.z() = 0.1;
+  preview.update(1.5, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet, &swing);
+  EXPECT_FALSE(preview.touching_down());
   EXPECT_NEAR(preview.upper()[preview.cop_index(last) + 1], 0.029, 1e-12);
 
   feet.left.p_world = Eigen::Vector2d(0.2, 0.1);

@@ -159,5 +159,36 @@ TEST(StepTiming, MovedLandingsKeepTheSwingAccelerationWithinItsLimit) {
   EXPECT_GE(decision.plan.next_event, 1.0 - 1e-9);
 }
 
+// A swing foot touching down (past mid-swing, coming down, within 2 cm of the ground) lands when
+// planned or earlier: no candidate postpones it. A few cm higher, later landings are candidates.
+TEST(StepTiming, AFootTouchingDownIsNotPostponed) {
+  GaitConfig gait;
+  gait.adaptive = true;
+  // Step 0 swings 0.3 - 1.0; at 0.9 s, past mid-swing.
+  const double t = 0.9;
+  const Footholds feet;
+  StepTimingInputs in;
+  in.walk = true;
+  in.swing_target = Eigen::Vector2d(0.1, 0.095);
+  for (const double height : {0.005, 0.05}) {
+    Preview preview(PreviewConfig{}, GaitTimeline(gait));
+    SwingState swing;
+    swing.position_world = Eigen::Vector3d(0.1, 0.095, height);
+    swing.velocity_world = Eigen::Vector3d(0.0, 0.0, -0.05);
+    in.swing = &swing;
+    preview.update(t, Eigen::Vector2d(0.0, -0.05), Eigen::Vector2d(0.1, 0.0), feet, &swing);
+    EXPECT_EQ(preview.touching_down(), height < 0.02);
+    StepTimer timer;
+    timer.choose(t, preview, in);
+    int later = 0;
+    for (const StepTimer::Candidate& c : timer.candidates())
+      later += c.plan.next_event > 1.0 + 1e-9 ? 1 : 0;
+    if (height < 0.02)
+      EXPECT_EQ(later, 0) << "sole " << height << " m up";
+    else
+      EXPECT_GT(later, 0) << "sole " << height << " m up";
+  }
+}
+
 }  // namespace
 }  // namespace poise::walk::testing
