@@ -158,6 +158,13 @@ void apply_hierarchy(const scenario::ControllerOverrides& o, wbc::ControllerConf
   }
 }
 
+// The hand task's max_error (m): the paper's, and the adaptive gait's default. Saturated, the
+// hand's PD (critical damping kd = 2 sqrt(kp)) pulls at kp max_error / kd = sqrt(kp) max_error / 2:
+// 0.24 m/s at kp 10 and 0.15 m, about the fixed gait's fastest walk (0.2 m per 0.8 s step);
+// 0.47 m/s at 0.3 m, within the adaptive gait's (0.2 m per 0.4 s step at its fastest cadence).
+constexpr double kPaperHandMaxError = 0.15;
+constexpr double kAdaptiveHandMaxError = 0.3;
+
 void apply_overrides(const scenario::ControllerOverrides& o, wbc::ControllerConfig& c) {
   SetFields set;
   if (o.capturability) {
@@ -166,6 +173,15 @@ void apply_overrides(const scenario::ControllerOverrides& o, wbc::ControllerConf
   }
   if (o.gait)
     c.gait.adaptive = *o.gait == scenario::GaitMode::kAdaptive;
+  // The adaptive gait can walk faster than the paper's: the hand's pull saturates at 0.3 m
+  // instead of 0.15 m (docs/scenarios.md, `gait`), unless the scenario sets max_error itself.
+  if (c.gait.adaptive) {
+    wbc::TaskSpec* hand = c.hierarchy.find("hand");
+    if (hand != nullptr && hand->type == "site_position" &&
+        (!hand->params.contains("max_error") || hand->params["max_error"] == kPaperHandMaxError)) {
+      hand->params["max_error"] = kAdaptiveHandMaxError;
+    }
+  }
   assign_if(o.preview_intervals, c.preview.intervals);
   assign_if(o.preview_interval, c.preview.interval);
   assign_if(o.tds_duration, c.gait.transitional_double_support);

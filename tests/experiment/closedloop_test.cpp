@@ -390,6 +390,19 @@ TEST_P(ClosedLoop, AdaptiveGaitTest2HandIsBackSoonAfterEachPush) {
   }
 }
 
+// Walking speed (scenarios/walk_far.yaml, adaptive gait): a hand target 2.5 m ahead is reached
+// within 3 cm in the run's 10 s. Physics only (the measure; CI time). The fixed gait,
+// whose hand pull saturates at half the adaptive gait's, is too slow for it.
+TEST_P(ClosedLoop, AdaptiveGaitReachesATarget2p5mAheadWithin10s) {
+  if (GetParam() != SimulationMode::kPhysics)
+    GTEST_SKIP() << "physics only";
+  const Summary s = run_summary(scenario_named("walk_far"), GetParam());
+  expect_no_fall(s);
+  ASSERT_EQ(s.targets.size(), 1u);
+  ASSERT_TRUE(s.targets[0].reached_time.has_value()) << describe(s);
+  EXPECT_LE(*s.targets[0].reached_time, 10.0) << describe(s);
+}
+
 // Stepping on demand: nothing to reach, nothing pushing, the robot stands (the fixed gait steps
 // in place, AblationNoHandWalksInPlace).
 TEST_P(ClosedLoop, AdaptiveGaitStandsWithNothingToDo) {

@@ -1,0 +1,17 @@
+# Walking speed (issue #11): the right-hand target starts in reach and moves forward at 0.3 m/s
+# (linear interpolation, the segment's velocity as feed-forward, docs/wbc.md "Point
+# references"); after 3 s the hand must stay within 0.15 m of it. Adaptive gait.
+description: "Walking speed: follow a hand target moving at 0.3 m/s (adaptive gait)"
+duration: 10.0
+simulation: physics
+robot: ../models/hrp2like/hrp2like.xml
+controller:
+  gait: adaptive
+  tasks:
+    angular_momentum: {enabled: true}
+    hand:
+      target:
+        interpolation: linear
+        waypoints:
+          - {t: 0.0, position: [0.45, -0.3, 0.8]}
+          - {t: 10.0, position: [3.45, -0.3, 0.8]}
