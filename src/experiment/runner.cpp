@@ -197,6 +197,10 @@ void apply_overrides(const scenario::ControllerOverrides& o, wbc::ControllerConf
   set_weight(c, o.cop_centering_weight, "cop_centering_weight", "cop_centering", set);
   set_weight(c, o.cop_velocity_weight, "cop_velocity_weight", "cop_velocity", set);
   assign_if(o.max_iterations, c.solver.max_iterations);
+  assign_if(o.com_disturbance_gain, c.com_disturbance.gain);
+  assign_if(o.com_disturbance_max_offset, c.com_disturbance.max_offset);
+  assign_if(o.velocity_filter, c.velocity_filter.gain);
+  assign_if(o.joint_disturbance_gain, c.joint_disturbance.gain);
   for (const scenario::TaskEntry& e : o.tasks) {
     if (e.enabled == std::optional<bool>(false) || !set.count(e.name + ".enabled"))
       apply_entry(e, c, set);

@@ -87,6 +87,14 @@ const std::vector<ControllerKeySpec>& controller_key_specs() {
        "weight of the CoP velocity objective"},
       {"max_iterations", &C::max_iterations, Range::kPositive,
        "solver cap on active-set changes per solve"},
+      {"com_disturbance_gain", &C::com_disturbance_gain, Range::kNonNegative,
+       "CoM disturbance observer gain, 1/s (0: off, the paper)"},
+      {"com_disturbance_max_offset", &C::com_disturbance_max_offset, Range::kNonNegative,
+       "largest CoM offset the disturbance estimate may explain, m"},
+      {"joint_disturbance_gain", &C::joint_disturbance_gain, Range::kNonNegative,
+       "joint disturbance observer gain, 1/s (0: off)"},
+      {"velocity_filter", &C::velocity_filter, Range::kPositive,
+       "gain in (0, 1] of the measured-velocity filter (1: unfiltered, the paper)"},
   };
   return specs;
 }

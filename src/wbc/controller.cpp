@@ -118,6 +118,31 @@ void ControllerConfig::validate() const {
     throw std::invalid_argument("ControllerConfig.solver.max_iterations: expected >= 1, got " +
                                 std::to_string(solver.max_iterations));
   }
+  const std::pair<double, const char*> disturbance_fields[] = {
+      {com_disturbance.gain, "gain"},
+      {com_disturbance.max_offset, "max_offset"},
+      {com_disturbance.impulse, "impulse"}};
+  for (const auto& [value, field] : disturbance_fields) {
+    if (!(value >= 0.0) || !std::isfinite(value)) {
+      throw std::invalid_argument(std::string("ControllerConfig.com_disturbance.") + field +
+                                  ": expected a finite value >= 0, got " + std::to_string(value));
+    }
+  }
+  const std::pair<double, const char*> joint_fields[] = {
+      {joint_disturbance.gain, "gain"},
+      {joint_disturbance.max_acceleration, "max_acceleration"},
+      {joint_disturbance.impulse, "impulse"}};
+  for (const auto& [value, field] : joint_fields) {
+    if (!(value >= 0.0) || !std::isfinite(value)) {
+      throw std::invalid_argument(std::string("ControllerConfig.joint_disturbance.") + field +
+                                  ": expected a finite value >= 0, got " + std::to_string(value));
+    }
+  }
+  if (!(velocity_filter.gain > 0.0 && velocity_filter.gain <= 1.0)) {
+    throw std::invalid_argument(
+        "ControllerConfig.velocity_filter.gain: expected a value in (0, 1], got " +
+        std::to_string(velocity_filter.gain));
+  }
   if (!(last_level_damping >= 0.0)) {
     throw std::invalid_argument("ControllerConfig.last_level_damping: expected >= 0, got " +
                                 std::to_string(last_level_damping));
@@ -160,6 +185,20 @@ struct Controller::Impl {
   bool has_tau = false;
   std::vector<Reacher> reachers;
   bool walking = false;  // stepping on demand: a reaching task needs the robot to walk
+  // CoM disturbance observer (ControllerConfig::com_disturbance): v̂, the last measured ċ and
+  // its time, the estimate d̂ and the model CoM acceleration the last solve asked for.
+  bool observer_ready = false;
+  double observer_t = 0.0;
+  Eigen::Vector2d v_hat = Eigen::Vector2d::Zero(), v_last = Eigen::Vector2d::Zero();
+  Eigen::Vector2d d_hat = Eigen::Vector2d::Zero(), model_acc = Eigen::Vector2d::Zero();
+  // Velocity filter (ControllerConfig::velocity_filter): its estimate and time.
+  bool filter_ready = false;
+  double filter_t = 0.0;
+  Eigen::VectorXd v_filtered;
+  // Joint disturbance observer (ControllerConfig::joint_disturbance), actuated joints.
+  bool joint_observer_ready = false;
+  double joint_observer_t = 0.0;
+  Eigen::VectorXd joint_v_hat, joint_v_last, joint_d_hat;
 };
 
 Controller::Controller(const robot::Model& model, const ControllerConfig& config)
@@ -188,6 +227,10 @@ Controller::Controller(const robot::Model& model, const ControllerConfig& config
   tau_ = Eigen::VectorXd::Zero(model_.num_actuated());
   qdd_ = Eigen::VectorXd::Zero(model_.nv());
   impl_->x_guess = Eigen::VectorXd::Zero(layout_.num_variables);
+  impl_->v_filtered = Eigen::VectorXd::Zero(model_.nv());
+  impl_->joint_v_hat = Eigen::VectorXd::Zero(model_.num_actuated());
+  impl_->joint_v_last = Eigen::VectorXd::Zero(model_.num_actuated());
+  impl_->joint_d_hat = Eigen::VectorXd::Zero(model_.num_actuated());
   impl_->w_scratch = Eigen::VectorXd::Zero(layout_.preview.size);
   impl_->cop_scratch = Eigen::VectorXd::Zero(2 * preview_->intervals());
   report_.planned_footsteps.reserve(preview_->max_steps());
@@ -397,6 +440,13 @@ void Controller::reset(double t, const Eigen::VectorXd& q, const Eigen::VectorXd
     task.task->reset(impl_->in);
   impl_->have_guess = false;
   impl_->has_tau = false;
+  impl_->observer_ready = false;
+  impl_->filter_ready = false;
+  impl_->joint_observer_ready = false;
+  impl_->joint_d_hat.setZero();
+  impl_->d_hat.setZero();
+  impl_->model_acc.setZero();
+  impl_->in.com_disturbance.setZero();
   tau_.setZero();
   qdd_.setZero();
   contacts_ = ContactState{};
@@ -419,12 +469,105 @@ void Controller::update_contacts_and_footholds(double t_rel) {
   }
 }
 
+const Eigen::VectorXd& Controller::filter_velocity(double t, const Eigen::VectorXd& v) {
+  const double gain = config_.velocity_filter.gain;
+  if (gain >= 1.0)
+    return v;
+  Impl& m = *impl_;
+  const double dt = t - m.filter_t;
+  if (!m.filter_ready || !(dt > 0.0) || dt > 0.1) {
+    m.v_filtered = v;  // first tick or a gap in the clock: start from the measurement
+    m.filter_ready = true;
+  } else {
+    m.v_filtered += dt * qdd_;  // predicted with the last solved (or kept) q̈
+    m.v_filtered += gain * (v - m.v_filtered);
+  }
+  m.filter_t = t;
+  return m.v_filtered;
+}
+
+void Controller::estimate_joint_disturbance(double t, const Eigen::VectorXd& v) {
+  const JointDisturbance& cfg = config_.joint_disturbance;
+  Impl& m = *impl_;
+  if (!(cfg.gain > 0.0)) {
+    report_.joint_disturbance_max = 0.0;
+    return;
+  }
+  const int na = model_.num_actuated();
+  const auto vj = v.tail(na);
+  const auto qdd = qdd_.tail(na);  // the last solved (or kept) q̈
+  const double dt = t - m.joint_observer_t;
+  if (!m.joint_observer_ready || !(dt > 0.0) || dt > 0.1) {
+    m.joint_v_hat = vj - m.joint_d_hat / cfg.gain;  // start from the measurement
+    m.joint_observer_ready = true;
+  } else {
+    for (int j = 0; j < na; ++j) {
+      // v̂' = q̈: the torques were those of q̈ − d̂, so q̈ is what the model predicts.
+      m.joint_v_hat[j] += dt * qdd[j];
+      const double jump = vj[j] - (m.joint_v_last[j] + dt * (qdd[j] + m.joint_d_hat[j]));
+      if (std::abs(jump) > cfg.impulse)
+        m.joint_v_hat[j] += jump;  // a velocity jump (push, impact), not a torque
+      double d = cfg.gain * (vj[j] - m.joint_v_hat[j]);
+      if (std::abs(d) > cfg.max_acceleration) {  // anti-windup
+        d = std::copysign(cfg.max_acceleration, d);
+        m.joint_v_hat[j] = vj[j] - d / cfg.gain;
+      }
+      m.joint_d_hat[j] = d;
+    }
+  }
+  m.joint_v_last = vj;
+  m.joint_observer_t = t;
+  report_.joint_disturbance_max = m.joint_d_hat.cwiseAbs().maxCoeff();
+}
+
+void Controller::estimate_com_disturbance(double t) {
+  const ComDisturbance& cfg = config_.com_disturbance;
+  Impl& m = *impl_;
+  const Eigen::Vector2d v = data_->com_velocity().head<2>();
+  if (cfg.gain > 0.0) {
+    const double dt = t - m.observer_t;
+    if (!m.observer_ready || !(dt > 0.0) || dt > 0.1) {
+      // First tick, or a gap in the clock: start from the measurement, keep the estimate.
+      m.v_hat = v - m.d_hat / cfg.gain;
+      m.observer_ready = true;
+    } else {
+      // v̂' = a_m + d̂; a velocity change the model does not explain by more than `impulse` in
+      // one tick (a push, an impact) is not a constant force: v̂ moves with it.
+      const Eigen::Vector2d predicted = m.v_last + dt * (m.model_acc + m.d_hat);
+      m.v_hat += dt * (m.model_acc + m.d_hat);
+      const Eigen::Vector2d jump = v - predicted;
+      if (jump.norm() > cfg.impulse)
+        m.v_hat += jump;
+      m.d_hat = cfg.gain * (v - m.v_hat);
+      const double omega = preview_->omega();
+      const double max_d = omega * omega * cfg.max_offset;
+      const double norm = m.d_hat.norm();
+      if (norm > max_d) {  // anti-windup: the observer's state follows the clipped estimate
+        m.d_hat *= max_d / norm;
+        m.v_hat = v - m.d_hat / cfg.gain;
+      }
+    }
+    m.v_last = v;
+    m.observer_t = t;
+  } else {
+    m.d_hat.setZero();
+  }
+  m.in.com_disturbance = m.d_hat;
+  const double omega = preview_->omega();
+  report_.com_disturbance = m.d_hat;
+  report_.com_offset = m.d_hat / (omega * omega);
+}
+
 void Controller::fill_problem(double t) {
   TickInputs& in = impl_->in;
   in.t = t;
   in.contacts = contacts_;
   in.compute_contact_maps();
   in.released.setConstant(false);
+  for (const PlacedTask& task : impl_->tasks) {
+    if (task.info.level >= 0)
+      task.task->advance(in);
+  }
   for (const PlacedTask& task : impl_->tasks) {
     if (task.info.level >= 0)
       task.task->release_joints(in, in.released);
@@ -493,7 +636,12 @@ const TickReport& Controller::tick(double t, const Eigen::VectorXd& q, const Eig
     return rep;
   }
   const double t_rel = std::max(0.0, t - impl_->t0);
-  data_->update(q, v);
+  const Eigen::VectorXd& v_used = filter_velocity(t, v);
+  data_->update(q, v_used);
+  estimate_joint_disturbance(t, v_used);
+  estimate_com_disturbance(t);
+  // The preview runs on the CoM shifted by the estimated offset d̂/ω² (zero when off).
+  const Eigen::Vector2d com_preview = data_->com().head<2>() + report_.com_offset;
   update_contacts_and_footholds(t_rel);
   const walk::Phase phase = preview_->timeline().at(t_rel);
   contacts_.left = phase.double_support || phase.support == walk::Foot::kLeft;
@@ -507,7 +655,7 @@ const TickReport& Controller::tick(double t, const Eigen::VectorXd& q, const Eig
     swing.velocity_world = sole.velocity.head<3>();
     swing.ground_height = impl_->ground_height;
   }
-  preview_->update(t_rel, data_->com().head<2>(), data_->com_velocity().head<2>(), footholds_,
+  preview_->update(t_rel, com_preview, data_->com_velocity().head<2>(), footholds_,
                    single ? &swing : nullptr);
   rep.timing = walk::StepTimingDecision{};
   rep.walk_demand = false;
@@ -515,7 +663,7 @@ const TickReport& Controller::tick(double t, const Eigen::VectorXd& q, const Eig
     impl_->in.t = t;
     choose_step_timing(t_rel, single ? &swing : nullptr);
     if (rep.timing.changed) {
-      preview_->update(t_rel, data_->com().head<2>(), data_->com_velocity().head<2>(), footholds_,
+      preview_->update(t_rel, com_preview, data_->com_velocity().head<2>(), footholds_,
                        single ? &swing : nullptr);
     }
   }
@@ -587,6 +735,9 @@ void Controller::extract_solution() {
   // τ = M₁q̈ + h₁ − Σ S₁ [λ μ] (first rows of eq. 1).
   tau_.noalias() = data_->M().bottomRows(na) * qdd_;
   tau_ += data_->h().tail(na);
+  // The joint disturbance estimate: the torques of q̈ − d̂ on the actuated joints.
+  if (config_.joint_disturbance.gain > 0.0)
+    tau_.noalias() -= data_->M().bottomRightCorner(na, na) * impl_->joint_d_hat;
   const ContactGeometry& geo = impl_->in.contact;
   Eigen::Vector3d F = Eigen::Vector3d::Zero(), M_origin = Eigen::Vector3d::Zero();
   for (int f = 0; f < 2; ++f) {
@@ -620,6 +771,8 @@ void Controller::extract_solution() {
 
   const auto w = x.segment(layout_.preview.offset, layout_.preview.size);
   impl_->w_scratch = w;
+  // What com_coupling asked the model for: c̈₀ − d̂ (the observer's a_m).
+  impl_->model_acc = w.segment<2>(preview_->com_acc_index()) - impl_->in.com_disturbance;
   const walk::AffineRows& cop = preview_->cop_positions();
   impl_->cop_scratch.noalias() = cop.A * impl_->w_scratch;
   impl_->cop_scratch += cop.b;
@@ -764,7 +917,7 @@ void Controller::choose_step_timing(double t_rel, const walk::SwingState* swing)
     }
   }
   const double w2 = preview_->omega() * preview_->omega();
-  const Eigen::Vector2d c = data_->com().head<2>();
+  const Eigen::Vector2d c = data_->com().head<2>() + rep.com_offset;  // as the preview's
   in.acc_lower = w2 * (c - z_hi);
   in.acc_upper = w2 * (c - z_lo);
   // The swing foot and where the last solve planned it to land.

@@ -36,7 +36,8 @@ Hierarchy Hierarchy::paper() {
     // swinging the arms; with the adaptive gait it helps hard pushes (docs/wbc.md).
     {"angular_momentum",     "angular_momentum",   false, 4,    0.1},
     {"hand",                 "site_position",      true,  4,    1.0,    // eq. 17
-     {{"site", "right_hand"}, {"kp", 10.0}, {"max_error", 0.15}}},
+     {{"site", "right_hand"}, {"kp", 10.0}, {"max_error", 0.15},
+      {"ki", 10.0}, {"integral_zone", 0.15}, {"integral_limit", 0.03}}},
     {"posture",              "posture",            true,  4,    0.05,   // eq. 19
      {{"keyframe", "half_sitting"}, {"kp", 10.0}, {"released_kd", 4.0}}},
     {"swing_jerk",           "swing_jerk",         true,  4,    1e-5},  // eq. 20

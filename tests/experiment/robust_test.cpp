@@ -3,29 +3,26 @@
 // shared summary. The criteria are Test 2's (no fall, every waypoint reached within
 // kReachTolerance while it is the target) plus: no controller fallback, finite torques.
 //
-// Measured at the commit that added this file (the largest values that still pass, for each
-// imperfection alone, are in docs/notes/robustness.md, from tools/robust-margins):
+// With the paper's controller (no disturbance estimate, no velocity filter, hand PD only) six of
+// the ten cases missed a waypoint (docs/notes/robustness.md has that table). With the joint
+// disturbance estimate, the velocity filter and the hand's integral action (docs/wbc.md, "Off
+// the nominal model"), measured with `poise run scenarios/robust/<case>.yaml [--seed N]`:
 //
 //   case                 fell  min hand error per waypoint (m)         reached
-//   nominal Test 2       no    0.022  0.023  0.020  0.001              all
-//   torso mass +10 %     no    0.016  0.024  0.027  0.010              all
-//   link masses, seed 1  no    0.032  0.033  0.024  0.005              not 0, 1
-//   link masses, seed 2  no    0.024  0.028  0.029  0.012              all
-//   link masses, seed 3  no    0.035  0.036  0.020  0.014              not 0, 1
-//   torso CoM +2 cm      no    0.030  0.027  0.048  0.032              not 2, 3
-//   delay 1 tick         no    0.022  0.022  0.019  0.002              all
-//   sensor noise seed 1  no    0.021  0.026  0.020  0.011              all
-//   sensor noise seed 2  no    0.025  0.045  0.014  0.003              not 1
-//   sensor noise seed 3  no    0.025  0.035  0.100  0.007              not 1, 2
-//   all together         no    0.023  0.018  0.077  0.034              not 2, 3
+//   nominal Test 2       no    0.011  0.009  0.022  0.002              all
+//   torso mass +10 %     no    0.009  0.005  0.025  0.001              all
+//   link masses, seed 1  no    0.013  0.009  0.022  0.001              all
+//   link masses, seed 2  no    0.006  0.008  0.023  0.002              all
+//   link masses, seed 3  no    0.008  0.007  0.022  0.002              all
+//   torso CoM +2 cm      no    0.015  0.012  0.029  0.004              all
+//   delay 1 tick         no    0.010  0.011  0.022  0.002              all
+//   sensor noise seed 1  no    0.013  0.008  0.020  0.004              all
+//   sensor noise seed 2  no    0.010  0.008  0.020  0.002              all
+//   sensor noise seed 3  no    0.012  0.008  0.021  0.001              all
+//   all together         no    0.014  0.009  0.025  0.002              all
 //
-// No case falls or falls back. The misses are the controller's: waypoints 1 and 2 are reached
-// in the nominal run only 0.2 s and 0.1 s before the next target appears, so anything that
-// slows the walk a little misses them; a CoM that is not where the model says (torso CoM
-// shift, all together) makes the robot drift forward past the target (CoM x 0.87 m instead of
-// 0.75 m at 15 s) because nothing in the controller estimates the offset. Those cases' reach
-// tests are disabled (DISABLED_ControllerWeakness below), to be enabled when the controller
-// passes them; run them with --gtest_also_run_disabled_tests.
+// No case falls or falls back. Waypoint 2 (0.95, -0.15, 0.8), in force for 1.75 s with the 7 s
+// push, is the tight one (0.020-0.029 against the 0.03 tolerance).
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -119,11 +116,8 @@ TEST_P(RobustReach, EveryWaypointReached) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Test2, RobustReach,
-                         ::testing::Values(kTorsoMass, kLinkMasses2, kDelay, kNoise1), test_name);
-// The misses of the table above (controller weaknesses, not tuned for here).
-INSTANTIATE_TEST_SUITE_P(DISABLED_ControllerWeakness, RobustReach,
-                         ::testing::Values(kLinkMasses1, kLinkMasses3, kTorsoCom, kNoise2, kNoise3,
-                                           kAll),
+                         ::testing::Values(kTorsoMass, kLinkMasses1, kLinkMasses2, kLinkMasses3,
+                                           kTorsoCom, kDelay, kNoise1, kNoise2, kNoise3, kAll),
                          test_name);
 
 // The imperfections really reach the simulated robot: the masses differ, the noise and delay

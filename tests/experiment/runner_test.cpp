@@ -73,6 +73,12 @@ std::map<std::string, Expected> expected_fields() {
       {"cop_velocity_weight",
        {"0.125", [](const C& c) { return weight(c, "cop_velocity") == 0.125; }}},
       {"max_iterations", {"17", [](const C& c) { return c.solver.max_iterations == 17; }}},
+      {"com_disturbance_gain", {"0.75", [](const C& c) { return c.com_disturbance.gain == 0.75; }}},
+      {"com_disturbance_max_offset",
+       {"0.125", [](const C& c) { return c.com_disturbance.max_offset == 0.125; }}},
+      {"joint_disturbance_gain",
+       {"0.75", [](const C& c) { return c.joint_disturbance.gain == 0.75; }}},
+      {"velocity_filter", {"0.75", [](const C& c) { return c.velocity_filter.gain == 0.75; }}},
   };
 }
 

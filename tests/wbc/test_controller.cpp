@@ -5,8 +5,11 @@
 
 #include <Eigen/Dense>
 
+#include <cmath>
+#include <functional>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "closed_loop.hpp"
 #include "poise/wbc/controller.hpp"
@@ -126,6 +129,51 @@ TEST(Tick, NonFiniteStateFallsBackWithoutNan) {
   EXPECT_TRUE(c.tau().allFinite());
   EXPECT_EQ(c.tau(), tau_before);
   EXPECT_THROW(c.reset(0.0, q, v), std::invalid_argument);
+}
+
+// The joint disturbance observer: the measured velocity follows the solved q̈ plus a constant
+// acceleration d on one joint (what a torque the model misses does); the estimate converges to
+// d, and without the offset (the model is right) it stays zero.
+double estimated_joint_disturbance(double d, double gain, int ticks, double max_acc = 10.0) {
+  const robot::Model& model = hrp2();
+  ControllerConfig config;
+  config.joint_disturbance.gain = gain;
+  config.joint_disturbance.max_acceleration = max_acc;
+  config.velocity_filter.gain = 1.0;
+  Controller c(model, config);
+  const Eigen::VectorXd q = model.keyframe("half_sitting");
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(model.nv());
+  c.reset(0.0, q, v);
+  const double dt = 0.005;
+  const int joint = model.nv() - 3;  // an actuated joint of the left arm
+  for (int k = 0; k < ticks; ++k) {
+    const TickReport& r = c.tick(k * dt, q, v);
+    EXPECT_TRUE(r.ok) << r.status;
+    v += dt * c.qdd();
+    v[joint] += dt * d;
+  }
+  return c.report().joint_disturbance_max;
+}
+
+TEST(Tick, JointDisturbanceEstimateConvergesToAConstantOffset) {
+  // 3 s at gain 2/s: e^-6 of the initial error is left.
+  EXPECT_NEAR(estimated_joint_disturbance(0.5, 2.0, 600), 0.5, 0.01);
+  EXPECT_LT(estimated_joint_disturbance(0.0, 2.0, 600), 1e-6);
+  EXPECT_EQ(estimated_joint_disturbance(0.5, 0.0, 50), 0.0) << "off";
+  // Clipped to max_acceleration.
+  EXPECT_NEAR(estimated_joint_disturbance(0.5, 2.0, 600, 0.2), 0.2, 1e-9);
+}
+
+TEST(Config, DisturbanceAndFilterSettingsAreChecked) {
+  for (const auto& set : std::vector<std::function<void(ControllerConfig&)>>{
+           [](ControllerConfig& c) { c.velocity_filter.gain = 0.0; },
+           [](ControllerConfig& c) { c.velocity_filter.gain = 1.5; },
+           [](ControllerConfig& c) { c.joint_disturbance.gain = -1.0; },
+           [](ControllerConfig& c) { c.com_disturbance.max_offset = std::nan(""); }}) {
+    ControllerConfig config;
+    set(config);
+    EXPECT_THROW(config.validate(), std::invalid_argument);
+  }
 }
 
 // The closed loop used by the smoke tests below.

@@ -353,6 +353,48 @@ TEST(SitePosition, MovingTargetIsTrackedWithFeedForward) {
   EXPECT_LT(((f.A * x - f.lower) - (fd - wanted)).norm(), 1e-3 * (1 + fd.norm()));
 }
 
+TEST(SitePosition, IntegralActionWithZoneLimitAndResetOnANewWaypoint) {
+  // p̈ = kp sat(e) + kd (ṗ_ref − ṗ) + ki ∫e: against the same task without the integral, the row's
+  // value differs by ki ∫e, with ∫e the error summed over the ticks of this waypoint only.
+  Bench b(generic_state(35));
+  const Eigen::Vector3d e(0.01, -0.005, 0.0);
+  const Eigen::Vector3d p = b.data.frame(robot::Site::kRightHand).p_world + e;
+  const TaskParams waypoints = {{"waypoints",
+                                 {{{"t", 0.0}, {"position", {p.x(), p.y(), p.z()}}},
+                                  {{"t", 2.0}, {"position", {p.x(), p.y(), p.z()}}}}}};
+  const double ki = 5.0, dt = 0.005;
+  const auto plain = b.make("site_position", {{"target", waypoints}});
+  auto integral = [&](double limit, double zone) {
+    return b.make(
+        "site_position",
+        {{"target", waypoints}, {"ki", ki}, {"integral_limit", limit}, {"integral_zone", zone}});
+  };
+  const auto free = integral(1.0, 0.05), clipped = integral(0.004, 0.05),
+             outside = integral(1.0, 0.005);
+  auto difference = [&](const std::unique_ptr<Task>& task) {
+    const auto a = b.fill(task), reference = b.fill(plain);
+    return Eigen::Vector3d((a.lower - reference.lower).head<3>());
+  };
+  for (int k = 0; k <= 200; ++k) {  // t = 0 .. 1 s: 200 intervals of this waypoint
+    b.in.t = k * dt;
+    for (const auto* task : {&free, &clipped, &outside})
+      (*task)->advance(b.in);
+  }
+  EXPECT_LT((difference(free) - ki * 1.0 * e).norm(), 1e-9);
+  EXPECT_LT((difference(clipped) - ki * 0.004 * e.normalized()).norm(), 1e-9) << "clipped";
+  EXPECT_EQ(difference(outside).norm(), 0.0) << "error outside the zone: nothing integrated";
+  b.in.t = 2.0;  // the next waypoint (same point): the integral starts again
+  free->advance(b.in);
+  EXPECT_EQ(difference(free).norm(), 0.0);
+  b.in.t = 2.0 + dt;
+  free->advance(b.in);
+  EXPECT_LT((difference(free) - ki * dt * e).norm(), 1e-9);
+  free->set_target(p);  // a run-time target: again from zero
+  b.in.t = 2.0 + 2 * dt;
+  free->advance(b.in);
+  EXPECT_EQ(difference(free).norm(), 0.0);
+}
+
 TEST(SitePosition, WaypointsStartLateAndReleaseTheArmWhileActive) {
   Bench b(generic_state(33));
   const TaskParams waypoints = {

@@ -51,6 +51,46 @@ struct Stepping {
   double stall_time = 0.5;            // s
 };
 
+// Estimate of a constant horizontal disturbance of the CoM dynamics (docs/wbc.md, "CoM
+// disturbance estimate"): a CoM that is not where the model puts it, a constant external force,
+// a mass error. A first-order momentum observer on the measured CoM velocity,
+//   v̂' = a_m + d̂,   d̂ = gain (ċ − v̂),
+// with a_m the CoM acceleration the model was asked for (com_coupling), so d̂ → d with the time
+// constant 1/gain for a constant d. The preview then runs on the CoM shifted by d̂/ω² (the offset
+// that explains d at equal CoP) and com_coupling asks the model for c̈₀ − d̂, so the preview's
+// c̈₀ and CoPs are the real robot's. A one-tick velocity change that the model does not explain by
+// more than `impulse` (a push, an impact) moves v̂ with it instead of entering d̂; |d̂|/ω² is
+// clipped to max_offset (anti-windup: v̂ follows). gain 0 (the default) disables it (d̂ = 0).
+struct ComDisturbance {
+  double gain = 0.0;         // 1/s (0: off, the default)
+  double max_offset = 0.03;  // m, |d̂|/ω² at most this
+  double impulse = 0.03;     // m/s per tick
+};
+
+// Estimate of the joint accelerations the model does not explain (docs/wbc.md, "Joint
+// disturbance estimate"): a torque the model misses (a mass or CoM error, friction) makes the
+// actuated joints accelerate by q̈ + d instead of the solved q̈. Per actuated joint a first-order
+// momentum observer on the measured velocity,
+//   v̂' = q̈ (solved),   d̂ = gain (v − v̂),
+// and the torques are those of q̈ − d̂ (τ −= M_aa d̂), so the real joints follow the solved q̈
+// and the PD tasks lose their steady-state errors. A one-tick velocity change that the model does
+// not explain by more than `impulse` (a push, an impact) moves v̂ instead of entering d̂; |d̂_j| is
+// clipped to max_acceleration (anti-windup: v̂ follows). gain 0 disables it (the paper).
+struct JointDisturbance {
+  double gain = 0.5;               // 1/s
+  double max_acceleration = 10.0;  // rad/s², per joint
+  double impulse = 0.05;           // rad/s per tick
+};
+
+// Filter of the measured velocity v the controller uses (docs/wbc.md, "Velocity filter"): a
+// predictor-corrector on the previous tick's solved q̈,
+//   v̂ ← v̂ + dt q̈;   v̂ ← v̂ + gain (v − v̂),
+// so a velocity that follows the model is not delayed and white measurement noise is reduced to
+// sqrt(gain / (2 − gain)) of its σ (0.58 for the default 0.5). gain 1: v unfiltered (the paper).
+struct VelocityFilter {
+  double gain = 0.5;  // in (0, 1]
+};
+
 struct ControllerConfig {
   // gait.adaptive: the step timing is decided every tick by `timing` (walk::StepTimer) and the
   // robot steps on demand (`stepping`); false (the default): the paper's fixed timeline.
@@ -58,6 +98,9 @@ struct ControllerConfig {
   walk::StepTimingConfig timing;
   Stepping stepping;
   walk::PreviewConfig preview;
+  ComDisturbance com_disturbance;
+  VelocityFilter velocity_filter;
+  JointDisturbance joint_disturbance;
   // Take the preview's CoM height from the state at reset() (CoM above the soles) instead of
   // preview.com_height; the com_height task holds the same value.
   bool com_height_from_state = true;
@@ -98,6 +141,11 @@ struct TickReport {
   // Adaptive gait: whether a reaching task asked for steps, and this tick's step timing decision.
   bool walk_demand = false;
   walk::StepTimingDecision timing;
+  // The CoM disturbance estimate d̂ (m/s², world x, y) used this tick and its offset d̂/ω² (m).
+  Eigen::Vector2d com_disturbance = Eigen::Vector2d::Zero();
+  Eigen::Vector2d com_offset = Eigen::Vector2d::Zero();
+  // Largest |d̂_j| of the joint disturbance estimate this tick, rad/s².
+  double joint_disturbance_max = 0.0;
 };
 
 // One task of the solved hierarchy.
@@ -177,6 +225,9 @@ class Controller {
   void update_contacts_and_footholds(double t);
   bool walk_demand(double t_rel);
   void choose_step_timing(double t_rel, const walk::SwingState* swing);
+  void estimate_com_disturbance(double t);
+  const Eigen::VectorXd& filter_velocity(double t, const Eigen::VectorXd& v);
+  void estimate_joint_disturbance(double t, const Eigen::VectorXd& v);
   void fill_problem(double t);
   void extract_solution();
   void fallback(std::string_view status);

@@ -57,6 +57,9 @@ struct TickInputs {
   ContactState contacts;                       // soles held this tick
   const walk::Footholds* footholds = nullptr;  // the feet on the ground (the preview input)
   double com_height_ref = 0.0;                 // world z of the CoM to hold (set at reset)
+  // Estimated constant disturbance of the horizontal CoM acceleration (m/s², world; zero unless
+  // ControllerConfig::com_disturbance is on): com_coupling asks the model for c̈₀ − this.
+  Eigen::Vector2d com_disturbance = Eigen::Vector2d::Zero();
   // Joints that tasks with an active target move on their own this tick (release_joints); the
   // posture task leaves them free (no stiffness, damping only), as the paper does for the arm
   // that reaches.
@@ -127,6 +130,9 @@ class Task {
   // Controller::reset: `in` holds the robot data at the initial state (references taken from
   // it, such as the initial torso yaw).
   virtual void reset(const TickInputs& in) { (void)in; }
+  // Once per tick before release_joints and fill: tasks with a state of their own (an integral)
+  // advance it here.
+  virtual void advance(const TickInputs& in) { (void)in; }
   // Sets the joints this task moves on its own this tick (called before any fill).
   virtual void release_joints(const TickInputs& in, JointMask& released) const {
     (void)in;

@@ -1,5 +1,7 @@
 // com_coupling: eq. 15, the whole body's horizontal CoM acceleration is the point-mass model's:
-// J_com q̈ + J̇q̇ = c̈₀ (x, y).
+// J_com q̈ + J̇q̇ = c̈₀ − d̂ (x, y), d̂ the CoM disturbance estimate (TickInputs::com_disturbance,
+// zero when it is off): the model is asked for what, added to the disturbance, makes the real
+// robot's c̈₀ (docs/wbc.md).
 #include "poise/wbc/registry.hpp"
 
 namespace poise::wbc::tasks {
@@ -14,7 +16,7 @@ class ComCoupling final : public Task {
     for (int a = 0; a < 2; ++a) {
       rows.A.row(a).segment(L.qdd.offset, L.qdd.size) = d.com_jacobian().row(a);
       rows.A(a, L.preview.offset + in.preview->com_acc_index() + a) = -1.0;
-      rows.equal(a, -d.com_jdot_v()[a]);
+      rows.equal(a, -d.com_jdot_v()[a] - in.com_disturbance[a]);
     }
   }
 };
