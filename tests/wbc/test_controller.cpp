@@ -132,8 +132,8 @@ TEST(Tick, NonFiniteStateFallsBackWithoutNan) {
 }
 
 // The joint disturbance observer: the measured velocity follows the solved q̈ plus a constant
-// acceleration d on one joint (what a torque the model misses does); the estimate converges to
-// d, and without the offset (the model is right) it stays zero.
+// acceleration d on one joint (what a torque the model misses does) minus the compensation; the
+// estimate converges to d, and without the offset (the model is right) it stays zero.
 double estimated_joint_disturbance(double d, double gain, int ticks, double max_acc = 10.0) {
   const robot::Model& model = hrp2();
   ControllerConfig config;
@@ -149,8 +149,10 @@ double estimated_joint_disturbance(double d, double gain, int ticks, double max_
   for (int k = 0; k < ticks; ++k) {
     const TickReport& r = c.tick(k * dt, q, v);
     EXPECT_TRUE(r.ok) << r.status;
+    // The plant: the solved q̈, plus d on one joint, minus what the torques compensate (M_aa d̂ on
+    // the actuated joints: d̂ on that joint, the only one with a non-zero estimate).
     v += dt * c.qdd();
-    v[joint] += dt * d;
+    v[joint] += dt * (d - r.joint_disturbance_max);
   }
   return c.report().joint_disturbance_max;
 }
