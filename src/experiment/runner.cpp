@@ -161,9 +161,11 @@ void apply_hierarchy(const scenario::ControllerOverrides& o, wbc::ControllerConf
 // The hand task's max_error (m): the paper's, and the adaptive gait's default. Saturated, the
 // hand's PD (critical damping kd = 2 sqrt(kp)) pulls at kp max_error / kd = sqrt(kp) max_error / 2:
 // 0.24 m/s at kp 10 and 0.15 m, about the fixed gait's fastest walk (0.2 m per 0.8 s step);
-// 0.47 m/s at 0.3 m, within the adaptive gait's (0.2 m per 0.4 s step at its fastest cadence).
+// 0.40 m/s at 0.25 m, within the adaptive gait's (0.2 m per 0.4 s step at its fastest cadence).
+// Not more: at 0.3 m the harder pull back after a push made the mirror of Test 2 (pushes -y at
+// 2.5 s, +x at 7 s) fall at 3.9 s (docs/notes/push-recovery.md).
 constexpr double kPaperHandMaxError = 0.15;
-constexpr double kAdaptiveHandMaxError = 0.3;
+constexpr double kAdaptiveHandMaxError = 0.25;
 
 void apply_overrides(const scenario::ControllerOverrides& o, wbc::ControllerConfig& c) {
   SetFields set;
@@ -173,7 +175,7 @@ void apply_overrides(const scenario::ControllerOverrides& o, wbc::ControllerConf
   }
   if (o.gait)
     c.gait.adaptive = *o.gait == scenario::GaitMode::kAdaptive;
-  // The adaptive gait can walk faster than the paper's: the hand's pull saturates at 0.3 m
+  // The adaptive gait can walk faster than the paper's: the hand's pull saturates at 0.25 m
   // instead of 0.15 m (docs/scenarios.md, `gait`), unless the scenario sets max_error itself.
   if (c.gait.adaptive) {
     wbc::TaskSpec* hand = c.hierarchy.find("hand");
