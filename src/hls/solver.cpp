@@ -104,13 +104,26 @@ struct Solver::Impl {
   std::vector<int> f_row;  // F row -> global row id
   std::vector<int> f_pos;  // global row id -> F row, -1 if not stored
   int rh = 0, rw = 0, md = 0, hd = 0;
+  // The current level is the last one and damped: its working rows stay unreduced (all in the
+  // dependent block) and each step is one QR of [F_W; mu I] in the free columns (see
+  // compute_damped_step). Its pivots would only serve later levels, and there are none.
+  bool unreduced = false;
+  // Bumped by every change of F or Q: the least-squares factorization in `ls` (Householder
+  // vectors below its diagonal, their coefficients in ls_tau) is reused while it matches.
+  long frame_version = 0, ls_version = -1;
+  int ls_rows = 0, ls_cols = 0, ls_rh = -1;
 
   Eigen::VectorXd x, p;
   Eigen::VectorXd f_new;  // one row in the frame
   Eigen::VectorXd reflector;
   Eigen::VectorXd householder_work;
   Eigen::VectorXd rhs, y, gradient, frame_gradient, mu, residual_n;
-  Eigen::MatrixXd ls;         // least-squares workspace
+  Eigen::MatrixXd ls;      // least-squares workspace
+  Eigen::VectorXd ls_tau;  // its Householder coefficients
+  // The damped last level's QR (compute_damped_step): the data rows' Householder parts in the
+  // top rows of ls, R in ls_r, and the frame column of each factorized column.
+  Eigen::MatrixXd ls_r;
+  std::vector<int> ls_frame_col;
   std::vector<int> row_list;  // scratch list of row ids
 
   const Problem* problem = nullptr;
@@ -123,7 +136,7 @@ struct Solver::Impl {
 
   void reserve(const Problem& problem);
   bool same_shape(const Problem& problem) const;
-  void load_rows(const Problem& problem);
+  bool load_rows(const Problem& problem);
   Status solve(const Problem& problem, const WarmStart& guess);
 
   // Row access.
@@ -155,13 +168,20 @@ struct Solver::Impl {
   void promote_dependent();
   bool add_hard(int g, bool moved = false);
   void remove_hard(int g);
-  void close_hard_gap();
+  bool close_hard_gap();
   void store_implied(int g);
   void refactorize(int k);
   void check_invariants(const char* where);
 
   // Active-set pieces.
   void compute_step(int k);
+  void compute_damped_step(double damping);
+  bool damped_factorization_valid() const;
+  void damped_reflect_column(int j, double damping);
+  void factorize_damped(double damping);
+  void extend_damped(double damping);
+  bool factorize_least_squares(int rows_data, int cols, double damping);
+  void solve_least_squares(int rows_ls, int cols);
   void compute_slopes(int k);
   bool ratio_test(int k, double& alpha, int& blocking, ActiveState& side);
   void compute_hard_multipliers(int k);
@@ -230,6 +250,9 @@ void Solver::Impl::reserve(const Problem& pr) {
   mu.setZero(n);
   residual_n.setZero(n);
   ls.setZero(capacity + n, n);
+  ls_tau.setZero(n);
+  ls_r.setZero(n, n);
+  ls_frame_col.assign(n, 0);
   solution.x.setZero(n);
   solution.level_violation.setZero(levels);
   solution.active.resize(levels);
@@ -243,8 +266,14 @@ void Solver::Impl::reserve(const Problem& pr) {
   }
 }
 
-// Row metadata and the sparse copy of every general row (exact zeros dropped).
-void Solver::Impl::load_rows(const Problem& pr) {
+// Row metadata and the sparse copy of every general row (exact zeros dropped). False if a value
+// may be invalid (a non-finite row norm, sides out of order or NaN, a bound index out of range):
+// the caller then runs Problem::validate(), which names the field.
+bool Solver::Impl::load_rows(const Problem& pr) {
+  bool plausible = true;
+  auto sides_plausible = [](double lower, double upper) {
+    return lower <= upper && lower != kInfinity && upper != -kInfinity;  // false for NaN
+  };
   int nz = 0;
   for (int k = 0; k < pr.num_levels(); ++k) {
     const Level& level = pr.levels[k];
@@ -268,6 +297,7 @@ void Solver::Impl::load_rows(const Problem& pr) {
       }
       r.nz_end = nz;
       r.norm = std::sqrt(sum);
+      plausible = plausible && std::isfinite(r.norm) && sides_plausible(r.lower, r.upper);
     }
     for (int i = 0; i < level.bounds.size(); ++i) {
       RowInfo& r = rows[level_begin[k] + level.rows() + i];
@@ -278,9 +308,35 @@ void Solver::Impl::load_rows(const Problem& pr) {
       r.lower = level.bounds.lower[i];
       r.upper = level.bounds.upper[i];
       r.norm = 1.0;
+      if (r.variable < 0 || r.variable >= n) {
+        r.variable = 0;  // never used: validate() throws
+        plausible = false;
+      }
+      plausible = plausible && sides_plausible(r.lower, r.upper);
     }
   }
+  return plausible;
 }
+
+namespace {
+
+// The sizes validate() checks, in O(levels): a problem whose sizes are right can be read.
+bool shapes_plausible(const Problem& pr) {
+  if (pr.num_variables < 0)
+    return false;
+  for (const Level& level : pr.levels) {
+    const Eigen::Index rows = level.A.rows();
+    if ((rows > 0 && level.A.cols() != pr.num_variables) || level.lower.size() != rows ||
+        level.upper.size() != rows || level.bounds.lower.size() != level.bounds.index.size() ||
+        level.bounds.upper.size() != level.bounds.index.size() || !std::isfinite(level.damping) ||
+        level.damping < 0.0) {
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
 
 double Solver::Impl::dot(int g, const Eigen::VectorXd& v) const {
   const RowInfo& r = rows[g];
@@ -330,6 +386,7 @@ void Solver::Impl::refresh_values(int end_row) {
 // Factorization primitives
 
 void Solver::Impl::move_f_row(int from, int to) {
+  ++frame_version;
   F.row(to) = F.row(from);
   f_row[to] = f_row[from];
   f_pos[f_row[to]] = to;
@@ -338,6 +395,7 @@ void Solver::Impl::move_f_row(int from, int to) {
 void Solver::Impl::swap_f_rows(int s, int t) {
   if (s == t)
     return;
+  ++frame_version;
   F.row(s).swap(F.row(t));
   std::swap(f_row[s], f_row[t]);
   f_pos[f_row[s]] = s;
@@ -346,16 +404,17 @@ void Solver::Impl::swap_f_rows(int s, int t) {
 
 // Removes F row t; the caller adjusts the block counts.
 void Solver::Impl::erase_f_row(int t) {
+  ++frame_version;
   f_pos[f_row[t]] = -1;
   const int end = stored();
   for (int i = t; i + 1 < end; ++i)
     move_f_row(i + 1, i);
-  F.row(end - 1).setZero();
   f_row[end - 1] = -1;
 }
 
 // Inserts a row at F row t, shifting the rows from t on; the caller adjusts the block counts.
 void Solver::Impl::insert_f_row(int t, int g, const Eigen::VectorXd& frame_row) {
+  ++frame_version;
   for (int i = stored(); i > t; --i)
     move_f_row(i - 1, i);
   F.row(t) = frame_row.transpose();
@@ -380,6 +439,7 @@ void Solver::Impl::reflect_segment(Eigen::Ref<Eigen::RowVectorXd> v, int c, int 
   }
   if (count == 0)
     return;
+  ++frame_version;
   const int rows_affected = stored() - row_begin;
   if (count == 1) {
     if (nonzero != 0) {
@@ -415,6 +475,7 @@ void Solver::Impl::reflect_row_tail(int t, int c) {
 }
 
 void Solver::Impl::rotate(int c1, int c2, const Eigen::JacobiRotation<double>& G, int row_begin) {
+  ++frame_version;
   Q.applyOnTheRight(c1, c2, G);
   const int count = stored() - row_begin;
   if (count > 0)
@@ -431,6 +492,10 @@ double Solver::Impl::tail_norm(int t, int c) const {
 // A working row of the current level enters: a pivot if it reaches far enough into the free
 // columns, else a dependent row (kept whole).
 void Solver::Impl::add_work(int g) {
+  if (unreduced) {
+    append_dependent(g);
+    return;
+  }
   load_frame_row(g, f_new);
   const int t = work_end();
   insert_f_row(t, g, f_new);
@@ -458,6 +523,8 @@ void Solver::Impl::append_dependent(int g) {
 // Dependent working rows that reach into the free columns beyond the rank tolerance become
 // pivots, the largest first (a row-pivoted Householder triangularization from column rh+rw).
 void Solver::Impl::promote_dependent() {
+  if (unreduced || md == 0 || rh + rw >= n)
+    return;
   while (md > 0 && rh + rw < n) {
     const int c = rh + rw;
     int best = -1;
@@ -470,7 +537,7 @@ void Solver::Impl::promote_dependent() {
       }
     }
     if (best < 0)
-      return;
+      break;
     swap_f_rows(best, c);
     reflect_row_tail(c, c);
     ++rw;
@@ -549,6 +616,9 @@ void Solver::Impl::store_implied(int g) {
 }
 
 void Solver::Impl::remove_hard(int g) {
+  // The damped last level's QR survives a hard row leaving: the free columns it holds are not
+  // touched, and the freed column is appended to it (extend_damped).
+  const bool extend = unreduced && damped_factorization_valid();
   const int t = f_pos[g];
   rows[g].role = Role::kNone;
   erase_f_row(t);
@@ -559,7 +629,9 @@ void Solver::Impl::remove_hard(int g) {
     rotate(i, i + 1, G, i);
     F(i, i + 1) = 0.0;
   }
-  close_hard_gap();
+  const bool reshaped = close_hard_gap();
+  if (extend && !reshaped)
+    extend_damped(problem->levels.back().damping);
   // Rows skipped as dependent may depend on the row that left.
   for (int k = 0; k < static_cast<int>(rows.size()); ++k) {
     if (rows[k].role == Role::kSkipped)
@@ -570,7 +642,9 @@ void Solver::Impl::remove_hard(int g) {
 // Column rh has just left the hard block: the working pivots move back by one column, a
 // dependent working row may take the freed column, and an implied row that now reaches beyond
 // the hard block becomes a hard pivot again (recomputed from its raw row).
-void Solver::Impl::close_hard_gap() {
+// True if an implied row had to become a hard pivot again (the frame changed beyond column rh).
+bool Solver::Impl::close_hard_gap() {
+  bool reshaped = false;
   Eigen::JacobiRotation<double> G;
   for (int j = 0; j < rw; ++j) {
     const int i = rh + j;
@@ -587,17 +661,19 @@ void Solver::Impl::close_hard_gap() {
       rows[g].role = Role::kNone;
       if (!add_hard(g))
         store_implied(g);
+      reshaped = true;
       t = work_end();  // the blocks moved: start over
     } else {
       ++t;
     }
   }
+  return reshaped;
 }
 
 // Rebuilds the frame from the raw rows for the current roles (after a failed certificate).
 void Solver::Impl::refactorize(int k) {
+  ++frame_version;
   Q.setIdentity();
-  F.topRows(stored()).setZero();
   int count = 0;
   for (int t = 0; t < stored(); ++t) {
     row_list[count++] = f_row[t];
@@ -674,11 +750,57 @@ void Solver::Impl::compute_slopes(int k) {
     slope[g] = dot(g, p);
 }
 
+// Householder QR of ls's top (rows_data + [damping > 0] * cols) x cols block: the data rows
+// F[rh.., rh..rh+cols) and, with damping, mu I below them. Reused while the frame and the block
+// shape are unchanged (the refinement step of a level re-solves with the same rows). Returns
+// the row count of the factorized block.
+bool Solver::Impl::factorize_least_squares(int rows_data, int cols, double damping) {
+  const int rows_ls = rows_data + (damping > 0.0 ? cols : 0);
+  if (ls_version == frame_version && ls_rows == rows_ls && ls_cols == cols && ls_rh == rh)
+    return false;
+  ls.topLeftCorner(rows_data, cols) = F.block(rh, rh, rows_data, cols);
+  if (damping > 0.0) {
+    ls.block(rows_data, 0, cols, cols).setIdentity();
+    ls.block(rows_data, 0, cols, cols) *= damping;
+  }
+  for (int j = 0; j < cols; ++j) {
+    auto column = ls.col(j).segment(j, rows_ls - j);
+    double tau = 0.0, beta = 0.0;
+    column.makeHouseholderInPlace(tau, beta);
+    const auto essential = column.tail(rows_ls - j - 1);
+    ls.block(j, j + 1, rows_ls - j, cols - j - 1)
+        .applyHouseholderOnTheLeft(essential, tau, householder_work.data());
+    ls(j, j) = beta;
+    ls_tau[j] = tau;
+  }
+  ls_version = frame_version;
+  ls_rows = rows_ls;
+  ls_cols = cols;
+  ls_rh = rh;
+  return true;
+}
+
+// y.head(cols) = the least-squares solution for rhs.head(ls_rows) with the factorization above.
+void Solver::Impl::solve_least_squares(int rows_ls, int cols) {
+  for (int j = 0; j < cols; ++j) {
+    const auto essential = ls.col(j).segment(j + 1, rows_ls - j - 1);
+    rhs.segment(j, rows_ls - j)
+        .applyHouseholderOnTheLeft(essential, ls_tau[j], householder_work.data());
+  }
+  auto yw = y.head(cols);
+  yw = rhs.head(cols);
+  ls.topLeftCorner(cols, cols).triangularView<Eigen::Upper>().solveInPlace(yw);
+}
+
 // p = the least-squares step of the working rows within the hard rows' nullspace: the
 // minimal-norm one, or with damping mu the minimiser of ||A_W (x+p) - t||^2 + mu^2 ||x+p||^2.
 void Solver::Impl::compute_step(int k) {
   p.setZero();
   const double damping = problem->levels[k].damping;
+  if (unreduced) {
+    compute_damped_step(damping);
+    return;
+  }
   for (int attempt = 0; rw > 0; ++attempt) {
     const int m = rw + md;
     for (int i = 0; i < m; ++i) {
@@ -691,28 +813,10 @@ void Solver::Impl::compute_step(int k) {
       yw = rhs.head(rw);
       F.block(rh, rh, rw, rw).triangularView<Eigen::Lower>().solveInPlace(yw);
     } else {
-      int rows_ls = m;
-      ls.topLeftCorner(m, rw) = F.block(rh, rh, m, rw);
-      if (damping > 0.0) {
-        ls.block(m, 0, rw, rw).setIdentity();
-        ls.block(m, 0, rw, rw) *= damping;
+      if (damping > 0.0)
         rhs.segment(m, rw).noalias() = -damping * (Q.middleCols(rh, rw).transpose() * x);
-        rows_ls += rw;
-      }
-      // Householder QR of the (rows_ls x rw) full-column-rank block, applied to rhs.
-      for (int j = 0; j < rw; ++j) {
-        auto column = ls.col(j).segment(j, rows_ls - j);
-        double tau = 0.0, beta = 0.0;
-        column.makeHouseholderInPlace(tau, beta);
-        const auto essential = column.tail(rows_ls - j - 1);
-        ls.block(j, j + 1, rows_ls - j, rw - j - 1)
-            .applyHouseholderOnTheLeft(essential, tau, householder_work.data());
-        rhs.segment(j, rows_ls - j)
-            .applyHouseholderOnTheLeft(essential, tau, householder_work.data());
-        ls(j, j) = beta;
-      }
-      yw = rhs.head(rw);
-      ls.topLeftCorner(rw, rw).triangularView<Eigen::Upper>().solveInPlace(yw);
+      factorize_least_squares(m, rw, damping);
+      solve_least_squares(ls_rows, rw);
     }
     // ||B y|| <= ||r||, so ||r|| / ||y|| bounds the working block's smallest singular value
     // from above. A step that reveals a singular value below the rank tolerance comes from a
@@ -737,6 +841,99 @@ void Solver::Impl::compute_step(int k) {
     yf.noalias() = Q.rightCols(free).transpose() * x;
     p.noalias() -= Q.rightCols(free) * yf;
   }
+}
+
+// The step of the damped last level, whose working rows are unreduced: with Z = Q[:, rh:n] the
+// hard rows' nullspace, p = Z y for the y minimising ||F_W y - r||^2 + mu^2 ||Z^T x + y||^2, the
+// level's objective along x + Z y (the part of x outside Z is fixed by the hard rows). mu > 0
+// gives the stacked matrix [mu I; F_W] full column rank, so an unpivoted QR is exact. Its
+// reflector j touches only damping row j and the data rows (damping row i > j is still mu e_i),
+// so the damping rows cost nothing beyond R's diagonal, and a column freed by a hard row that
+// leaves is appended without refactorizing.
+bool Solver::Impl::damped_factorization_valid() const {
+  return ls_version == frame_version && ls_rh == rh && ls_cols == n - rh && ls_rows == md;
+}
+
+// Column j of the data block (reflectors 0..j-1 applied) and damping row j (mu e_j) give
+// reflector j, applied to the data block's later columns [j+1, ls_cols).
+void Solver::Impl::damped_reflect_column(int j, double damping) {
+  auto d = ls.col(j).head(md);
+  const double sigma2 = d.squaredNorm();
+  double tau = 0.0, beta = damping;
+  if (sigma2 > 0.0) {
+    beta = -std::sqrt(damping * damping + sigma2);
+    d /= damping - beta;
+    tau = (beta - damping) / beta;
+  }
+  ls_r(j, j) = beta;
+  ls_tau[j] = tau;
+  const int later = ls_cols - j - 1;
+  if (later <= 0 || tau == 0.0)
+    return;
+  auto w = ls_r.row(j).segment(j + 1, later);
+  w.noalias() = d.transpose() * ls.block(0, j + 1, md, later);
+  ls.block(0, j + 1, md, later).noalias() -= (tau * d) * w;
+  w *= -tau;
+}
+
+void Solver::Impl::factorize_damped(double damping) {
+  const int cols = n - rh;
+  ls.topLeftCorner(md, cols) = F.block(rh, rh, md, cols);
+  ls_r.topLeftCorner(cols, cols).setZero();
+  ls_cols = cols;
+  for (int j = 0; j < cols; ++j) {
+    ls_frame_col[j] = rh + j;
+    damped_reflect_column(j, damping);
+  }
+  ls_version = frame_version;
+  ls_rows = md;
+  ls_rh = rh;
+}
+
+// Frame column rh has just been freed: it joins the factorization as its last column.
+void Solver::Impl::extend_damped(double damping) {
+  const int c = ls_cols;
+  auto column = ls.col(c).head(md);
+  column = F.block(rh, rh, md, 1);
+  for (int j = 0; j < c; ++j) {
+    const auto v = ls.col(j).head(md);
+    const double w = v.dot(column);
+    ls_r(j, c) = -ls_tau[j] * w;
+    column -= (ls_tau[j] * w) * v;
+  }
+  ls_r.row(c).head(c).setZero();
+  ls_frame_col[c] = rh;
+  ls_cols = c + 1;
+  damped_reflect_column(c, damping);
+  ls_version = frame_version;
+  ls_rh = rh;
+}
+
+void Solver::Impl::compute_damped_step(double damping) {
+  const int cols = n - rh;
+  if (cols == 0)
+    return;
+  if (!damped_factorization_valid())
+    factorize_damped(damping);
+  auto r_damp = y.head(cols);
+  for (int j = 0; j < cols; ++j)
+    r_damp[j] = -damping * Q.col(ls_frame_col[j]).dot(x);
+  auto r_data = rhs.head(md);
+  for (int i = 0; i < md; ++i) {
+    const int g = f_row[rh + i];
+    r_data[i] = target_of(g) - value[g];
+  }
+  for (int j = 0; j < cols; ++j) {
+    if (ls_tau[j] == 0.0)
+      continue;
+    const auto v = ls.col(j).head(md);
+    const double w = r_damp[j] + v.dot(r_data);
+    r_damp[j] -= ls_tau[j] * w;
+    r_data -= (ls_tau[j] * w) * v;
+  }
+  ls_r.topLeftCorner(cols, cols).triangularView<Eigen::Upper>().solveInPlace(r_damp);
+  for (int j = 0; j < cols; ++j)
+    p += r_damp[j] * Q.col(ls_frame_col[j]);
 }
 
 // Largest step in [0, 1] keeping every row that is not held inside its sides and every implied
@@ -902,6 +1099,7 @@ void Solver::Impl::add_violated_rows(int k) {
 }
 
 void Solver::Impl::start_level(int k, const WarmStart& guess) {
+  ++frame_version;  // no factorization of the level above is reused
   const Level& level = problem->levels[k];
   for (int g = level_begin[k]; g < level_begin[k + 1]; ++g)
     value[g] = dot(g, x);
@@ -1186,17 +1384,21 @@ void Solver::Impl::fill_solution(Status status) {
 }
 
 Status Solver::Impl::solve(const Problem& pr, const WarmStart& guess) {
-  pr.validate();
+  // Validation is folded into reading the rows; the full check (which names the bad field and
+  // throws) runs only when the sizes or a value look wrong.
+  if (!shapes_plausible(pr))
+    pr.validate();
   if (!same_shape(pr))
     reserve(pr);
   problem = &pr;
   const int levels = pr.num_levels();
-  Q.setIdentity();
-  F.setZero();
+  Q.setIdentity();  // F needs no reset: only its rows [0, stored()) are ever read
+  ++frame_version;
   std::fill(f_row.begin(), f_row.end(), -1);
   std::fill(f_pos.begin(), f_pos.end(), -1);
   rh = rw = md = hd = 0;
-  load_rows(pr);
+  if (!load_rows(pr))
+    pr.validate();
   if (guess.x != nullptr && guess.x->size() == n && guess.x->allFinite()) {
     x = *guess.x;
   } else {
@@ -1206,6 +1408,8 @@ Status Solver::Impl::solve(const Problem& pr, const WarmStart& guess) {
   solution.certificate = Certificate{};
   Status status = Status::kOptimal;
   for (int k = 0; k < levels && status == Status::kOptimal; ++k) {
+    const bool last = k + 1 == levels;
+    unreduced = last && pr.levels[k].damping > 0.0;
     start_level(k, guess);
     if (options.check_invariants)
       check_invariants("level start");
@@ -1230,12 +1434,14 @@ Status Solver::Impl::solve(const Problem& pr, const WarmStart& guess) {
     }
     if (options.compute_multipliers)
       record_multipliers(k);
-    if (status == Status::kOptimal) {
+    // The last level is not frozen: no level below needs its rows held.
+    if (status == Status::kOptimal && !last) {
       freeze_level(k);
       if (options.check_invariants)
         check_invariants("level frozen");
     }
   }
+  unreduced = false;
   if (!x.allFinite()) {
     status = Status::kNumericalError;
     x.setZero();
