@@ -403,6 +403,29 @@ TEST_P(ClosedLoop, AdaptiveGaitReachesATarget2p5mAheadWithin10s) {
   EXPECT_LE(*s.targets[0].reached_time, 10.0) << describe(s);
 }
 
+// Walking speed (scenarios/follow_moving.yaml, adaptive gait): a hand target moving at 0.3 m/s
+// along x is followed within 0.15 m from 3 s on. The target is written out here from the
+// scenario's two waypoints (linear between them), independently of wbc::PointReference.
+TEST_P(ClosedLoop, AdaptiveGaitFollowsATargetMovingAt0p3mps) {
+  if (GetParam() != SimulationMode::kPhysics)
+    GTEST_SKIP() << "physics only";
+  RunOptions options;
+  options.simulation = GetParam();
+  const RunResult r = run(scenario_named("follow_moving"), options);
+  expect_no_fall(r.summary);
+  const Eigen::Vector3d start(0.45, -0.3, 0.8), velocity(0.3, 0.0, 0.0);
+  double worst = 0.0;
+  int samples = 0;
+  for (const TickSample& t : r.ticks) {
+    if (t.t < 3.0)
+      continue;
+    worst = std::max(worst, (t.hand_world - (start + t.t * velocity)).norm());
+    ++samples;
+  }
+  EXPECT_GT(samples, 1000);
+  EXPECT_LE(worst, 0.15) << "m, largest hand error after 3 s; " << describe(r.summary);
+}
+
 // Stepping on demand: nothing to reach, nothing pushing, the robot stands (the fixed gait steps
 // in place, AblationNoHandWalksInPlace).
 TEST_P(ClosedLoop, AdaptiveGaitStandsWithNothingToDo) {
