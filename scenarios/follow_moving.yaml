@@ -8,9 +8,16 @@ simulation: physics
 robot: ../models/hrp2like/hrp2like.xml
 controller:
   gait: adaptive
+  # The off-nominal additions of issue #12 (joint disturbance estimate, velocity filter, the
+  # hand's integral; docs/wbc.md) make the hand lag this moving target: largest error after 3 s
+  # 0.228 m with them, 0.120 m without (0.153 m with only the estimate off). Off here, i.e. the
+  # paper's controller, until that is understood (docs/wbc.md "Known gaps").
+  joint_disturbance_gain: 0
+  velocity_filter: 1
   tasks:
     angular_momentum: {enabled: true}
     hand:
+      ki: 0
       target:
         interpolation: linear
         waypoints:
