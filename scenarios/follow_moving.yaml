@@ -1,7 +1,8 @@
 # Walking speed (issue #11): the right-hand target starts in reach and moves forward at 0.3 m/s
 # (linear interpolation, the segment's velocity as feed-forward, docs/wbc.md "Point
-# references"); after 3 s the hand must stay within 0.15 m of it (not met on main:
-# docs/notes/push-recovery.md, "Walking speed"). Adaptive gait.
+# references"); after 3 s the hand must stay within 0.15 m of it (test
+# AdaptiveGaitFollowsATargetMovingAt0p3mps; docs/notes/push-recovery.md, "Walking speed").
+# Adaptive gait.
 description: "Walking speed: follow a hand target moving at 0.3 m/s (adaptive gait)"
 duration: 10.0
 simulation: physics

@@ -34,7 +34,7 @@ constexpr double kReachDeadline = 5.0;  // s
 constexpr double kStepMoved = 0.02;  // m
 // Two runs' footsteps "differ" when corresponding landings are this far apart (after Test 2's
 // 7 s push: 1.7 cm in physics, 2.0 cm ideal, since the hand's integral action).
-constexpr double kStepsDiffer = 0.015;   // m
+constexpr double kStepsDiffer = 0.015;  // m
 constexpr double kWalkInPlaceCom = 0.1;  // m, CoM travel allowed without a hand target
 
 scenario::Scenario scenario_named(const std::string& name) {
@@ -402,6 +402,29 @@ TEST_P(ClosedLoop, AdaptiveGaitReachesATarget2p5mAheadWithin10s) {
   ASSERT_EQ(s.targets.size(), 1u);
   ASSERT_TRUE(s.targets[0].reached_time.has_value()) << describe(s);
   EXPECT_LE(*s.targets[0].reached_time, 10.0) << describe(s);
+}
+
+// Walking speed (scenarios/follow_moving.yaml, adaptive gait): a hand target moving at 0.3 m/s
+// along x is followed within 0.15 m from 3 s on. The target is written out here from the
+// scenario's two waypoints (linear between them), independently of wbc::PointReference.
+TEST_P(ClosedLoop, AdaptiveGaitFollowsATargetMovingAt0p3mps) {
+  if (GetParam() != SimulationMode::kPhysics)
+    GTEST_SKIP() << "physics only";
+  RunOptions options;
+  options.simulation = GetParam();
+  const RunResult r = run(scenario_named("follow_moving"), options);
+  expect_no_fall(r.summary);
+  const Eigen::Vector3d start(0.45, -0.3, 0.8), velocity(0.3, 0.0, 0.0);
+  double worst = 0.0;
+  int samples = 0;
+  for (const TickSample& t : r.ticks) {
+    if (t.t < 3.0)
+      continue;
+    worst = std::max(worst, (t.hand_world - (start + t.t * velocity)).norm());
+    ++samples;
+  }
+  EXPECT_GT(samples, 1000);
+  EXPECT_LE(worst, 0.15) << "m, largest hand error after 3 s; " << describe(r.summary);
 }
 
 // Stepping on demand: nothing to reach, nothing pushing, the robot stands (the fixed gait steps
