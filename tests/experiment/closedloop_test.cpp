@@ -34,7 +34,7 @@ constexpr double kReachDeadline = 5.0;  // s
 constexpr double kStepMoved = 0.02;  // m
 // Two runs' footsteps "differ" when corresponding landings are this far apart (after Test 2's
 // 7 s push: 1.7 cm in physics, 2.0 cm ideal, since the hand's integral action).
-constexpr double kStepsDiffer = 0.015;  // m
+constexpr double kStepsDiffer = 0.015;   // m
 constexpr double kWalkInPlaceCom = 0.1;  // m, CoM travel allowed without a hand target
 
 scenario::Scenario scenario_named(const std::string& name) {
