@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -447,6 +448,18 @@ TaskEntry read_task_entry(const Reader& r, const YAML::Node& node, TaskEntry ent
   return entry;
 }
 
+// Task names (they name log columns and summary fields, and to_yaml writes them as flow keys,
+// which YAML limits to 1024 characters): 1 to 64 printable ASCII characters.
+void check_task_name(const Reader& r, const YAML::Node& at, const std::string& field,
+                     const std::string& name) {
+  const bool valid =
+      !name.empty() && name.size() <= 64 && std::all_of(name.begin(), name.end(), [](char c) {
+        return static_cast<unsigned char>(c) >= 0x20 && static_cast<unsigned char>(c) < 0x7f;
+      });
+  if (!valid)
+    r.expected(at, field, "a task name of 1 to 64 printable ASCII characters");
+}
+
 std::vector<TaskEntry> read_tasks(const Reader& r, const YAML::Node& node) {
   if (!node.IsMap())
     r.expected(node, "controller.tasks", "a map {task name: {type, level, weight, ...}}");
@@ -456,6 +469,7 @@ std::vector<TaskEntry> read_tasks(const Reader& r, const YAML::Node& node) {
       r.expected(item.first, "controller.tasks", "task names as keys");
     TaskEntry entry;
     entry.name = item.first.Scalar();
+    check_task_name(r, item.first, "controller.tasks", entry.name);
     entry.field = "controller.tasks." + entry.name;
     for (const TaskEntry& other : tasks) {
       if (other.name == entry.name)
@@ -494,8 +508,7 @@ std::vector<std::vector<TaskEntry>> read_hierarchy(const Reader& r, const YAML::
       } else {
         r.expected(item, item_field, "a task name or a map {name, type, weight, ...}");
       }
-      if (entry.name.empty())
-        r.expected(item, item_field, "a task name");
+      check_task_name(r, item, item_field, entry.name);
       if (std::find(names.begin(), names.end(), entry.name) != names.end())
         r.fail(item, level_field + "." + entry.name, "this task is already in the hierarchy");
       names.push_back(entry.name);

@@ -565,6 +565,15 @@ TEST(Scenario, BadTaskEntriesNameTheField) {
       {"controller:\n  hierarchy:\n    - [{name: a, level: 2}]\n",
        "controller.hierarchy[0].a.level", "place of its list"},
       {"controller:\n  tasks:\n    a: {p: {x: 1, x: 2}}\n", "controller.tasks.a.p.x", "twice"},
+      // Task names are identifiers (a make fuzz finding: a 1.3 kB key that to_yaml could not
+      // write back as a flow key, tests/fuzz/regressions/scenario/long_task_name.yaml).
+      {"controller:\n  tasks:\n    \"a\\x1b\": {}\n", "example.yaml:3: controller.tasks",
+       "1 to 64 printable"},
+      {"controller:\n  tasks:\n    "
+       "aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa: {}\n",
+       "example.yaml:3: controller.tasks", "1 to 64 printable"},
+      {"controller:\n  hierarchy:\n    - [\"a\\x1b\"]\n",
+       "example.yaml:3: controller.hierarchy[0][0]", "task name"},
   };
   for (const auto& c : cases) {
     const std::string message = error_of(c.text);
