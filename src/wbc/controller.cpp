@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <initializer_list>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "poise/wbc/feet.hpp"
 #include "poise/wbc/registry.hpp"
@@ -50,6 +52,17 @@ auto for_task(const std::string& task, F&& f) {
     return f();
   } catch (const TaskError& e) {
     throw e.with_task(task);
+  }
+}
+
+// Every (value, field) of ControllerConfig.<group> must be finite and >= 0.
+void require_finite_non_negative(const char* group,
+                                 std::initializer_list<std::pair<double, const char*>> fields) {
+  for (const auto& [value, field] : fields) {
+    if (!(value >= 0.0) || !std::isfinite(value)) {
+      throw std::invalid_argument(std::string("ControllerConfig.") + group + "." + field +
+                                  ": expected a finite value >= 0, got " + std::to_string(value));
+    }
   }
 }
 
@@ -100,16 +113,12 @@ void ControllerConfig::validate() const {
     }
   }
   const Stepping& st = stepping;
-  const std::pair<double, const char*> stepping_fields[] = {
-      {st.reach_fraction, "reach_fraction"}, {st.min_horizontal_reach, "min_horizontal_reach"},
-      {st.hysteresis, "hysteresis"},         {st.reached, "reached"},
-      {st.stall_speed, "stall_speed"},       {st.stall_time, "stall_time"}};
-  for (const auto& [value, field] : stepping_fields) {
-    if (!(value >= 0.0) || !std::isfinite(value)) {
-      throw std::invalid_argument(std::string("ControllerConfig.stepping.") + field +
-                                  ": expected a finite value >= 0, got " + std::to_string(value));
-    }
-  }
+  require_finite_non_negative("stepping", {{st.reach_fraction, "reach_fraction"},
+                                           {st.min_horizontal_reach, "min_horizontal_reach"},
+                                           {st.hysteresis, "hysteresis"},
+                                           {st.reached, "reached"},
+                                           {st.stall_speed, "stall_speed"},
+                                           {st.stall_time, "stall_time"}});
   if (!(limits.sole_margin >= 0.0)) {
     throw std::invalid_argument("ControllerConfig.limits.sole_margin: expected >= 0, got " +
                                 std::to_string(limits.sole_margin));
@@ -118,26 +127,13 @@ void ControllerConfig::validate() const {
     throw std::invalid_argument("ControllerConfig.solver.max_iterations: expected >= 1, got " +
                                 std::to_string(solver.max_iterations));
   }
-  const std::pair<double, const char*> disturbance_fields[] = {
-      {com_disturbance.gain, "gain"},
-      {com_disturbance.max_offset, "max_offset"},
-      {com_disturbance.impulse, "impulse"}};
-  for (const auto& [value, field] : disturbance_fields) {
-    if (!(value >= 0.0) || !std::isfinite(value)) {
-      throw std::invalid_argument(std::string("ControllerConfig.com_disturbance.") + field +
-                                  ": expected a finite value >= 0, got " + std::to_string(value));
-    }
-  }
-  const std::pair<double, const char*> joint_fields[] = {
-      {joint_disturbance.gain, "gain"},
-      {joint_disturbance.max_acceleration, "max_acceleration"},
-      {joint_disturbance.impulse, "impulse"}};
-  for (const auto& [value, field] : joint_fields) {
-    if (!(value >= 0.0) || !std::isfinite(value)) {
-      throw std::invalid_argument(std::string("ControllerConfig.joint_disturbance.") + field +
-                                  ": expected a finite value >= 0, got " + std::to_string(value));
-    }
-  }
+  require_finite_non_negative("com_disturbance", {{com_disturbance.gain, "gain"},
+                                                  {com_disturbance.max_offset, "max_offset"},
+                                                  {com_disturbance.impulse, "impulse"}});
+  require_finite_non_negative("joint_disturbance",
+                              {{joint_disturbance.gain, "gain"},
+                               {joint_disturbance.max_acceleration, "max_acceleration"},
+                               {joint_disturbance.impulse, "impulse"}});
   if (!(velocity_filter.gain > 0.0 && velocity_filter.gain <= 1.0)) {
     throw std::invalid_argument(
         "ControllerConfig.velocity_filter.gain: expected a value in (0, 1], got " +
