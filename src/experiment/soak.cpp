@@ -58,6 +58,19 @@ scenario::Scenario soak_scenario(const SoakConfig& c, std::uint64_t seed) {
   s.duration = c.duration;
   s.simulation = scenario::SimulationMode::kPhysics;
   s.imperfections.seed = seed;
+  if (c.adaptive_gait) {
+    // The joint disturbance estimate is off: on the nominal model it has nothing to estimate,
+    // and it turns the swing foot's contacts with the floor (scuffs, early touchdowns), which
+    // the model does not have, into joint torque offsets that decay over 1/gain = 2 s
+    // (docs/notes/robustness.md).
+    s.controller.gait = scenario::GaitMode::kAdaptive;
+    s.controller.joint_disturbance_gain = 0.0;
+    scenario::TaskEntry momentum;
+    momentum.name = "angular_momentum";
+    momentum.field = "controller.tasks.angular_momentum";
+    momentum.enabled = true;
+    s.controller.tasks.push_back(momentum);
+  }
   scenario::HandTarget target;
   target.site = scenario::SiteName::kRightHand;
   for (double t = 0.0; t < c.duration; t += uniform(c.target_period_min, c.target_period_max)) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 
 #include "poise/experiment/soak.hpp"
 #include "poise/scenario/scenario.hpp"
@@ -45,6 +46,28 @@ TEST(Soak, TargetsAndPushesAreWithinTheirBounds) {
     // It is a valid scenario: it survives the YAML writer and reader.
     EXPECT_EQ(scenario::parse(scenario::to_yaml(s), "soak.yaml").pushes, s.pushes);
   }
+}
+
+TEST(Soak, RunsTheAdaptiveGaitWithoutTheJointEstimateOrThePapersControllerOnRequest) {
+  SoakConfig config;
+  const scenario::Scenario adaptive = soak_scenario(config, 1);
+  EXPECT_EQ(adaptive.controller.gait, std::optional(scenario::GaitMode::kAdaptive));
+  EXPECT_EQ(adaptive.controller.joint_disturbance_gain, std::optional(0.0));
+  ASSERT_EQ(adaptive.controller.tasks.size(), 1u);
+  EXPECT_EQ(adaptive.controller.tasks[0].name, "angular_momentum");
+  EXPECT_EQ(adaptive.controller.tasks[0].enabled, std::optional(true));
+  // The written scenario replays with the same controller.
+  const scenario::Scenario back = scenario::parse(scenario::to_yaml(adaptive), "soak.yaml");
+  EXPECT_EQ(back.controller.gait, adaptive.controller.gait);
+  EXPECT_EQ(back.controller.joint_disturbance_gain, adaptive.controller.joint_disturbance_gain);
+  ASSERT_EQ(back.controller.tasks.size(), 1u);
+  EXPECT_EQ(back.controller.tasks[0].enabled, std::optional(true));
+  config.adaptive_gait = false;
+  const scenario::Scenario fixed = soak_scenario(config, 1);
+  EXPECT_TRUE(fixed.controller.empty());
+  // Same targets and pushes either way.
+  EXPECT_EQ(fixed.pushes, adaptive.pushes);
+  EXPECT_EQ(fixed.hand_target, adaptive.hand_target);
 }
 
 TEST(Soak, SeededAndAShortSoakIsThePrefixOfALongOne) {

@@ -23,13 +23,17 @@ struct SoakConfig {
   double impulse_min = 5.0, impulse_max = 15.0;   // N·s
   double first_push = 2.0;                        // s
   double push_gap_min = 3.0, push_gap_max = 8.0;  // s
+  // The controller: the adaptive gait with the angular-momentum task and without the joint
+  // disturbance estimate (true, the default: docs/notes/robustness.md, "Soak: the adaptive
+  // gait's falls"), or the paper's fixed gait with every default (false).
+  bool adaptive_gait = true;
   // Throws std::invalid_argument naming the field (non-positive duration, inverted ranges,
   // push gaps under 3 s ...).
   void validate() const;
 };
 
-// The random scenario of `seed` (physics, the default robot, right hand). Same seed, same
-// scenario; the run's own simulation.seed is the same seed.
+// The random scenario of `seed` (physics, the default robot, right hand, the controller of
+// `adaptive_gait`). Same seed, same scenario; the run's own simulation.seed is the same seed.
 scenario::Scenario soak_scenario(const SoakConfig& config, std::uint64_t seed);
 
 // What a soak run must show; empty when it passed, otherwise the failures, one per line.
