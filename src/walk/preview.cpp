@@ -103,6 +103,18 @@ Preview::Preview(const PreviewConfig& config, const GaitTimeline& timeline)
   require_positive(config.cop_half_size.y(), "cop_half_size[1]");
   require_range(config.step_x_range, "step_x_range");
   require_range(config.step_lateral_range, "step_lateral_range");
+  require_range(config.recovery_step_x_range, "recovery_step_x_range");
+  require_range(config.recovery_step_lateral_range, "recovery_step_lateral_range");
+  if (config.recovery_step_x_range[0] > config.step_x_range[0] ||
+      config.recovery_step_x_range[1] < config.step_x_range[1]) {
+    bad_config("recovery_step_x_range[0]", config.recovery_step_x_range[0],
+               "a range containing step_x_range");
+  }
+  if (config.recovery_step_lateral_range[0] > config.step_lateral_range[0] ||
+      config.recovery_step_lateral_range[1] < config.step_lateral_range[1]) {
+    bad_config("recovery_step_lateral_range[0]", config.recovery_step_lateral_range[0],
+               "a range containing step_lateral_range");
+  }
   if (config.step_lateral_range[0] < 0.0) {
     bad_config("step_lateral_range[0]", config.step_lateral_range[0],
                "a lateral distance >= 0 (the sign comes from the landing foot)");
@@ -243,7 +255,7 @@ void Preview::update(double t, const Eigen::Vector2d& com, const Eigen::Vector2d
     touchdown_point_ = swing->position_world.head<2>();
   }
   first_model_ = discretize(omega_, first_duration_);
-  compute_supports(timeline_, feet, layout_);
+  compute_supports(timeline_, feet, recovery_reach_, layout_);
   lower_ = layout_.lower;
   upper_ = layout_.upper;
   compute_cop_maps();
@@ -257,7 +269,7 @@ void Preview::update(double t, const Eigen::Vector2d& com, const Eigen::Vector2d
   }
 }
 
-void Preview::compute_supports(const GaitTimeline& plan, const Footholds& feet,
+void Preview::compute_supports(const GaitTimeline& plan, const Footholds& feet, bool recovery,
                                SupportLayout& out) const {
   const int n = config_.intervals;
   const Eigen::Vector2d& half = config_.cop_half_size;
@@ -445,9 +457,11 @@ void Preview::compute_supports(const GaitTimeline& plan, const Footholds& feet,
   }
   for (int j = 0; j < out.steps_in_horizon; ++j) {
     const bool lands_left = out.step_foot[j] == Foot::kLeft;
-    const Eigen::Vector2d& lateral = config_.step_lateral_range;
-    out.lower[step_index(j)] = config_.step_x_range[0];
-    out.upper[step_index(j)] = config_.step_x_range[1];
+    const Eigen::Vector2d& lateral =
+        recovery ? config_.recovery_step_lateral_range : config_.step_lateral_range;
+    const Eigen::Vector2d& along = recovery ? config_.recovery_step_x_range : config_.step_x_range;
+    out.lower[step_index(j)] = along[0];
+    out.upper[step_index(j)] = along[1];
     out.lower[step_index(j) + 1] = lands_left ? lateral[0] : -lateral[1];
     out.upper[step_index(j) + 1] = lands_left ? lateral[1] : -lateral[0];
   }
@@ -540,11 +554,12 @@ void Preview::compute_condensed(const Eigen::Vector2d& com, const Eigen::Vector2
 }
 
 CaptureRange Preview::capture_range(const GaitTimeline& candidate, const Eigen::Vector2d& acc_lower,
-                                    const Eigen::Vector2d& acc_upper, double heading) {
+                                    const Eigen::Vector2d& acc_upper, double heading,
+                                    bool recovery) {
   if (!updated_) {
     throw std::logic_error("Preview::capture_range: call update() first");
   }
-  compute_supports(candidate, feet_, candidate_);
+  compute_supports(candidate, feet_, recovery, candidate_);
   const int n = config_.intervals;
   CaptureRange range;
   range.steps_in_horizon = candidate_.steps_in_horizon;

@@ -74,21 +74,22 @@ bool StepTimer::swing_feasible(double t, const Phase& phase, double landing,
 
 void StepTimer::evaluate(double t, Preview& preview, const StepTimingInputs& in,
                          const StepPlan& plan, const StepPlan& current, bool walking_plan,
-                         double extra_cost) {
+                         double extra_cost, bool recovery) {
   scratch_ = preview.timeline();
   scratch_.replan(t, plan);
   const CaptureRange range =
-      preview.capture_range(scratch_, in.acc_lower, in.acc_upper, in.heading);
+      preview.capture_range(scratch_, in.acc_lower, in.acc_upper, in.heading, recovery);
   Candidate c;
   c.plan = plan;
+  c.recovery = recovery;
   c.axis_margin = range.dcm_margin();
-  c.current = same_plan(plan, current);
+  c.current = same_plan(plan, current) && recovery == preview.recovery_reach();
   // The shortfall against the requirement, worst axis (>= 0: met).
   const double extra = c.current ? 0.0 : config_.switch_margin;
   c.margin =
       (c.axis_margin - config_.required_margin - Eigen::Vector2d::Constant(extra)).minCoeff();
   // Steps nobody asked for cost per step in the horizon; standing while asked to walk, once.
-  c.cost = extra_cost;
+  c.cost = extra_cost + (recovery ? config_.recovery_cost : 0.0);
   if (in.walk && !walking_plan)
     c.cost += config_.unwanted_cost;
   if (!in.walk)
@@ -130,8 +131,9 @@ const StepTimingDecision& StepTimer::choose(double t, Preview& preview,
       std::isfinite(current.double_support) &&
       (phase.kind == Phase::Kind::kSingle || std::isfinite(current.next_event));
   // The current plan, as it is (its cadence costs what the same cadence costs below).
+  double current_cost = 0.0;
   {
-    double cost = 0.0;
+    double& cost = current_cost;
     if (std::abs(current.single_support - limits.min_single_support) < 1e-9 &&
         std::abs(current.double_support - limits.min_double_support) < 1e-9 &&
         std::abs(nominal_single - limits.min_single_support) > 1e-9) {
@@ -143,98 +145,120 @@ const StepTimingDecision& StepTimer::choose(double t, Preview& preview,
         !swing_feasible(t, phase, current.next_event, in, preview)) {
       cost += kUnreachableLanding;
     }
-    evaluate(t, preview, in, current, current, current_walks, cost);
+    evaluate(t, preview, in, current, current, current_walks, cost, preview.recovery_reach());
   }
 
-  if (phase.kind == Phase::Kind::kSingle) {
-    const double lift_off = phase.t_start;
-    const long first =
-        first_grid_point(std::max(lift_off + limits.min_single_support, t + 1e-6), T);
-    const long last = first_grid_point(lift_off + limits.max_single_support, T);
-    // A foot coming down and nearly on the ground lands when planned or earlier, never later.
-    const bool touching_down = preview.touching_down();
-    for (long k = first; k <= last; ++k) {
-      const double landing = static_cast<double>(k) * T;
-      if (landing - lift_off > limits.max_single_support + 1e-9)
-        break;
-      const bool moved = std::abs(landing - current.next_event) > 1e-9;
-      if (moved && !swing_feasible(t, phase, landing, in, preview))
-        continue;
-      if (touching_down && landing > current.next_event + 1e-9)
-        continue;
-      for (const Cadence& c : cadences) {
-        StepPlan plan;
-        plan.next_event = landing;
-        plan.next_swing = phase.swing;
-        plan.single_support = c.single;
-        plan.double_support = c.dbl;
-        if (same_plan(plan, current))
+  // Every other plan, with the footstep bounds of `recovery`; the current plan's timing with the
+  // other bounds too.
+  const auto generate = [&](bool recovery) {
+    if (recovery != preview.recovery_reach())
+      evaluate(t, preview, in, current, current, current_walks, current_cost, recovery);
+    if (phase.kind == Phase::Kind::kSingle) {
+      const double lift_off = phase.t_start;
+      const long first =
+          first_grid_point(std::max(lift_off + limits.min_single_support, t + 1e-6), T);
+      const long last = first_grid_point(lift_off + limits.max_single_support, T);
+      // A foot coming down and nearly on the ground lands when planned or earlier, never later.
+      const bool touching_down = preview.touching_down();
+      for (long k = first; k <= last; ++k) {
+        const double landing = static_cast<double>(k) * T;
+        if (landing - lift_off > limits.max_single_support + 1e-9)
+          break;
+        const bool moved = std::abs(landing - current.next_event) > 1e-9;
+        if (moved && !swing_feasible(t, phase, landing, in, preview))
           continue;
-        evaluate(t, preview, in, plan, current, c.walking,
-                 c.cost + config_.deviation_cost * std::abs(landing - current.next_event));
-      }
-    }
-  } else {
-    // Double support: stand, or lift off at one of the next grid points.
-    const int next = phase.step_index;
-    const double last_landing = next > 0 ? timeline.landing_time(next - 1) : -1e9;
-    const double earliest = std::max(t + 1e-6, last_landing + limits.min_double_support);
-    const bool standing =
-        !std::isfinite(current.next_event) || phase.kind == Phase::Kind::kInitialDouble;
-    // Where a lift-off is preferred: the planned one; from standing, start_delay from now when
-    // walking is asked for, as early as possible for balance.
-    const double preferred = std::isfinite(current.next_event) ? current.next_event
-                             : in.walk                         ? t + config_.start_delay
-                                                               : earliest;
-    StepPlan stand = current;
-    stand.next_event = StepPlan::kNever;
-    stand.single_support = nominal_single;
-    stand.double_support = cadences[0].dbl;
-    if (!same_plan(stand, current))
-      evaluate(t, preview, in, stand, current, false, 0.0);
-    const long first = first_grid_point(earliest, T);
-    const long last = first_grid_point(t + config_.lift_off_window, T);
-    for (long k = first; k <= last; ++k) {
-      const double lift_off = static_cast<double>(k) * T;
-      for (const Foot foot : {phase.swing, other(phase.swing)}) {
-        if (foot != phase.swing && !standing)
-          continue;  // while walking the feet alternate
+        if (touching_down && landing > current.next_event + 1e-9)
+          continue;
         for (const Cadence& c : cadences) {
           StepPlan plan;
-          plan.next_event = lift_off;
-          plan.next_swing = foot;
+          plan.next_event = landing;
+          plan.next_swing = phase.swing;
           plan.single_support = c.single;
           plan.double_support = c.dbl;
           if (same_plan(plan, current))
             continue;
           evaluate(t, preview, in, plan, current, c.walking,
-                   c.cost + config_.deviation_cost * std::abs(lift_off - preferred));
+                   c.cost + config_.deviation_cost * std::abs(landing - current.next_event),
+                   recovery);
+        }
+      }
+    } else {
+      // Double support: stand, or lift off at one of the next grid points.
+      const int next = phase.step_index;
+      const double last_landing = next > 0 ? timeline.landing_time(next - 1) : -1e9;
+      const double earliest = std::max(t + 1e-6, last_landing + limits.min_double_support);
+      const bool standing =
+          !std::isfinite(current.next_event) || phase.kind == Phase::Kind::kInitialDouble;
+      // Where a lift-off is preferred: the planned one; from standing, start_delay from now when
+      // walking is asked for, as early as possible for balance.
+      const double preferred = std::isfinite(current.next_event) ? current.next_event
+                               : in.walk                         ? t + config_.start_delay
+                                                                 : earliest;
+      StepPlan stand = current;
+      stand.next_event = StepPlan::kNever;
+      stand.single_support = nominal_single;
+      stand.double_support = cadences[0].dbl;
+      if (!same_plan(stand, current))
+        evaluate(t, preview, in, stand, current, false, 0.0, recovery);
+      const long first = first_grid_point(earliest, T);
+      const long last = first_grid_point(t + config_.lift_off_window, T);
+      for (long k = first; k <= last; ++k) {
+        const double lift_off = static_cast<double>(k) * T;
+        for (const Foot foot : {phase.swing, other(phase.swing)}) {
+          if (foot != phase.swing && !standing)
+            continue;  // while walking the feet alternate
+          for (const Cadence& c : cadences) {
+            StepPlan plan;
+            plan.next_event = lift_off;
+            plan.next_swing = foot;
+            plan.single_support = c.single;
+            plan.double_support = c.dbl;
+            if (same_plan(plan, current))
+              continue;
+            evaluate(t, preview, in, plan, current, c.walking,
+                     c.cost + config_.deviation_cost * std::abs(lift_off - preferred), recovery);
+          }
         }
       }
     }
+  };
+  const auto best_of = [&]() {
+    const Candidate* best = nullptr;
+    for (const Candidate& c : candidates_) {
+      const double level1 = std::min(c.margin, 0.0);
+      const double best_level1 = best == nullptr ? 0.0 : std::min(best->margin, 0.0);
+      const bool better = best == nullptr || level1 > best_level1 + 1e-12 ||
+                          (level1 > best_level1 - 1e-12 &&
+                           (c.cost < best->cost - 1e-12 ||
+                            (c.cost < best->cost + 1e-12 && c.margin > best->margin)));
+      if (better)
+        best = &c;
+    }
+    return best;
+  };
+  // Nominal bounds, unless a swing is under way with the recovery ones (its landing point may
+  // lie beyond the nominal bounds: they stay until the next double support). The recovery
+  // bounds when those are already in use or when no plan within the nominal ones meets the
+  // margin.
+  const bool in_recovery_swing = preview.recovery_reach() && phase.kind == Phase::Kind::kSingle;
+  if (!in_recovery_swing)
+    generate(false);
+  if (config_.recovery_reach && (preview.recovery_reach() || best_of()->margin < 0.0)) {
+    generate(true);
   }
-
   // Lexicographic: the margin up to its requirement (more for a switch), then the cost, then
   // the margin beyond it.
-  const Candidate* best = nullptr;
-  for (const Candidate& c : candidates_) {
-    const double level1 = std::min(c.margin, 0.0);
-    const double best_level1 = best == nullptr ? 0.0 : std::min(best->margin, 0.0);
-    const bool better =
-        best == nullptr || level1 > best_level1 + 1e-12 ||
-        (level1 > best_level1 - 1e-12 &&
-         (c.cost < best->cost - 1e-12 || (c.cost < best->cost + 1e-12 && c.margin > best->margin)));
-    if (better)
-      best = &c;
-  }
+  const Candidate* best = best_of();
   decision_.candidates = static_cast<int>(candidates_.size());
   decision_.current_margin = candidates_.front().margin;
   decision_.plan = best->plan;
   decision_.margin = best->margin;
   decision_.axis_margin = best->axis_margin;
   decision_.cost = best->cost;
+  decision_.recovery_reach = best->recovery;
   if (!best->current) {
     preview.plan().replan(t, best->plan);
+    preview.set_recovery_reach(best->recovery);
     decision_.changed = true;
   }
   return decision_;

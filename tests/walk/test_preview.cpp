@@ -535,6 +535,18 @@ TEST(Preview, RejectsBadConfigurationAndInput) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("PreviewConfig.step_lateral_range"), std::string::npos);
   }
+  // The recovery reach must contain the nominal step bounds.
+  config = PreviewConfig{};
+  config.recovery_step_x_range = Eigen::Vector2d(-0.2, 0.15);
+  try {
+    Preview bad(config, GaitTimeline(gait));
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("PreviewConfig.recovery_step_x_range"), std::string::npos);
+  }
+  config = PreviewConfig{};
+  config.recovery_step_lateral_range = Eigen::Vector2d(0.2, 0.4);  // misses 0.19
+  EXPECT_THROW(Preview(config, GaitTimeline(gait)), std::invalid_argument);
   config = PreviewConfig{};
   config.intervals = 8;  // N = 8 is also used by the authors
   Preview preview(config, GaitTimeline(gait));

@@ -4,6 +4,7 @@
 // when a push needs it, and the swing cubic's acceleration stays within its limit.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -188,6 +189,71 @@ TEST(StepTiming, AFootTouchingDownIsNotPostponed) {
     else
       EXPECT_GT(later, 0) << "sole " << height << " m up";
   }
+}
+
+// Recovery reach: a push no plan within the nominal step bounds can catch switches to the
+// recovery bounds (PreviewConfig::recovery_step_*_range), which the next update() gives the
+// footsteps; without the option the timer is left with a plan that is not capturable. Quiet
+// again in double support, the nominal bounds return; in single support they do not (the swing
+// may be on its way beyond them).
+TEST(StepTiming, AHardPushSwitchesToTheRecoveryReachAndBack) {
+  GaitConfig gait;
+  gait.adaptive = true;
+  const Footholds feet;
+  const double t = 0.1;  // initial double support, standing
+  // Pushed forward while standing: 0.42 m/s, 24 N*s on 58 kg (margins measured: -0.022 m with
+  // the nominal bounds, +0.019 m with the recovery ones).
+  const double v_push = 0.42;
+  StepTimingInputs in;
+  const Eigen::Vector2d com(0.0, 0.0);
+  const auto bounds_x = [](const Preview& p) { return p.upper()[p.step_index(0)]; };
+  const PreviewConfig pc;
+  // c̈₀ with the CoP now between the feet (both boxes).
+  const double w2 = 9.81 / pc.com_height;
+  const Eigen::Vector2d z_hi(0.0686, 0.095 + 0.029);
+  in.acc_lower = w2 * (com - z_hi);
+  in.acc_upper = w2 * (com + z_hi);
+  for (const bool option : {false, true}) {
+    Preview preview(pc, GaitTimeline(gait));
+    preview.update(t, com, Eigen::Vector2d(v_push, 0.0), feet);
+    StepTimingConfig config;
+    config.recovery_reach = option;
+    StepTimer timer(config);
+    const StepTimingDecision decision = timer.choose(t, preview, in);
+    SCOPED_TRACE(option ? "with recovery reach" : "without");
+    EXPECT_EQ(decision.recovery_reach, option);
+    EXPECT_EQ(preview.recovery_reach(), option);
+    if (option)
+      EXPECT_GE(decision.margin, 0.0);
+    else
+      EXPECT_LT(decision.margin, 0.0);
+    preview.update(t, com, Eigen::Vector2d(v_push, 0.0), feet);
+    ASSERT_GT(preview.steps_in_horizon(), 0);
+    EXPECT_DOUBLE_EQ(bounds_x(preview), option ? pc.recovery_step_x_range[1] : pc.step_x_range[1]);
+    const int y = preview.step_index(0) + 1;
+    EXPECT_DOUBLE_EQ(std::max(std::abs(preview.lower()[y]), std::abs(preview.upper()[y])),
+                     option ? pc.recovery_step_lateral_range[1] : pc.step_lateral_range[1]);
+  }
+  // In recovery, then quiet: back to the nominal bounds in double support.
+  Preview preview(pc, GaitTimeline(gait));
+  preview.set_recovery_reach(true);
+  preview.update(t, com, Eigen::Vector2d::Zero(), feet);
+  StepTimer timer;
+  EXPECT_FALSE(timer.choose(t, preview, in).recovery_reach);
+  EXPECT_FALSE(preview.recovery_reach());
+  // In single support with the recovery bounds, only recovery candidates.
+  Preview swinging(pc, GaitTimeline(gait));
+  swinging.set_recovery_reach(true);
+  SwingState swing;
+  swing.position_world = Eigen::Vector3d(0.0, 0.095, 0.03);
+  in.swing = &swing;
+  in.swing_target = Eigen::Vector2d(0.0, 0.095);
+  swinging.update(0.45, com, Eigen::Vector2d::Zero(), feet, &swing);
+  ASSERT_TRUE(swinging.swing_active());
+  timer.choose(0.45, swinging, in);
+  for (const StepTimer::Candidate& c : timer.candidates())
+    EXPECT_TRUE(c.recovery);
+  EXPECT_TRUE(swinging.recovery_reach());
 }
 
 }  // namespace

@@ -70,6 +70,12 @@ struct PreviewConfig {
   Eigen::Vector2d cop_half_size{0.0686, 0.029};    // CoP box of one foot, foot frame, m
   Eigen::Vector2d step_x_range{-0.2, 0.2};         // Δp̂ x, previous-foot frame, m
   Eigen::Vector2d step_lateral_range{0.19, 0.30};  // |Δp̂ y|, sign given by the landing foot, m
+  // Recovery reach (adaptive gait): the step bounds the step timer may switch to when no plan
+  // within the ranges above is capturable (a hard push; docs/walk.md "Recovery reach"). Each
+  // must contain its nominal range; the lower lateral bound is the minimum step width, so that
+  // the swing foot never crosses or hits the stance leg, in recovery too.
+  Eigen::Vector2d recovery_step_x_range{-0.25, 0.35};       // m
+  Eigen::Vector2d recovery_step_lateral_range{0.19, 0.40};  // m
   double step_height = 0.07;  // swing apex above ground_height, reached at mid-swing, m
   // Swings shorter than this rise proportionally less (a re-timed quick step must come down in
   // time; docs/walk.md), s.
@@ -211,7 +217,17 @@ class Preview {
   // across `heading` (rad, world yaw; 0: the world axes). O(N); no allocation. A plan whose
   // events in the horizon are not on the grid throws.
   CaptureRange capture_range(const GaitTimeline& candidate, const Eigen::Vector2d& acc_lower,
-                             const Eigen::Vector2d& acc_upper, double heading = 0.0);
+                             const Eigen::Vector2d& acc_upper, double heading = 0.0) {
+    return capture_range(candidate, acc_lower, acc_upper, heading, recovery_reach_);
+  }
+  // The same with the footstep bounds of `recovery` (recovery_step_*_range when true).
+  CaptureRange capture_range(const GaitTimeline& candidate, const Eigen::Vector2d& acc_lower,
+                             const Eigen::Vector2d& acc_upper, double heading, bool recovery);
+
+  // Footstep bounds from the next update() on: recovery_step_*_range (true) or the nominal
+  // step_x_range / step_lateral_range (false, the default).
+  void set_recovery_reach(bool on) { recovery_reach_ = on; }
+  bool recovery_reach() const { return recovery_reach_; }
 
   // Warm start: how the layout moved since the previous update() (0 on the first one).
   int cop_shift() const { return cop_shift_; }    // intervals the grid advanced
@@ -235,7 +251,8 @@ class Preview {
     Eigen::VectorXd lower, upper;  // nw
     void resize(int intervals, int max_steps, int nw);
   };
-  void compute_supports(const GaitTimeline& plan, const Footholds& feet, SupportLayout& out) const;
+  void compute_supports(const GaitTimeline& plan, const Footholds& feet, bool recovery,
+                        SupportLayout& out) const;
   void compute_cop_maps();
   void compute_condensed(const Eigen::Vector2d& com, const Eigen::Vector2d& com_velocity);
   void compute_swing(const SwingState& swing);
@@ -251,6 +268,7 @@ class Preview {
   int cop_shift_ = 0, step_shift_ = 0;
   int previous_steps_in_horizon_ = 0;
   bool updated_ = false;
+  bool recovery_reach_ = false;
   double first_duration_ = 0.0;
   Footholds feet_;
   // Touching down (PreviewConfig::touchdown_clearance): the swing foot's ground point now.

@@ -38,6 +38,11 @@ struct StepTimingConfig {
   double unwanted_cost = 1.0;  // standing while walking is asked for, or stepping when it is not
   double fast_cadence_cost = 0.2;  // the shortest steps instead of the nominal ones
   double deviation_cost = 0.5;     // per s an event moves away from the current plan
+  // Recovery reach (PreviewConfig::recovery_step_*_range): when no plan within the nominal step
+  // bounds meets the margin, the same candidates are scored with the recovery bounds too; this
+  // is their cost (level 2). Once in a swing with them, they stay until the next double support.
+  bool recovery_reach = true;
+  double recovery_cost = 0.3;
 };
 
 // What the rest of the controller says this tick.
@@ -60,7 +65,8 @@ struct StepTimingDecision {
   Eigen::Vector2d axis_margin = Eigen::Vector2d::Zero();  // along, across the heading
   double current_margin = 0.0;                            // of the plan before this tick, m
   double cost = 0.0;
-  int candidates = 0;  // evaluated
+  int candidates = 0;           // evaluated
+  bool recovery_reach = false;  // the plan uses the recovery step bounds
   bool changed = false;
 };
 
@@ -83,13 +89,14 @@ class StepTimer {
     Eigen::Vector2d axis_margin = Eigen::Vector2d::Zero();
     double cost = 0.0;
     bool current = false;
+    bool recovery = false;  // scored with the recovery step bounds
   };
   // The candidates of the last choose(), the current plan first (diagnostics and tests).
   const std::vector<Candidate>& candidates() const { return candidates_; }
 
  private:
   void evaluate(double t, Preview& preview, const StepTimingInputs& in, const StepPlan& plan,
-                const StepPlan& current, bool walking_plan, double extra_cost);
+                const StepPlan& current, bool walking_plan, double extra_cost, bool recovery);
   bool swing_feasible(double t, const Phase& phase, double landing, const StepTimingInputs& in,
                       const Preview& preview) const;
 
