@@ -2,8 +2,8 @@
 BUILD ?= build
 ASAN_BUILD ?= build-asan
 FUZZ_BUILD ?= build-fuzz
-# Seconds per reader (three readers): make fuzz stays under 2 minutes of fuzzing.
-FUZZ_SECONDS ?= 30
+# Seconds per reader (three readers): make fuzz stays at 1 minute of fuzzing (CI's budget).
+FUZZ_SECONDS ?= 20
 JOBS ?= 2
 PREFIX ?= /usr/local
 MAKEFLAGS += --no-print-directory
@@ -27,15 +27,15 @@ test: build
 install: build
 	@cmake --install $(BUILD) --prefix $(PREFIX)
 
-# The solver's tests and the readers' fuzz corpus and regressions again under AddressSanitizer +
-# UndefinedBehaviorSanitizer.
+# The solver's and the problem readers' tests again under AddressSanitizer +
+# UndefinedBehaviorSanitizer. (The readers' fuzz corpus and regressions run sanitized in
+# `make fuzz`, which starts every target from them: building the scenario reader's dependencies
+# a second time here only cost CI a minute.)
 test-sanitize: deps
 	@cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPOISE_SANITIZE=ON >/dev/null
-	@cmake --build $(ASAN_BUILD) -j$(JOBS) --target poise_hls_tests poise_hls_io_tests \
-	  fuzz_scenario_replay fuzz_json_replay fuzz_lexls_replay
+	@cmake --build $(ASAN_BUILD) -j$(JOBS) --target poise_hls_tests poise_hls_io_tests
 	@$(ASAN_BUILD)/bin/poise_hls_tests --gtest_brief=1
 	@$(ASAN_BUILD)/bin/poise_hls_io_tests --gtest_brief=1
-	@ctest --test-dir $(ASAN_BUILD) -L fuzz --output-on-failure
 
 # The three readers (scenario YAML, JSON and LexLS problems) under libFuzzer + ASan + UBSan with
 # clang, FUZZ_SECONDS each, over tests/fuzz/corpus and tests/fuzz/regressions (docs/fuzzing.md).

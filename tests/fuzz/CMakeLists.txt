@@ -1,7 +1,7 @@
 # Fuzz targets for the three readers: scenario YAML, JSON problem, LexLS text problem.
 #   -DPOISE_FUZZ=ON with clang (make fuzz): fuzz_<reader> linked with libFuzzer, ASan and UBSan.
 #   Otherwise: fuzz_<reader>_replay runs the target once over the seed corpus and the regression
-#   files (ctest fuzz_replay_<reader>, in `make test` and, sanitized, in `make test-sanitize`).
+#   files (ctest fuzz_replay_<reader>, in `make test`; sanitized, `make fuzz` runs the same files).
 set(_poise_fuzz_libraries scenario=poise_scenario json=poise_hls_io lexls=poise_hls_io)
 foreach(entry IN LISTS _poise_fuzz_libraries)
   string(REPLACE "=" ";" pair ${entry})
