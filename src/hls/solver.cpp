@@ -93,13 +93,20 @@ struct Solver::Impl {
   // Per row, global numbering: level by level, general rows then bound rows.
   std::vector<RowInfo> rows;
   std::vector<int> level_begin;  // size levels + 1
-  // The general rows' nonzeros (rows are mostly sparse in controller problems).
+  // The general rows' nonzeros (rows are mostly sparse in controller problems). A level's rows
+  // are counted column by column (A is column-major), then each row's pattern is reused from
+  // the previous solve when it is unchanged (a control loop refills the same pattern).
   std::vector<int> nz_col;
   std::vector<double> nz_val;
+  Eigen::ArrayXd row_count, row_sumsq;
   Eigen::VectorXd value;  // a x per row
   Eigen::VectorXd slope;  // a p per row
 
-  Eigen::MatrixXd Q;       // n x n orthogonal frame
+  Eigen::MatrixXd Q;  // n x n orthogonal frame
+  // While Q is a permutation (from the identity by column swaps only: simple bounds entering an
+  // untouched frame), Q(v, var_col[v]) = 1 and a row's frame row is a scatter of its nonzeros.
+  bool frame_permutation = true;
+  std::vector<int> var_col, col_var;
   RowMajorMatrix F;        // capacity x n, rows in the frame (see the file comment)
   std::vector<int> f_row;  // F row -> global row id
   std::vector<int> f_pos;  // global row id -> F row, -1 if not stored
@@ -150,6 +157,7 @@ struct Solver::Impl {
     return options.feasibility_tolerance * (1.0 + std::abs(side));
   }
   void refresh_values(int end_row);
+  void reset_frame();  // Q = I
 
   // Factorization primitives.
   void move_f_row(int from, int to);
@@ -230,11 +238,17 @@ void Solver::Impl::reserve(const Problem& pr) {
   rows.assign(total, RowInfo{});
   nz_col.assign(static_cast<std::size_t>(general) * n, 0);
   nz_val.assign(static_cast<std::size_t>(general) * n, 0.0);
+  const int widest = *std::max_element(shape_general.begin(), shape_general.end());
+  row_count.setZero(std::max(widest, 1));
+  row_sumsq.setZero(std::max(widest, 1));
   value.setZero(total);
   slope.setZero(total);
   row_list.assign(total, 0);
   const int capacity = total + 1;
   Q.setIdentity(n, n);
+  var_col.assign(n, 0);
+  col_var.assign(n, 0);
+  reset_frame();
   F.setZero(capacity, n);
   f_row.assign(capacity, -1);
   f_pos.assign(total, -1);
@@ -277,26 +291,50 @@ bool Solver::Impl::load_rows(const Problem& pr) {
   int nz = 0;
   for (int k = 0; k < pr.num_levels(); ++k) {
     const Level& level = pr.levels[k];
-    for (int i = 0; i < level.rows(); ++i) {
+    const int m = level.rows();
+    auto count = row_count.head(m);
+    auto sumsq = row_sumsq.head(m);
+    count.setZero();
+    sumsq.setZero();
+    for (int j = 0; j < n && m > 0; ++j) {
+      const double* column = level.A.col(j).data();
+      double* c = count.data();
+      double* q = sumsq.data();
+      for (int i = 0; i < m; ++i) {  // vectorized; in column order, as a row's own sum would be
+        const double a = column[i];
+        q[i] += a * a;
+        c[i] += a != 0.0 ? 1.0 : 0.0;
+      }
+    }
+    for (int i = 0; i < m; ++i) {
       RowInfo& r = rows[level_begin[k] + i];
+      // The previous pattern still holds if the row has as many nonzeros, all at its places.
+      const int row_nonzeros = static_cast<int>(count[i]);
+      bool same = r.nz_begin == nz && r.nz_end - r.nz_begin == row_nonzeros;
       r = RowInfo{};
       r.level = k;
       r.index = i;
       r.lower = level.lower[i];
       r.upper = level.upper[i];
       r.nz_begin = nz;
-      double sum = 0.0;
-      for (int j = 0; j < n; ++j) {
-        const double a = level.A(i, j);
-        if (a != 0.0) {
-          nz_col[nz] = j;
-          nz_val[nz] = a;
-          ++nz;
-          sum += a * a;
+      r.nz_end = nz + row_nonzeros;
+      for (int e = r.nz_begin; same && e < r.nz_end; ++e) {
+        nz_val[e] = level.A(i, nz_col[e]);
+        same = nz_val[e] != 0.0;
+      }
+      if (!same) {
+        int e = r.nz_begin;
+        for (int j = 0; j < n; ++j) {
+          const double a = level.A(i, j);
+          if (a != 0.0) {
+            nz_col[e] = j;
+            nz_val[e] = a;
+            ++e;
+          }
         }
       }
-      r.nz_end = nz;
-      r.norm = std::sqrt(sum);
+      nz = r.nz_end;
+      r.norm = std::sqrt(sumsq[i]);
       plausible = plausible && std::isfinite(r.norm) && sides_plausible(r.lower, r.upper);
     }
     for (int i = 0; i < level.bounds.size(); ++i) {
@@ -361,6 +399,16 @@ void Solver::Impl::add_row_to(int g, double factor, Eigen::VectorXd& out) const 
 // out = (a_g^T Q)^T.
 void Solver::Impl::load_frame_row(int g, Eigen::VectorXd& out) const {
   const RowInfo& r = rows[g];
+  if (frame_permutation) {
+    out.setZero();
+    if (r.variable >= 0) {
+      out[var_col[r.variable]] = 1.0;
+      return;
+    }
+    for (int e = r.nz_begin; e < r.nz_end; ++e)
+      out[var_col[nz_col[e]]] = nz_val[e];
+    return;
+  }
   if (r.variable >= 0) {
     out = Q.row(r.variable).transpose();
     return;
@@ -375,6 +423,13 @@ double Solver::Impl::target_of(int g) const {
   if (r.frozen)
     return r.frozen_value;
   return r.side == ActiveState::kUpper ? r.upper : r.lower;
+}
+
+void Solver::Impl::reset_frame() {
+  Q.setIdentity();
+  frame_permutation = true;
+  for (int j = 0; j < n; ++j)
+    var_col[j] = col_var[j] = j;
 }
 
 void Solver::Impl::refresh_values(int end_row) {
@@ -444,6 +499,11 @@ void Solver::Impl::reflect_segment(Eigen::Ref<Eigen::RowVectorXd> v, int c, int 
   if (count == 1) {
     if (nonzero != 0) {
       Q.col(c).swap(Q.col(c + nonzero));
+      if (frame_permutation) {
+        std::swap(col_var[c], col_var[c + nonzero]);
+        var_col[col_var[c]] = c;
+        var_col[col_var[c + nonzero]] = c + nonzero;
+      }
       if (rows_affected > 0) {
         F.col(c)
             .segment(row_begin, rows_affected)
@@ -458,6 +518,7 @@ void Solver::Impl::reflect_segment(Eigen::Ref<Eigen::RowVectorXd> v, int c, int 
   double tau = 0.0, beta = 0.0;
   h.makeHouseholderInPlace(tau, beta);
   const auto essential = h.tail(length - 1);
+  frame_permutation = false;
   Q.middleCols(c, length).applyHouseholderOnTheRight(essential, tau, householder_work.data());
   if (rows_affected > 0) {
     F.block(row_begin, c, rows_affected, length)
@@ -476,6 +537,7 @@ void Solver::Impl::reflect_row_tail(int t, int c) {
 
 void Solver::Impl::rotate(int c1, int c2, const Eigen::JacobiRotation<double>& G, int row_begin) {
   ++frame_version;
+  frame_permutation = false;
   Q.applyOnTheRight(c1, c2, G);
   const int count = stored() - row_begin;
   if (count > 0)
@@ -673,7 +735,7 @@ bool Solver::Impl::close_hard_gap() {
 // Rebuilds the frame from the raw rows for the current roles (after a failed certificate).
 void Solver::Impl::refactorize(int k) {
   ++frame_version;
-  Q.setIdentity();
+  reset_frame();
   int count = 0;
   for (int t = 0; t < stored(); ++t) {
     row_list[count++] = f_row[t];
@@ -1392,7 +1454,7 @@ Status Solver::Impl::solve(const Problem& pr, const WarmStart& guess) {
     reserve(pr);
   problem = &pr;
   const int levels = pr.num_levels();
-  Q.setIdentity();  // F needs no reset: only its rows [0, stored()) are ever read
+  reset_frame();  // F needs no reset: only its rows [0, stored()) are ever read
   ++frame_version;
   std::fill(f_row.begin(), f_row.end(), -1);
   std::fill(f_pos.begin(), f_pos.end(), -1);
