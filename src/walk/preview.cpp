@@ -255,7 +255,7 @@ void Preview::update(double t, const Eigen::Vector2d& com, const Eigen::Vector2d
     touchdown_point_ = swing->position_world.head<2>();
   }
   first_model_ = discretize(omega_, first_duration_);
-  compute_supports(timeline_, feet, recovery_reach_, layout_);
+  compute_supports(timeline_, feet, reach_, layout_);
   lower_ = layout_.lower;
   upper_ = layout_.upper;
   compute_cop_maps();
@@ -269,8 +269,8 @@ void Preview::update(double t, const Eigen::Vector2d& com, const Eigen::Vector2d
   }
 }
 
-void Preview::compute_supports(const GaitTimeline& plan, const Footholds& feet, bool recovery,
-                               SupportLayout& out) const {
+void Preview::compute_supports(const GaitTimeline& plan, const Footholds& feet,
+                               const StepReach& reach, SupportLayout& out) const {
   const int n = config_.intervals;
   const Eigen::Vector2d& half = config_.cop_half_size;
   const double horizon_end = interval_end_time(n - 1);
@@ -458,8 +458,9 @@ void Preview::compute_supports(const GaitTimeline& plan, const Footholds& feet, 
   for (int j = 0; j < out.steps_in_horizon; ++j) {
     const bool lands_left = out.step_foot[j] == Foot::kLeft;
     const Eigen::Vector2d& lateral =
-        recovery ? config_.recovery_step_lateral_range : config_.step_lateral_range;
-    const Eigen::Vector2d& along = recovery ? config_.recovery_step_x_range : config_.step_x_range;
+        reach.across ? config_.recovery_step_lateral_range : config_.step_lateral_range;
+    const Eigen::Vector2d& along =
+        reach.along ? config_.recovery_step_x_range : config_.step_x_range;
     out.lower[step_index(j)] = along[0];
     out.upper[step_index(j)] = along[1];
     out.lower[step_index(j) + 1] = lands_left ? lateral[0] : -lateral[1];
@@ -555,11 +556,11 @@ void Preview::compute_condensed(const Eigen::Vector2d& com, const Eigen::Vector2
 
 CaptureRange Preview::capture_range(const GaitTimeline& candidate, const Eigen::Vector2d& acc_lower,
                                     const Eigen::Vector2d& acc_upper, double heading,
-                                    bool recovery) {
+                                    const StepReach& reach) {
   if (!updated_) {
     throw std::logic_error("Preview::capture_range: call update() first");
   }
-  compute_supports(candidate, feet_, recovery, candidate_);
+  compute_supports(candidate, feet_, reach, candidate_);
   const int n = config_.intervals;
   CaptureRange range;
   range.steps_in_horizon = candidate_.steps_in_horizon;

@@ -74,22 +74,22 @@ bool StepTimer::swing_feasible(double t, const Phase& phase, double landing,
 
 void StepTimer::evaluate(double t, Preview& preview, const StepTimingInputs& in,
                          const StepPlan& plan, const StepPlan& current, bool walking_plan,
-                         double extra_cost, bool recovery) {
+                         double extra_cost, const StepReach& reach) {
   scratch_ = preview.timeline();
   scratch_.replan(t, plan);
   const CaptureRange range =
-      preview.capture_range(scratch_, in.acc_lower, in.acc_upper, in.heading, recovery);
+      preview.capture_range(scratch_, in.acc_lower, in.acc_upper, in.heading, reach);
   Candidate c;
   c.plan = plan;
-  c.recovery = recovery;
+  c.reach = reach;
   c.axis_margin = range.dcm_margin();
-  c.current = same_plan(plan, current) && recovery == preview.recovery_reach();
+  c.current = same_plan(plan, current) && reach == preview.reach();
   // The shortfall against the requirement, worst axis (>= 0: met).
   const double extra = c.current ? 0.0 : config_.switch_margin;
   c.margin =
       (c.axis_margin - config_.required_margin - Eigen::Vector2d::Constant(extra)).minCoeff();
   // Steps nobody asked for cost per step in the horizon; standing while asked to walk, once.
-  c.cost = extra_cost + (recovery ? config_.recovery_cost : 0.0);
+  c.cost = extra_cost + config_.recovery_cost * reach.extended();
   if (in.walk && !walking_plan)
     c.cost += config_.unwanted_cost;
   if (!in.walk)
@@ -145,14 +145,14 @@ const StepTimingDecision& StepTimer::choose(double t, Preview& preview,
         !swing_feasible(t, phase, current.next_event, in, preview)) {
       cost += kUnreachableLanding;
     }
-    evaluate(t, preview, in, current, current, current_walks, cost, preview.recovery_reach());
+    evaluate(t, preview, in, current, current, current_walks, cost, preview.reach());
   }
 
-  // Every other plan, with the footstep bounds of `recovery`; the current plan's timing with the
-  // other bounds too.
-  const auto generate = [&](bool recovery) {
-    if (recovery != preview.recovery_reach())
-      evaluate(t, preview, in, current, current, current_walks, current_cost, recovery);
+  // Every other plan, with the footstep bounds of `reach`; the current plan's timing with other
+  // bounds too.
+  const auto generate = [&](const StepReach& reach) {
+    if (!(reach == preview.reach()))
+      evaluate(t, preview, in, current, current, current_walks, current_cost, reach);
     if (phase.kind == Phase::Kind::kSingle) {
       const double lift_off = phase.t_start;
       const long first =
@@ -178,8 +178,7 @@ const StepTimingDecision& StepTimer::choose(double t, Preview& preview,
           if (same_plan(plan, current))
             continue;
           evaluate(t, preview, in, plan, current, c.walking,
-                   c.cost + config_.deviation_cost * std::abs(landing - current.next_event),
-                   recovery);
+                   c.cost + config_.deviation_cost * std::abs(landing - current.next_event), reach);
         }
       }
     } else {
@@ -199,7 +198,7 @@ const StepTimingDecision& StepTimer::choose(double t, Preview& preview,
       stand.single_support = nominal_single;
       stand.double_support = cadences[0].dbl;
       if (!same_plan(stand, current))
-        evaluate(t, preview, in, stand, current, false, 0.0, recovery);
+        evaluate(t, preview, in, stand, current, false, 0.0, reach);
       const long first = first_grid_point(earliest, T);
       const long last = first_grid_point(t + config_.lift_off_window, T);
       for (long k = first; k <= last; ++k) {
@@ -216,7 +215,7 @@ const StepTimingDecision& StepTimer::choose(double t, Preview& preview,
             if (same_plan(plan, current))
               continue;
             evaluate(t, preview, in, plan, current, c.walking,
-                     c.cost + config_.deviation_cost * std::abs(lift_off - preferred), recovery);
+                     c.cost + config_.deviation_cost * std::abs(lift_off - preferred), reach);
           }
         }
       }
@@ -236,15 +235,21 @@ const StepTimingDecision& StepTimer::choose(double t, Preview& preview,
     }
     return best;
   };
-  // Nominal bounds, unless a swing is under way with the recovery ones (its landing point may
-  // lie beyond the nominal bounds: they stay until the next double support). The recovery
-  // bounds when those are already in use or when no plan within the nominal ones meets the
-  // margin.
-  const bool in_recovery_swing = preview.recovery_reach() && phase.kind == Phase::Kind::kSingle;
-  if (!in_recovery_swing)
-    generate(false);
-  if (config_.recovery_reach && (preview.recovery_reach() || best_of()->margin < 0.0)) {
-    generate(true);
+  // The nominal bounds, then, when some are already extended or no plan within the nominal ones
+  // meets the margin, the recovery bounds of one axis or both. In a swing the reach only grows:
+  // its landing point may lie beyond the nominal bounds (they return in double support).
+  const StepReach now = preview.reach();
+  const bool swinging = phase.kind == Phase::Kind::kSingle;
+  const auto allowed = [&](const StepReach& r) { return !swinging || r.contains(now); };
+  const StepReach nominal{};
+  if (allowed(nominal))
+    generate(nominal);
+  if (config_.recovery_reach && (now.extended() > 0 || best_of()->margin < 0.0)) {
+    for (const StepReach r :
+         {StepReach{true, false}, StepReach{false, true}, StepReach{true, true}}) {
+      if (allowed(r))
+        generate(r);
+    }
   }
   // Lexicographic: the margin up to its requirement (more for a switch), then the cost, then
   // the margin beyond it.
@@ -255,10 +260,10 @@ const StepTimingDecision& StepTimer::choose(double t, Preview& preview,
   decision_.margin = best->margin;
   decision_.axis_margin = best->axis_margin;
   decision_.cost = best->cost;
-  decision_.recovery_reach = best->recovery;
+  decision_.reach = best->reach;
   if (!best->current) {
     preview.plan().replan(t, best->plan);
-    preview.set_recovery_reach(best->recovery);
+    preview.set_reach(best->reach);
     decision_.changed = true;
   }
   return decision_;

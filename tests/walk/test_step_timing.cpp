@@ -192,10 +192,10 @@ TEST(StepTiming, AFootTouchingDownIsNotPostponed) {
 }
 
 // Recovery reach: a push no plan within the nominal step bounds can catch switches to the
-// recovery bounds (PreviewConfig::recovery_step_*_range), which the next update() gives the
-// footsteps; without the option the timer is left with a plan that is not capturable. Quiet
-// again in double support, the nominal bounds return; in single support they do not (the swing
-// may be on its way beyond them).
+// recovery bounds (PreviewConfig::recovery_step_*_range) of the axis that needs them, which the
+// next update() gives the footsteps; without the option the timer is left with a plan that is
+// not capturable. Quiet again in double support, the nominal bounds return; in single support
+// they do not (the swing may be on its way beyond them).
 TEST(StepTiming, AHardPushSwitchesToTheRecoveryReachAndBack) {
   GaitConfig gait;
   gait.adaptive = true;
@@ -221,8 +221,9 @@ TEST(StepTiming, AHardPushSwitchesToTheRecoveryReachAndBack) {
     StepTimer timer(config);
     const StepTimingDecision decision = timer.choose(t, preview, in);
     SCOPED_TRACE(option ? "with recovery reach" : "without");
-    EXPECT_EQ(decision.recovery_reach, option);
-    EXPECT_EQ(preview.recovery_reach(), option);
+    // Forward: only the bounds along the stance foot are extended (one axis costs less).
+    EXPECT_EQ(decision.reach, (StepReach{option, false}));
+    EXPECT_EQ(preview.reach(), (StepReach{option, false}));
     if (option)
       EXPECT_GE(decision.margin, 0.0);
     else
@@ -232,18 +233,18 @@ TEST(StepTiming, AHardPushSwitchesToTheRecoveryReachAndBack) {
     EXPECT_DOUBLE_EQ(bounds_x(preview), option ? pc.recovery_step_x_range[1] : pc.step_x_range[1]);
     const int y = preview.step_index(0) + 1;
     EXPECT_DOUBLE_EQ(std::max(std::abs(preview.lower()[y]), std::abs(preview.upper()[y])),
-                     option ? pc.recovery_step_lateral_range[1] : pc.step_lateral_range[1]);
+                     pc.step_lateral_range[1]);
   }
   // In recovery, then quiet: back to the nominal bounds in double support.
   Preview preview(pc, GaitTimeline(gait));
-  preview.set_recovery_reach(true);
+  preview.set_reach(StepReach{true, true});
   preview.update(t, com, Eigen::Vector2d::Zero(), feet);
   StepTimer timer;
-  EXPECT_FALSE(timer.choose(t, preview, in).recovery_reach);
-  EXPECT_FALSE(preview.recovery_reach());
-  // In single support with the recovery bounds, only recovery candidates.
+  EXPECT_EQ(timer.choose(t, preview, in).reach, StepReach{});
+  EXPECT_EQ(preview.reach(), StepReach{});
+  // In single support with the recovery bounds along, only candidates that keep them.
   Preview swinging(pc, GaitTimeline(gait));
-  swinging.set_recovery_reach(true);
+  swinging.set_reach(StepReach{true, false});
   SwingState swing;
   swing.position_world = Eigen::Vector3d(0.0, 0.095, 0.03);
   in.swing = &swing;
@@ -252,8 +253,8 @@ TEST(StepTiming, AHardPushSwitchesToTheRecoveryReachAndBack) {
   ASSERT_TRUE(swinging.swing_active());
   timer.choose(0.45, swinging, in);
   for (const StepTimer::Candidate& c : timer.candidates())
-    EXPECT_TRUE(c.recovery);
-  EXPECT_TRUE(swinging.recovery_reach());
+    EXPECT_TRUE(c.reach.along);
+  EXPECT_TRUE(swinging.reach().along);
 }
 
 }  // namespace

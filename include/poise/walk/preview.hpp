@@ -94,6 +94,16 @@ struct PreviewConfig {
   double aligned_yaw_tolerance = 0.05;
 };
 
+// Which footstep bounds hold (docs/walk.md "Recovery reach"): per axis of the stance foot's
+// frame, the nominal range or the recovery one.
+struct StepReach {
+  bool along = false;   // x: recovery_step_x_range instead of step_x_range
+  bool across = false;  // y: recovery_step_lateral_range instead of step_lateral_range
+  int extended() const { return (along ? 1 : 0) + (across ? 1 : 0); }
+  bool contains(const StepReach& r) const { return (along || !r.along) && (across || !r.across); }
+  friend bool operator==(const StepReach&, const StepReach&) = default;
+};
+
 // value = A w + b.
 struct AffineRows {
   Eigen::MatrixXd A;
@@ -218,16 +228,17 @@ class Preview {
   // events in the horizon are not on the grid throws.
   CaptureRange capture_range(const GaitTimeline& candidate, const Eigen::Vector2d& acc_lower,
                              const Eigen::Vector2d& acc_upper, double heading = 0.0) {
-    return capture_range(candidate, acc_lower, acc_upper, heading, recovery_reach_);
+    return capture_range(candidate, acc_lower, acc_upper, heading, reach_);
   }
-  // The same with the footstep bounds of `recovery` (recovery_step_*_range when true).
+  // The same with the footstep bounds of `reach`.
   CaptureRange capture_range(const GaitTimeline& candidate, const Eigen::Vector2d& acc_lower,
-                             const Eigen::Vector2d& acc_upper, double heading, bool recovery);
+                             const Eigen::Vector2d& acc_upper, double heading,
+                             const StepReach& reach);
 
-  // Footstep bounds from the next update() on: recovery_step_*_range (true) or the nominal
-  // step_x_range / step_lateral_range (false, the default).
-  void set_recovery_reach(bool on) { recovery_reach_ = on; }
-  bool recovery_reach() const { return recovery_reach_; }
+  // Footstep bounds from the next update() on, per axis: recovery_step_*_range or the nominal
+  // step_x_range / step_lateral_range (the default).
+  void set_reach(const StepReach& reach) { reach_ = reach; }
+  const StepReach& reach() const { return reach_; }
 
   // Warm start: how the layout moved since the previous update() (0 on the first one).
   int cop_shift() const { return cop_shift_; }    // intervals the grid advanced
@@ -251,7 +262,7 @@ class Preview {
     Eigen::VectorXd lower, upper;  // nw
     void resize(int intervals, int max_steps, int nw);
   };
-  void compute_supports(const GaitTimeline& plan, const Footholds& feet, bool recovery,
+  void compute_supports(const GaitTimeline& plan, const Footholds& feet, const StepReach& reach,
                         SupportLayout& out) const;
   void compute_cop_maps();
   void compute_condensed(const Eigen::Vector2d& com, const Eigen::Vector2d& com_velocity);
@@ -268,7 +279,7 @@ class Preview {
   int cop_shift_ = 0, step_shift_ = 0;
   int previous_steps_in_horizon_ = 0;
   bool updated_ = false;
-  bool recovery_reach_ = false;
+  StepReach reach_;
   double first_duration_ = 0.0;
   Footholds feet_;
   // Touching down (PreviewConfig::touchdown_clearance): the swing foot's ground point now.

@@ -39,8 +39,9 @@ struct StepTimingConfig {
   double fast_cadence_cost = 0.2;  // the shortest steps instead of the nominal ones
   double deviation_cost = 0.5;     // per s an event moves away from the current plan
   // Recovery reach (PreviewConfig::recovery_step_*_range): when no plan within the nominal step
-  // bounds meets the margin, the same candidates are scored with the recovery bounds too; this
-  // is their cost (level 2). Once in a swing with them, they stay until the next double support.
+  // bounds meets the margin, the same candidates are scored with the recovery bounds of one
+  // axis (along or across the stance foot) or both; this is the cost of each extended axis
+  // (level 2). In a swing the reach only grows; it can shrink again in double support.
   bool recovery_reach = true;
   double recovery_cost = 0.3;
 };
@@ -65,8 +66,8 @@ struct StepTimingDecision {
   Eigen::Vector2d axis_margin = Eigen::Vector2d::Zero();  // along, across the heading
   double current_margin = 0.0;                            // of the plan before this tick, m
   double cost = 0.0;
-  int candidates = 0;           // evaluated
-  bool recovery_reach = false;  // the plan uses the recovery step bounds
+  int candidates = 0;  // evaluated
+  StepReach reach;     // the step bounds of the chosen plan
   bool changed = false;
 };
 
@@ -89,14 +90,15 @@ class StepTimer {
     Eigen::Vector2d axis_margin = Eigen::Vector2d::Zero();
     double cost = 0.0;
     bool current = false;
-    bool recovery = false;  // scored with the recovery step bounds
+    StepReach reach;  // the step bounds it was scored with
   };
   // The candidates of the last choose(), the current plan first (diagnostics and tests).
   const std::vector<Candidate>& candidates() const { return candidates_; }
 
  private:
   void evaluate(double t, Preview& preview, const StepTimingInputs& in, const StepPlan& plan,
-                const StepPlan& current, bool walking_plan, double extra_cost, bool recovery);
+                const StepPlan& current, bool walking_plan, double extra_cost,
+                const StepReach& reach);
   bool swing_feasible(double t, const Phase& phase, double landing, const StepTimingInputs& in,
                       const Preview& preview) const;
 
