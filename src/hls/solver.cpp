@@ -57,6 +57,10 @@ using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eig
 
 // A step moves a row when |a p| exceeds this times ||a|| ||p||; below it the change is rounding.
 constexpr double kSlopeTolerance = 1e-12;
+// The certificate's allowance for rounding in g - sum mu_h a_h: about the unit roundoff times
+// sum |mu_h| ||a_h||, with a wide margin (docs/hls.md, "Certificate").
+constexpr double kMultiplierRounding = 1e-8;
+constexpr double kMultiplierGrowth = 1e10;
 
 enum class Role : std::uint8_t {
   kNone,     // not held: must stay inside [lower, upper] (levels above and current level)
@@ -1339,17 +1343,26 @@ bool Solver::Impl::certify_level(int k) {
     m.noalias() = Q.leftCols(rh).transpose() * gradient;
     F.topLeftCorner(rh, rh).transpose().triangularView<Eigen::Upper>().solveInPlace(m);
     residual_n = gradient;
-    double total = scale;
+    // The residual is judged against the gradient's scale, plus what rounding in the sum can
+    // explain (kMultiplierRounding times the multipliers' scale). Multipliers beyond
+    // kMultiplierGrowth times the gradient's scale come from nearly dependent hard rows: they
+    // are not unique, their signs mean nothing, and their rounding would excuse a residual as
+    // large as the gradient (a warm start from a random guess once stopped 0.3 % above the last
+    // level's optimum with multipliers of 1e13 and a certificate of 2e-13). Such a level fails
+    // and is refactorized, which takes nearly dependent rows out of the hard block.
+    double multiplier_scale = 0.0;
     for (int t = 0; t < rh; ++t) {
       const int g = f_row[t];
       add_row_to(g, -m[t], residual_n);
-      total += std::abs(m[t]) * rows[g].norm;
+      multiplier_scale += std::abs(m[t]) * rows[g].norm;
       if (!rows[g].frozen) {
         const double sign = rows[g].side == ActiveState::kUpper ? 1.0 : -1.0;
         c.sign = std::max(c.sign, sign * m[t] * rows[g].norm / scale);
       }
     }
-    c.stationarity = residual_n.norm() / total;
+    c.stationarity =
+        residual_n.norm() /
+        (scale + kMultiplierRounding * std::min(multiplier_scale, kMultiplierGrowth * scale));
   } else if (scale > 0.0) {
     c.stationarity = gradient.norm() / scale;
   }

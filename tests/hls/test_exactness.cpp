@@ -86,6 +86,33 @@ INSTANTIATE_TEST_SUITE_P(Fixtures, RecordedTick,
                                            "reach_push_physics_tick_000519.json",
                                            "reach_push_physics_tick_001797.json"));
 
+// A warm start from a random guess (a controller-realistic problem; the file's solution is the
+// reference cascade's) once ended with a hard block whose last pivot was dependent to 4e-11:
+// multipliers of 1e13, whose rounding excused a stationarity residual as large as the gradient,
+// and the solver reported optimal 0.3 % above the last level's optimum. It must either reach
+// the optimum or say that it did not.
+TEST(SolverExactness, NearlyDependentHardRowsDoNotCertifyAWrongPoint) {
+  const io::ProblemFile file = io::read_problem_file(std::string(POISE_HLS_FIXTURES_DIR) +
+                                                     "/controller_realistic_seed5151_trial18.json");
+  ASSERT_TRUE(file.solution.has_value() && file.solution_guess.has_value());
+  const Eigen::VectorXd reference = io::level_violations(file.problem, *file.solution);
+  Solver solver;
+  const Status status = solver.solve(file.problem, WarmStart{&*file.solution_guess, nullptr});
+  const Eigen::VectorXd mine = io::level_violations(file.problem, solver.solution().x);
+  if (status == Status::kOptimal) {
+    EXPECT_LE(lexicographic_compare(mine, reference), 0)
+        << "optimal at " << mine.transpose() << ", reference " << reference.transpose();
+  } else {
+    EXPECT_EQ(status, Status::kCertificateFailed);
+    EXPECT_GT(solver.solution().certificate.worst(), Options{}.certificate_tolerance);
+  }
+  // From a cold start the same problem is solved exactly.
+  Solver cold;
+  ASSERT_EQ(cold.solve(file.problem), Status::kOptimal);
+  EXPECT_EQ(lexicographic_compare(io::level_violations(file.problem, cold.solution().x), reference),
+            0);
+}
+
 #if defined(__SANITIZE_ADDRESS__)
 constexpr int kTrials = 6;
 #else
