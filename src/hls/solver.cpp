@@ -1233,7 +1233,11 @@ Status Solver::Impl::iterate(int k) {
       } else {
         r.side = side;
         if (r.level < k) {
-          if (!add_hard(blocking, true))
+          // Only a frozen row must be held however small its independent part (its level's
+          // optimum depends on it). An inequality of a level above that the hard rows nearly
+          // imply (below the dependence tolerance) is skipped instead: as a pivot of 1e-12 it
+          // made the multipliers 1e13 and their signs meaningless.
+          if (!add_hard(blocking, r.frozen))
             r.role = Role::kSkipped;
         } else {
           add_work(blocking);

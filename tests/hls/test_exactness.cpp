@@ -87,10 +87,10 @@ INSTANTIATE_TEST_SUITE_P(Fixtures, RecordedTick,
                                            "reach_push_physics_tick_001797.json"));
 
 // A warm start from a random guess (a controller-realistic problem; the file's solution is the
-// reference cascade's) once ended with a hard block whose last pivot was dependent to 4e-11:
-// multipliers of 1e13, whose rounding excused a stationarity residual as large as the gradient,
-// and the solver reported optimal 0.3 % above the last level's optimum. It must either reach
-// the optimum or say that it did not.
+// reference cascade's) once took a level-0 bound into the hard block as a pivot of 1e-12 (the
+// hard rows nearly implied it) and then a frozen row as one of 4e-11: multipliers of 1e13, whose
+// rounding excused a stationarity residual as large as the gradient, and the solver reported
+// optimal 0.3 % above the last level's optimum. It must reach the optimum and say so.
 TEST(SolverExactness, NearlyDependentHardRowsDoNotCertifyAWrongPoint) {
   const io::ProblemFile file = io::read_problem_file(std::string(POISE_HLS_FIXTURES_DIR) +
                                                      "/controller_realistic_seed5151_trial18.json");
@@ -99,13 +99,9 @@ TEST(SolverExactness, NearlyDependentHardRowsDoNotCertifyAWrongPoint) {
   Solver solver;
   const Status status = solver.solve(file.problem, WarmStart{&*file.solution_guess, nullptr});
   const Eigen::VectorXd mine = io::level_violations(file.problem, solver.solution().x);
-  if (status == Status::kOptimal) {
-    EXPECT_LE(lexicographic_compare(mine, reference), 0)
-        << "optimal at " << mine.transpose() << ", reference " << reference.transpose();
-  } else {
-    EXPECT_EQ(status, Status::kCertificateFailed);
-    EXPECT_GT(solver.solution().certificate.worst(), Options{}.certificate_tolerance);
-  }
+  EXPECT_EQ(status, Status::kOptimal);
+  EXPECT_EQ(lexicographic_compare(mine, reference), 0)
+      << "solver " << mine.transpose() << ", reference " << reference.transpose();
   // From a cold start the same problem is solved exactly.
   Solver cold;
   ASSERT_EQ(cold.solve(file.problem), Status::kOptimal);
