@@ -36,6 +36,17 @@ void require_range(const Eigen::Vector2d& range, const char* field) {
   }
 }
 
+// A recovery range (PreviewConfig::recovery_step_*_range) must contain its nominal range; the
+// error names the end that does not.
+void require_contains(const Eigen::Vector2d& outer, const Eigen::Vector2d& inner, const char* field,
+                      const char* inner_field) {
+  const std::string expected = std::string("a range containing ") + inner_field;
+  if (outer[0] > inner[0])
+    bad_config(std::string(field) + "[0]", outer[0], expected);
+  if (outer[1] < inner[1])
+    bad_config(std::string(field) + "[1]", outer[1], expected);
+}
+
 void require_multiple(double duration, double interval, const char* field) {
   const double ratio = duration / interval;
   if (std::abs(ratio - std::round(ratio)) > 1e-6) {
@@ -105,16 +116,10 @@ Preview::Preview(const PreviewConfig& config, const GaitTimeline& timeline)
   require_range(config.step_lateral_range, "step_lateral_range");
   require_range(config.recovery_step_x_range, "recovery_step_x_range");
   require_range(config.recovery_step_lateral_range, "recovery_step_lateral_range");
-  if (config.recovery_step_x_range[0] > config.step_x_range[0] ||
-      config.recovery_step_x_range[1] < config.step_x_range[1]) {
-    bad_config("recovery_step_x_range[0]", config.recovery_step_x_range[0],
-               "a range containing step_x_range");
-  }
-  if (config.recovery_step_lateral_range[0] > config.step_lateral_range[0] ||
-      config.recovery_step_lateral_range[1] < config.step_lateral_range[1]) {
-    bad_config("recovery_step_lateral_range[0]", config.recovery_step_lateral_range[0],
-               "a range containing step_lateral_range");
-  }
+  require_contains(config.recovery_step_x_range, config.step_x_range, "recovery_step_x_range",
+                   "step_x_range");
+  require_contains(config.recovery_step_lateral_range, config.step_lateral_range,
+                   "recovery_step_lateral_range", "step_lateral_range");
   if (config.step_lateral_range[0] < 0.0) {
     bad_config("step_lateral_range[0]", config.step_lateral_range[0],
                "a lateral distance >= 0 (the sign comes from the landing foot)");

@@ -133,19 +133,18 @@ const StepTimingDecision& StepTimer::choose(double t, Preview& preview,
   // The current plan, as it is (its cadence costs what the same cadence costs below).
   double current_cost = 0.0;
   {
-    double& cost = current_cost;
     if (std::abs(current.single_support - limits.min_single_support) < 1e-9 &&
         std::abs(current.double_support - limits.min_double_support) < 1e-9 &&
         std::abs(nominal_single - limits.min_single_support) > 1e-9) {
-      cost += config_.fast_cadence_cost;
+      current_cost += config_.fast_cadence_cost;
     }
     // A landing the swing foot can no longer make (it would touch down late, in the air)
     // is kept only if nothing else is left.
     if (phase.kind == Phase::Kind::kSingle &&
         !swing_feasible(t, phase, current.next_event, in, preview)) {
-      cost += kUnreachableLanding;
+      current_cost += kUnreachableLanding;
     }
-    evaluate(t, preview, in, current, current, current_walks, cost, preview.reach());
+    evaluate(t, preview, in, current, current, current_walks, current_cost, preview.reach());
   }
 
   // Every other plan, with the footstep bounds of `reach`; the current plan's timing with other
