@@ -111,6 +111,16 @@ struct Solver::Impl {
   // untouched frame), Q(v, var_col[v]) = 1 and a row's frame row is a scatter of its nonzeros.
   bool frame_permutation = true;
   std::vector<int> var_col, col_var;
+  // Reflections of a row-pivoted triangularization that starts in a permutation frame are not
+  // applied to Q one by one: Q's block [c0, n) is then P (I - V T V^T) (compact WY form), formed
+  // with one matrix product when the triangularization ends (flush_deferred_frame). Meanwhile
+  // only F is read, and Q is stale.
+  bool defer_frame = false;
+  int deferred_c0 = 0, deferred_count = 0;
+  Eigen::MatrixXd deferred_v;  // (n - c0) x count, unit lower trapezoidal
+  Eigen::VectorXd deferred_tau;
+  Eigen::MatrixXd deferred_t, deferred_w, deferred_m;  // also the blocked damped QR's scratch
+  Eigen::VectorXd scratch_n;
   RowMajorMatrix F;        // capacity x n, rows in the frame (see the file comment)
   std::vector<int> f_row;  // F row -> global row id
   std::vector<int> f_pos;  // global row id -> F row, -1 if not stored
@@ -170,6 +180,7 @@ struct Solver::Impl {
   void insert_f_row(int t, int g, const Eigen::VectorXd& frame_row);
   void reflect_segment(Eigen::Ref<Eigen::RowVectorXd> v, int c, int row_begin);
   void reflect_row_tail(int t, int c);
+  void flush_deferred_frame();
   void rotate(int c1, int c2, const Eigen::JacobiRotation<double>& G, int row_begin);
   double tail_norm(int t, int c) const;
 
@@ -189,7 +200,7 @@ struct Solver::Impl {
   void compute_step(int k);
   void compute_damped_step(double damping);
   bool damped_factorization_valid() const;
-  void damped_reflect_column(int j, double damping);
+  void damped_reflect_column(int j, double damping, int end);
   void factorize_damped(double damping);
   void extend_damped(double damping);
   bool factorize_least_squares(int rows_data, int cols, double damping);
@@ -271,6 +282,12 @@ void Solver::Impl::reserve(const Problem& pr) {
   ls_tau.setZero(n);
   ls_r.setZero(n, n);
   ls_frame_col.assign(n, 0);
+  deferred_v.setZero(n, n);
+  deferred_tau.setZero(n);
+  deferred_t.setZero(n, n);
+  deferred_w.setZero(n, n);
+  deferred_m.setZero(n, n);
+  scratch_n.setZero(n);
   solution.x.setZero(n);
   solution.level_violation.setZero(levels);
   solution.active.resize(levels);
@@ -500,6 +517,8 @@ void Solver::Impl::reflect_segment(Eigen::Ref<Eigen::RowVectorXd> v, int c, int 
     return;
   ++frame_version;
   const int rows_affected = stored() - row_begin;
+  if (count == 1 && deferred_count > 0)
+    flush_deferred_frame();  // a swap after deferred reflections: Q must be explicit
   if (count == 1) {
     if (nonzero != 0) {
       Q.col(c).swap(Q.col(c + nonzero));
@@ -522,14 +541,59 @@ void Solver::Impl::reflect_segment(Eigen::Ref<Eigen::RowVectorXd> v, int c, int 
   double tau = 0.0, beta = 0.0;
   h.makeHouseholderInPlace(tau, beta);
   const auto essential = h.tail(length - 1);
+  if (defer_frame && frame_permutation && deferred_count == 0)
+    deferred_c0 = c;
+  if (defer_frame && (deferred_count > 0 || frame_permutation) &&
+      c == deferred_c0 + deferred_count) {
+    // Reflection j of the batch acts on columns [c0 + j, n): column j of V, zero above row j.
+    auto v = deferred_v.col(deferred_count).head(n - deferred_c0);
+    const int j = c - deferred_c0;
+    v.head(j).setZero();
+    v[j] = 1.0;
+    v.tail(length - 1) = essential;
+    deferred_tau[deferred_count++] = tau;
+  } else {
+    if (deferred_count > 0)
+      flush_deferred_frame();
+    Q.middleCols(c, length).applyHouseholderOnTheRight(essential, tau, householder_work.data());
+  }
   frame_permutation = false;
-  Q.middleCols(c, length).applyHouseholderOnTheRight(essential, tau, householder_work.data());
   if (rows_affected > 0) {
     F.block(row_begin, c, rows_affected, length)
         .applyHouseholderOnTheRight(essential, tau, householder_work.data());
   }
   segment[0] = beta;
   segment.tail(length - 1).setZero();
+}
+
+// Forms Q's block [c0, n) from the permutation it was and the deferred reflections H_1 ... H_k
+// = I - V T V^T, T upper triangular (the forward recurrence of the compact WY form): rows
+// col_var[c0 + i] take e_i^T - (V T V^T)(i, :); the other rows stay zero in these columns.
+void Solver::Impl::flush_deferred_frame() {
+  const int k = deferred_count;
+  if (k == 0)
+    return;
+  deferred_count = 0;
+  const int c0 = deferred_c0, len = n - c0;
+  const auto V = deferred_v.topLeftCorner(len, k);
+  auto T = deferred_t.topLeftCorner(k, k);
+  for (int j = 0; j < k; ++j) {
+    T(j, j) = deferred_tau[j];
+    if (j == 0)
+      continue;
+    auto products = scratch_n.head(j);
+    products.noalias() = V.leftCols(j).transpose() * V.col(j);
+    T.col(j).head(j).noalias() = T.topLeftCorner(j, j).triangularView<Eigen::Upper>() * products;
+    T.col(j).head(j) *= -deferred_tau[j];
+  }
+  auto W = deferred_w.topLeftCorner(len, k);
+  W.noalias() = V * T.triangularView<Eigen::Upper>();
+  auto M = deferred_m.topLeftCorner(len, len);
+  M.noalias() = W * V.transpose();
+  for (int j = 0; j < len; ++j) {
+    for (int i = 0; i < len; ++i)
+      Q(col_var[c0 + i], c0 + j) = (i == j ? 1.0 : 0.0) - M(i, j);
+  }
 }
 
 // Collapses F row t's columns [c, n) into column c (rows from c on take the reflection too).
@@ -591,6 +655,7 @@ void Solver::Impl::append_dependent(int g) {
 void Solver::Impl::promote_dependent() {
   if (unreduced || md == 0 || rh + rw >= n)
     return;
+  defer_frame = true;
   while (md > 0 && rh + rw < n) {
     const int c = rh + rw;
     int best = -1;
@@ -609,6 +674,8 @@ void Solver::Impl::promote_dependent() {
     ++rw;
     --md;
   }
+  defer_frame = false;
+  flush_deferred_frame();
 }
 
 void Solver::Impl::remove_work(int g) {
@@ -921,8 +988,8 @@ bool Solver::Impl::damped_factorization_valid() const {
 }
 
 // Column j of the data block (reflectors 0..j-1 applied) and damping row j (mu e_j) give
-// reflector j, applied to the data block's later columns [j+1, ls_cols).
-void Solver::Impl::damped_reflect_column(int j, double damping) {
+// reflector j, applied to the data block's later columns [j+1, end).
+void Solver::Impl::damped_reflect_column(int j, double damping, int end) {
   auto d = ls.col(j).head(md);
   const double sigma2 = d.squaredNorm();
   double tau = 0.0, beta = damping;
@@ -933,7 +1000,7 @@ void Solver::Impl::damped_reflect_column(int j, double damping) {
   }
   ls_r(j, j) = beta;
   ls_tau[j] = tau;
-  const int later = ls_cols - j - 1;
+  const int later = end - j - 1;
   if (later <= 0 || tau == 0.0)
     return;
   auto w = ls_r.row(j).segment(j + 1, later);
@@ -947,9 +1014,37 @@ void Solver::Impl::factorize_damped(double damping) {
   ls.topLeftCorner(md, cols) = F.block(rh, rh, md, cols);
   ls_r.topLeftCorner(cols, cols).setZero();
   ls_cols = cols;
-  for (int j = 0; j < cols; ++j) {
+  for (int j = 0; j < cols; ++j)
     ls_frame_col[j] = rh + j;
-    damped_reflect_column(j, damping);
+  // Blocked: a panel's reflectors one by one on the panel, then on the trailing columns at once
+  // as (H_j0 ... H_j1)^T = I - V T^T V^T, V = [E; D]. E (the panel's damping rows) is zero in the
+  // trailing columns, so V^T C = D^T C_data, and those damping rows become R's rows -T^T V^T C.
+  constexpr int kPanel = 8;
+  for (int j0 = 0; j0 < cols; j0 += kPanel) {
+    const int j1 = std::min(cols, j0 + kPanel);
+    for (int j = j0; j < j1; ++j)
+      damped_reflect_column(j, damping, j1);
+    const int trailing = cols - j1, b = j1 - j0;
+    if (trailing == 0)
+      continue;
+    const auto D = ls.block(0, j0, md, b);
+    auto T = deferred_t.topLeftCorner(b, b);
+    for (int j = 0; j < b; ++j) {
+      T(j, j) = ls_tau[j0 + j];
+      if (j == 0)
+        continue;
+      auto products = scratch_n.head(j);
+      products.noalias() = D.leftCols(j).transpose() * D.col(j);
+      T.col(j).head(j).noalias() = T.topLeftCorner(j, j).triangularView<Eigen::Upper>() * products;
+      T.col(j).head(j) *= -ls_tau[j0 + j];
+    }
+    auto C = ls.block(0, j1, md, trailing);
+    auto VtC = deferred_m.topLeftCorner(b, trailing);
+    VtC.noalias() = D.transpose() * C;
+    auto Y = deferred_w.topLeftCorner(b, trailing);
+    Y.noalias() = T.transpose().triangularView<Eigen::Lower>() * VtC;
+    C.noalias() -= D * Y;
+    ls_r.block(j0, j1, b, trailing) = -Y;
   }
   ls_version = frame_version;
   ls_rows = md;
@@ -970,7 +1065,7 @@ void Solver::Impl::extend_damped(double damping) {
   ls_r.row(c).head(c).setZero();
   ls_frame_col[c] = rh;
   ls_cols = c + 1;
-  damped_reflect_column(c, damping);
+  damped_reflect_column(c, damping, c + 1);
   ls_version = frame_version;
   ls_rh = rh;
 }
