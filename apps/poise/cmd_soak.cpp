@@ -86,8 +86,8 @@ const bool registered = register_command(
        sub.add_option_function<std::string>(
               "--gait",
               [args](const std::string& gait) { args->config.adaptive_gait = gait == "adaptive"; },
-              "adaptive (default: with the angular-momentum task, without the joint disturbance "
-              "estimate) or fixed (the paper's controller)")
+              "adaptive (default: with the angular-momentum and surface-torsion tasks, without the "
+              "joint disturbance estimate) or fixed (the paper's controller)")
            ->check(CLI::IsMember({"adaptive", "fixed"}));
        return [args] { return soak_command(*args); };
      }});

@@ -70,6 +70,15 @@ scenario::Scenario soak_scenario(const SoakConfig& c, std::uint64_t seed) {
     momentum.field = "controller.tasks.angular_momentum";
     momentum.enabled = true;
     s.controller.tasks.push_back(momentum);
+    // The torsion a sole holds bounded by its CoP and tangential force (the rectangular sole's
+    // contact wrench cone): without it the controller asks a sole whose CoP is at a corner for
+    // the full torsion of eq. 6, and the real foot pivots about that corner
+    // (docs/notes/robustness.md, "Soak: stance feet pivoting on a corner").
+    scenario::TaskEntry torsion;
+    torsion.name = "surface_torsion";
+    torsion.field = "controller.tasks.surface_torsion";
+    torsion.enabled = true;
+    s.controller.tasks.push_back(torsion);
   }
   scenario::HandTarget target;
   target.site = scenario::SiteName::kRightHand;

@@ -28,6 +28,9 @@ Hierarchy Hierarchy::paper() {
     // Not in the paper, off: keeps c̈₀ physical after hard pushes, but the first step then lands
     // at the lateral bound and the robot walks sideways (docs/wbc.md).
     {"current_cop",          "current_cop",        false, 3,    1.0},
+    // Not in the paper, off: the torsion a sole can hold shrinks as its CoP nears an edge
+    // (the rectangular sole's contact wrench cone; on for the soak's adaptive gait).
+    {"surface_torsion",      "surface_torsion",    false, 1,    1.0},
     {"capturability",        "capturability",      true,  2,    1.0},   // eq. 14
     {"torso_orientation",    "site_orientation",   true,  3,    1.0,    // eq. 18
      {{"site", "torso"}, {"reference", "initial_yaw"}, {"kp", 30.0}}},

@@ -81,6 +81,7 @@ ControllerConfig config_with_every_task_type() {
                                                    {{{"t", 0.0}, {"position", {1.0, -0.3, 0.8}}},
                                                     {{"t", 0.6}, {"position", {1.1, -0.3, 0.8}}}}}};
   config.hierarchy.at("current_cop").enabled = true;
+  config.hierarchy.at("surface_torsion").enabled = true;
   config.hierarchy.add("left_hand", "site_position",
                        {{"site", "left_hand"},
                         {"target",
@@ -130,7 +131,7 @@ TEST(Allocation, TickIsAllocationFreeAfterTheFirst) {
   std::printf("[ info ] hls::Solver allocations during 239 ticks: %ld\n", solver_total);
   EXPECT_GE(c.footstep_record().size(), 3u);
   // Every task type took part (each of its rows was in the problem).
-  EXPECT_EQ(c.num_tasks(), 28);
+  EXPECT_EQ(c.num_tasks(), 29);
 }
 
 }  // namespace

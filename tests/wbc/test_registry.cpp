@@ -172,21 +172,37 @@ TEST(PointReferences, EveryFormAndItsErrors) {
 
 TEST(Hierarchy, ThePapersTableWrittenOnce) {
   const Hierarchy h = Hierarchy::paper();
-  const std::vector<std::pair<std::string, double>> expected = {
-      {"joint_limits", 0},      {"contact_bounds", 0},   {"cop_bounds", 0},
-      {"step_bounds", 0},       {"dynamics", 1},         {"torque_limits", 1},
-      {"contacts_held", 1},     {"cop_in_sole", 1},      {"torsional_friction", 1},
-      {"com_height", 1},        {"com_coupling", 1},     {"swing_coupling", 1},
-      {"current_cop", 3},       {"capturability", 2},    {"torso_orientation", 3},
-      {"swing_orientation", 3}, {"angular_momentum", 4}, {"hand", 4},
-      {"posture", 4},           {"swing_jerk", 4},       {"cop_centering", 4},
-      {"cop_velocity", 4},      {"contact_forces", 4}};
+  const std::vector<std::pair<std::string, double>> expected = {{"joint_limits", 0},
+                                                                {"contact_bounds", 0},
+                                                                {"cop_bounds", 0},
+                                                                {"step_bounds", 0},
+                                                                {"dynamics", 1},
+                                                                {"torque_limits", 1},
+                                                                {"contacts_held", 1},
+                                                                {"cop_in_sole", 1},
+                                                                {"torsional_friction", 1},
+                                                                {"com_height", 1},
+                                                                {"com_coupling", 1},
+                                                                {"swing_coupling", 1},
+                                                                {"current_cop", 3},
+                                                                {"surface_torsion", 1},
+                                                                {"capturability", 2},
+                                                                {"torso_orientation", 3},
+                                                                {"swing_orientation", 3},
+                                                                {"angular_momentum", 4},
+                                                                {"hand", 4},
+                                                                {"posture", 4},
+                                                                {"swing_jerk", 4},
+                                                                {"cop_centering", 4},
+                                                                {"cop_velocity", 4},
+                                                                {"contact_forces", 4}};
   ASSERT_EQ(h.tasks().size(), expected.size());
   for (std::size_t i = 0; i < expected.size(); ++i) {
     EXPECT_EQ(h.tasks()[i].name, expected[i].first);
     EXPECT_EQ(h.tasks()[i].level, expected[i].second) << expected[i].first;
-    EXPECT_EQ(h.tasks()[i].enabled,
-              expected[i].first != "current_cop" && expected[i].first != "angular_momentum");
+    EXPECT_EQ(h.tasks()[i].enabled, expected[i].first != "current_cop" &&
+                                        expected[i].first != "angular_momentum" &&
+                                        expected[i].first != "surface_torsion");
   }
   // The paper's weights of the weighted level (docs/wbc.md).
   EXPECT_EQ(h.at("posture").weight, 0.05);

@@ -546,6 +546,58 @@ TEST(CopInSole, AcceptsInsideAndRejectsOutside) {
   EXPECT_EQ(f.A.bottomRows(4).norm(), 0.0);
 }
 
+// The rectangular sole's torsion bounds against wrenches the sole can hold (point forces inside
+// the pyramid at its four corners: every one must pass) and torsions it cannot (beyond the
+// closed form at the centre, any torsion at a corner).
+TEST(SurfaceTorsion, AcceptsHeldWrenchesAndRejectsPivotingOnes) {
+  Bench b(generic_state(25));
+  b.in.contacts = ContactState{true, false};
+  const auto f = b.fill(b.make("surface_torsion"));
+  const auto tf = b.fill(b.make("torsional_friction"));
+  const ContactGeometry& g = b.in.contact;
+  const double mu = 0.7, X = g.cop_half_size.x(), Y = g.cop_half_size.y();
+  auto satisfied = [](const Bench::Filled& rows, const Eigen::VectorXd& x) {
+    const Eigen::VectorXd v = rows.A * x;
+    return ((v - rows.lower).array() >= -1e-9).all() && ((rows.upper - v).array() >= -1e-9).all();
+  };
+  // λ, μ of the left foot from corner forces G λ_c: λ = Σ λ_c, μ = Σ r_c × G λ_c (+ extra m_z).
+  auto wrench_x = [&](const std::array<Eigen::Vector4d, 4>& lambdas, double extra_mz) {
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(b.layout.num_variables);
+    Eigen::Vector3d moment(0.0, 0.0, extra_mz);
+    const double corners[4][2] = {{X, Y}, {X, -Y}, {-X, Y}, {-X, -Y}};
+    for (int c = 0; c < 4; ++c) {
+      x.segment<4>(b.layout.left.lambda.offset) += lambdas[c];
+      moment += Eigen::Vector3d(corners[c][0], corners[c][1], 0.0).cross(g.G * lambdas[c]);
+    }
+    x.segment<3>(b.layout.left.mu.offset) = moment;
+    return x;
+  };
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 100.0);
+  for (int k = 0; k < 200; ++k) {
+    std::array<Eigen::Vector4d, 4> l;
+    for (auto& v : l)
+      v << u(rng), u(rng), u(rng), u(rng);
+    EXPECT_TRUE(satisfied(f, wrench_x(l, 0.0))) << k;
+  }
+  // A vertical force at the centre: torsion up to μ (X + Y) f_z.
+  const Eigen::Vector4d up = Eigen::Vector4d::Constant(25.0);
+  const double fz = 4 * (g.G * up).z();
+  const std::array<Eigen::Vector4d, 4> centre = {up, up, up, up};
+  EXPECT_TRUE(satisfied(f, wrench_x(centre, 0.95 * mu * (X + Y) * fz)));
+  EXPECT_FALSE(satisfied(f, wrench_x(centre, -1.05 * mu * (X + Y) * fz)));
+  // All of it on one corner: no torsion, although eq. 6 allows γ f_z there.
+  const std::array<Eigen::Vector4d, 4> corner = {4 * up, Eigen::Vector4d::Zero(),
+                                                 Eigen::Vector4d::Zero(), Eigen::Vector4d::Zero()};
+  EXPECT_TRUE(satisfied(f, wrench_x(corner, 0.0)));
+  const double torsion = 0.5 * g.torsional_friction * fz;
+  EXPECT_FALSE(satisfied(f, wrench_x(corner, torsion)));
+  EXPECT_FALSE(satisfied(f, wrench_x(corner, -torsion)));
+  EXPECT_TRUE(satisfied(tf, wrench_x(corner, torsion)));
+  // The right foot is in the air: its rows are inert.
+  EXPECT_EQ(f.A.bottomRows(8).norm(), 0.0);
+}
+
 TEST(Pyramid, EdgesAreUnitAndInsideTheFrictionCone) {
   const ContactGeometry g = ContactGeometry::make(0.7, 0.03, Eigen::Vector2d(0.1, 0.05));
   for (int i = 0; i < kGeneratorsPerFoot; ++i) {
