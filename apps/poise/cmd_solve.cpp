@@ -185,6 +185,8 @@ class Replay {
     report["level_violation"] = to_json(solution.level_violation);
     report["iterations"] = solution.iterations;
     report["certificate"] = solution.certificate.worst();
+    if (solution.certificate.cold_restart)
+      report["cold_restart"] = true;
     report["solve_us"] = std::round(solve_us * 10.0) / 10.0;
     if (args_.repeat > 1)
       report["repeat"] = args_.repeat;

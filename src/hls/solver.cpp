@@ -159,6 +159,7 @@ struct Solver::Impl {
   bool same_shape(const Problem& problem) const;
   bool load_rows(const Problem& problem);
   Status solve(const Problem& problem, const WarmStart& guess);
+  Status solve_once(const Problem& problem, const WarmStart& guess);
 
   // Row access.
   double dot(int g, const Eigen::VectorXd& v) const;
@@ -1557,7 +1558,27 @@ void Solver::Impl::fill_solution(Status status) {
   solution.status = status;
 }
 
+// A warm start can reach a point whose certificate fails even after refactorizing (a random
+// guess in the hunts of docs/notes/hls-speed.md, once in 600): the active set it was led to is
+// not optimal, and refusing would leave the caller without a solution. The cold start, which
+// takes rows in priority order from x = 0, is the path the method's proof covers (docs/hls.md):
+// the solve continues from there, and says certificate_failed only if that fails too.
 Status Solver::Impl::solve(const Problem& pr, const WarmStart& guess) {
+  Status status = solve_once(pr, guess);
+  const bool warm =
+      (guess.x != nullptr && guess.x->size() == pr.num_variables && guess.x->allFinite() &&
+       !guess.x->isZero(0.0)) ||
+      (guess.active != nullptr && static_cast<int>(guess.active->size()) == pr.num_levels());
+  if (status == Status::kCertificateFailed && warm) {
+    const int warm_iterations = iterations;
+    status = solve_once(pr, WarmStart{});
+    solution.iterations += warm_iterations;
+    solution.certificate.cold_restart = true;
+  }
+  return status;
+}
+
+Status Solver::Impl::solve_once(const Problem& pr, const WarmStart& guess) {
   // Validation is folded into reading the rows; the full check (which names the bad field and
   // throws) runs only when the sizes or a value look wrong.
   if (!shapes_plausible(pr))

@@ -109,6 +109,47 @@ TEST(SolverExactness, NearlyDependentHardRowsDoNotCertifyAWrongPoint) {
             0);
 }
 
+// Another warm start from a random guess (seed 5151, trial 22 of the same hunt) ends its last
+// level 0.2 % above the optimum at a point whose active set is not optimal: the certificate
+// rightly fails there, twice. Refusing is honest, but the solve must continue to the optimum:
+// it restarts cold (Certificate::cold_restart), which reaches it.
+TEST(SolverExactness, AWarmStartWhoseCertificateFailsRestartsCold) {
+  const io::ProblemFile file = io::read_problem_file(std::string(POISE_HLS_FIXTURES_DIR) +
+                                                     "/controller_realistic_seed5151_trial22.json");
+  ASSERT_TRUE(file.solution.has_value() && file.solution_guess.has_value());
+  const Eigen::VectorXd reference = io::level_violations(file.problem, *file.solution);
+  Solver solver;
+  const Status status = solver.solve(file.problem, WarmStart{&*file.solution_guess, nullptr});
+  const Eigen::VectorXd mine = io::level_violations(file.problem, solver.solution().x);
+  EXPECT_EQ(status, Status::kOptimal);
+  EXPECT_EQ(lexicographic_compare(mine, reference), 0)
+      << "solver " << mine.transpose() << ", reference " << reference.transpose();
+  EXPECT_LE(solver.solution().certificate.worst(), Options{}.certificate_tolerance);
+}
+
+// KNOWN DEFECT, not fixed (docs/notes/hls-speed.md, "Open"): a warm start from a random guess
+// (controller_realistic seed 789, trial 14) ends the last level at 5.4025 where the optimum is
+// 5.3738, and says optimal. Three frozen rows of level 3 are nearly dependent and entered the
+// hard block as tiny pivots: multipliers of 1e11, whose products with row changes below the
+// feasibility tolerance hide a descent direction (along it every row above stays within 1e-9).
+// The certificate's rounding allowance (1e-8 times the multipliers' scale, capped at 1e10 times
+// the gradient's) accepts the residual; a cap of 1e8 catches it but then a cold solve of another
+// hunt (seed 4242) is refused. Enable this test when the cause is fixed.
+TEST(SolverExactness, DISABLED_NearlyDependentFrozenRowsDoNotCertifyAWrongPoint) {
+  const io::ProblemFile file = io::read_problem_file(std::string(POISE_HLS_FIXTURES_DIR) +
+                                                     "/controller_realistic_seed789_trial14.json");
+  ASSERT_TRUE(file.solution.has_value() && file.solution_guess.has_value());
+  const Eigen::VectorXd reference = io::level_violations(file.problem, *file.solution);
+  Solver solver;
+  const Status status = solver.solve(file.problem, WarmStart{&*file.solution_guess, nullptr});
+  const Eigen::VectorXd mine = io::level_violations(file.problem, solver.solution().x);
+  if (status == Status::kOptimal) {
+    EXPECT_EQ(lexicographic_compare(mine, reference), 0)
+        << "solver " << mine.transpose() << ", reference " << reference.transpose();
+  }
+  EXPECT_EQ(status, Status::kOptimal);
+}
+
 #if defined(__SANITIZE_ADDRESS__)
 constexpr int kTrials = 6;
 #else

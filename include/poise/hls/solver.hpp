@@ -25,7 +25,8 @@ enum class Status {
 const char* to_string(Status status);
 
 struct Options {
-  int max_iterations = 500;  // active-set changes, summed over all levels
+  // Active-set changes, summed over all levels, per attempt (a cold restart has its own).
+  int max_iterations = 500;
   // A row counts as violated when it is outside [l, u] by more than this times (1 + |side|).
   double feasibility_tolerance = 1e-9;
   // An active inequality leaves when its multiplier has the wrong sign by more than this,
@@ -56,6 +57,9 @@ struct Certificate {
   double stationarity = 0.0;  // || grad_k + sum_h mu_h a_h || over the gradient's scale
   double sign = 0.0;          // an active inequality's multiplier of the wrong sign
   int refactorizations = 0;   // levels whose first check failed and were refactorized
+  // A warm start whose certificate failed even after refactorizing was solved again from a
+  // cold start (the values above are then the cold solve's).
+  bool cold_restart = false;
   double worst() const;
 };
 
