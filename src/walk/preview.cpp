@@ -257,6 +257,11 @@ void Preview::update(double t, const Eigen::Vector2d& com, const Eigen::Vector2d
     const double mid = 0.5 * (phase_.t_start + phase_.t_end);
     touchdown_ = t + kTimeEpsilon >= mid && swing->velocity_world.z() <= 0.0 &&
                  swing->position_world.z() - swing->ground_height < config_.touchdown_clearance;
+    // Once touched down, a swing stays touching down until it lands: a foot that hit the ground
+    // early and bounced off it (a stance foot tilting over its edge, a hard recovery) is not
+    // given a later landing in the air.
+    touchdown_ = touchdown_ || touchdown_step_ == phase_.step_index;
+    touchdown_step_ = touchdown_ ? phase_.step_index : -1;
     touchdown_point_ = swing->position_world.head<2>();
   }
   first_model_ = discretize(omega_, first_duration_);

@@ -311,11 +311,18 @@ TEST(Preview, FinalDoubleSupportBounds) {
   EXPECT_NEAR(preview.upper()[preview.cop_index(last) + 1], 0.219, 1e-12);
   EXPECT_NEAR(preview.lower()[preview.cop_index(last)], -0.0686, 1e-12);
   EXPECT_NEAR(preview.upper()[preview.cop_index(last)], 0.0686, 1e-12);
-  // Still rising, or before mid-swing, the same height is no touchdown.
+  // Once touched down, the swing stays touching down until it lands, even bounced up again.
+  swing.position_world.z() = 0.04;
   swing.velocity_world.z() = 0.1;
-  preview.update(1.5, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet, &swing);
-  EXPECT_FALSE(preview.touching_down());
-  EXPECT_NEAR(preview.upper()[preview.cop_index(last) + 1], 0.029, 1e-12);
+  preview.update(1.55, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet, &swing);
+  EXPECT_TRUE(preview.touching_down());
+  // Still rising, or before mid-swing, the same height is no touchdown (a swing that has not
+  // touched down yet: a new preview).
+  Preview rising(PreviewConfig{}, GaitTimeline(gait));
+  swing.position_world.z() = 0.005;
+  rising.update(1.5, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet, &swing);
+  EXPECT_FALSE(rising.touching_down());
+  EXPECT_NEAR(rising.upper()[rising.cop_index(last) + 1], 0.029, 1e-12);
 
   feet.left.p_world = Eigen::Vector2d(0.2, 0.1);
   feet.right.p_world = Eigen::Vector2d(0.25, -0.1);

@@ -190,7 +190,8 @@ class Preview {
   int steps_in_horizon() const { return layout_.steps_in_horizon; }  // K in 0..max_steps()
   int first_variable_step() const { return layout_.first_step; }     // timeline step of Δp̂_0
   bool swing_active() const { return phase_.kind == Phase::Kind::kSingle; }
-  // The swing foot is coming down within PreviewConfig::touchdown_clearance of the ground.
+  // The swing foot is coming down within PreviewConfig::touchdown_clearance of the ground, or
+  // was since it passed mid-swing (latched until it lands).
   bool touching_down() const { return touchdown_; }
   const Footstep& reference_foot() const { return layout_.reference_foot; }  // p_{-1}
   double planned_yaw(int j) const { return layout_.step_yaw[j]; }            // of footstep j, world
@@ -285,6 +286,7 @@ class Preview {
   // Touching down (PreviewConfig::touchdown_clearance): the swing foot's ground point now.
   bool touchdown_ = false;
   Eigen::Vector2d touchdown_point_ = Eigen::Vector2d::Zero();
+  int touchdown_step_ = -1;  // step_index of the swing that touched down (latched until it lands)
   SupportLayout layout_;     // of plan()
   SupportLayout candidate_;  // scratch of capture_range()
   // Capturability row per interval: r = capture_free_ · (c, ċ, c̈₀) + Σ_k capture_gain_[k] z_{k+1}.
