@@ -150,6 +150,7 @@ struct Solver::Impl {
   const Problem* problem = nullptr;
   int iterations = 0;
   int degenerate_streak = 0;
+  bool started_warm = false;    // the last solve_once used the guess
   double gradient_scale = 0.0;  // of the last multiplier computation
 
   int stored() const { return rh + rw + md + hd; }
@@ -182,6 +183,8 @@ struct Solver::Impl {
   void reflect_segment(Eigen::Ref<Eigen::RowVectorXd> v, int c, int row_begin);
   void reflect_row_tail(int t, int c);
   void flush_deferred_frame();
+  void form_wy_factor(Eigen::Ref<const Eigen::MatrixXd> V, const double* tau,
+                      Eigen::Ref<Eigen::MatrixXd> T);
   void rotate(int c1, int c2, const Eigen::JacobiRotation<double>& G, int row_begin);
   double tail_norm(int t, int c) const;
 
@@ -578,15 +581,7 @@ void Solver::Impl::flush_deferred_frame() {
   const int c0 = deferred_c0, len = n - c0;
   const auto V = deferred_v.topLeftCorner(len, k);
   auto T = deferred_t.topLeftCorner(k, k);
-  for (int j = 0; j < k; ++j) {
-    T(j, j) = deferred_tau[j];
-    if (j == 0)
-      continue;
-    auto products = scratch_n.head(j);
-    products.noalias() = V.leftCols(j).transpose() * V.col(j);
-    T.col(j).head(j).noalias() = T.topLeftCorner(j, j).triangularView<Eigen::Upper>() * products;
-    T.col(j).head(j) *= -deferred_tau[j];
-  }
+  form_wy_factor(V, deferred_tau.data(), T);
   auto W = deferred_w.topLeftCorner(len, k);
   W.noalias() = V * T.triangularView<Eigen::Upper>();
   auto M = deferred_m.topLeftCorner(len, len);
@@ -594,6 +589,22 @@ void Solver::Impl::flush_deferred_frame() {
   for (int j = 0; j < len; ++j) {
     for (int i = 0; i < len; ++i)
       Q(col_var[c0 + i], c0 + j) = (i == j ? 1.0 : 0.0) - M(i, j);
+  }
+}
+
+// T (k x k, upper triangular) with H_1 ... H_k = I - V T V^T for the reflectors I - tau_j v_j
+// v_j^T in V's columns (the forward recurrence of the compact WY form). Only V^T V enters, so
+// V may omit rows on which its columns are distinct unit vectors.
+void Solver::Impl::form_wy_factor(Eigen::Ref<const Eigen::MatrixXd> V, const double* tau,
+                                  Eigen::Ref<Eigen::MatrixXd> T) {
+  for (int j = 0; j < T.cols(); ++j) {
+    T(j, j) = tau[j];
+    if (j == 0)
+      continue;
+    auto products = scratch_n.head(j);
+    products.noalias() = V.leftCols(j).transpose() * V.col(j);
+    T.col(j).head(j).noalias() = T.topLeftCorner(j, j).triangularView<Eigen::Upper>() * products;
+    T.col(j).head(j) *= -tau[j];
   }
 }
 
@@ -1030,15 +1041,8 @@ void Solver::Impl::factorize_damped(double damping) {
       continue;
     const auto D = ls.block(0, j0, md, b);
     auto T = deferred_t.topLeftCorner(b, b);
-    for (int j = 0; j < b; ++j) {
-      T(j, j) = ls_tau[j0 + j];
-      if (j == 0)
-        continue;
-      auto products = scratch_n.head(j);
-      products.noalias() = D.leftCols(j).transpose() * D.col(j);
-      T.col(j).head(j).noalias() = T.topLeftCorner(j, j).triangularView<Eigen::Upper>() * products;
-      T.col(j).head(j) *= -ls_tau[j0 + j];
-    }
+    // The panel's damping parts are distinct unit vectors: V^T V = D^T D off the diagonal.
+    form_wy_factor(D, ls_tau.data() + j0, T);
     auto C = ls.block(0, j1, md, trailing);
     auto VtC = deferred_m.topLeftCorner(b, trailing);
     VtC.noalias() = D.transpose() * C;
@@ -1559,17 +1563,13 @@ void Solver::Impl::fill_solution(Status status) {
 }
 
 // A warm start can reach a point whose certificate fails even after refactorizing (a random
-// guess in the hunts of docs/notes/hls-speed.md, once in 600): the active set it was led to is
-// not optimal, and refusing would leave the caller without a solution. The cold start, which
+// guess in the hunts of docs/notes/hls-speed.md, once in 900 trials): the active set it was led to
+// is not optimal, and refusing would leave the caller without a solution. The cold start, which
 // takes rows in priority order from x = 0, is the path the method's proof covers (docs/hls.md):
 // the solve continues from there, and says certificate_failed only if that fails too.
 Status Solver::Impl::solve(const Problem& pr, const WarmStart& guess) {
   Status status = solve_once(pr, guess);
-  const bool warm =
-      (guess.x != nullptr && guess.x->size() == pr.num_variables && guess.x->allFinite() &&
-       !guess.x->isZero(0.0)) ||
-      (guess.active != nullptr && static_cast<int>(guess.active->size()) == pr.num_levels());
-  if (status == Status::kCertificateFailed && warm) {
+  if (status == Status::kCertificateFailed && started_warm) {
     const int warm_iterations = iterations;
     status = solve_once(pr, WarmStart{});
     solution.iterations += warm_iterations;
@@ -1599,6 +1599,9 @@ Status Solver::Impl::solve_once(const Problem& pr, const WarmStart& guess) {
   } else {
     x.setZero();
   }
+  // A zero x without an active set is a cold start: restarting it would repeat it.
+  started_warm = !x.isZero(0.0) || (guess.active != nullptr &&
+                                    static_cast<int>(guess.active->size()) == pr.num_levels());
   iterations = 0;
   solution.certificate = Certificate{};
   Status status = Status::kOptimal;

@@ -86,19 +86,42 @@ INSTANTIATE_TEST_SUITE_P(Fixtures, RecordedTick,
                                            "reach_push_physics_tick_000519.json",
                                            "reach_push_physics_tick_001797.json"));
 
+// A fixture of a random-guess hunt (problem, guess, the reference cascade's solution) solved
+// warm from its guess: the level violations of the solver and of the reference.
+struct GuessedSolve {
+  bool loaded = false;
+  io::ProblemFile file;
+  Status status = Status::kOptimal;
+  Eigen::VectorXd reference, mine;
+  double certificate = 0.0;
+};
+
+GuessedSolve solve_from_the_files_guess(const std::string& name) {
+  GuessedSolve run;
+  run.file = io::read_problem_file(std::string(POISE_HLS_FIXTURES_DIR) + "/" + name);
+  if (!run.file.solution.has_value() || !run.file.solution_guess.has_value())
+    return run;
+  run.loaded = true;
+  run.reference = io::level_violations(run.file.problem, *run.file.solution);
+  Solver solver;
+  run.status = solver.solve(run.file.problem, WarmStart{&*run.file.solution_guess, nullptr});
+  run.mine = io::level_violations(run.file.problem, solver.solution().x);
+  run.certificate = solver.solution().certificate.worst();
+  return run;
+}
+
 // A warm start from a random guess (a controller-realistic problem; the file's solution is the
 // reference cascade's) once took a level-0 bound into the hard block as a pivot of 1e-12 (the
 // hard rows nearly implied it) and then a frozen row as one of 4e-11: multipliers of 1e13, whose
 // rounding excused a stationarity residual as large as the gradient, and the solver reported
 // optimal 0.3 % above the last level's optimum. It must reach the optimum and say so.
 TEST(SolverExactness, NearlyDependentHardRowsDoNotCertifyAWrongPoint) {
-  const io::ProblemFile file = io::read_problem_file(std::string(POISE_HLS_FIXTURES_DIR) +
-                                                     "/controller_realistic_seed5151_trial18.json");
-  ASSERT_TRUE(file.solution.has_value() && file.solution_guess.has_value());
-  const Eigen::VectorXd reference = io::level_violations(file.problem, *file.solution);
-  Solver solver;
-  const Status status = solver.solve(file.problem, WarmStart{&*file.solution_guess, nullptr});
-  const Eigen::VectorXd mine = io::level_violations(file.problem, solver.solution().x);
+  const GuessedSolve run = solve_from_the_files_guess("controller_realistic_seed5151_trial18.json");
+  ASSERT_TRUE(run.loaded);
+  const io::ProblemFile& file = run.file;
+  const Status status = run.status;
+  const Eigen::VectorXd& reference = run.reference;
+  const Eigen::VectorXd& mine = run.mine;
   EXPECT_EQ(status, Status::kOptimal);
   EXPECT_EQ(lexicographic_compare(mine, reference), 0)
       << "solver " << mine.transpose() << ", reference " << reference.transpose();
@@ -114,17 +137,15 @@ TEST(SolverExactness, NearlyDependentHardRowsDoNotCertifyAWrongPoint) {
 // rightly fails there, twice. Refusing is honest, but the solve must continue to the optimum:
 // it restarts cold (Certificate::cold_restart), which reaches it.
 TEST(SolverExactness, AWarmStartWhoseCertificateFailsRestartsCold) {
-  const io::ProblemFile file = io::read_problem_file(std::string(POISE_HLS_FIXTURES_DIR) +
-                                                     "/controller_realistic_seed5151_trial22.json");
-  ASSERT_TRUE(file.solution.has_value() && file.solution_guess.has_value());
-  const Eigen::VectorXd reference = io::level_violations(file.problem, *file.solution);
-  Solver solver;
-  const Status status = solver.solve(file.problem, WarmStart{&*file.solution_guess, nullptr});
-  const Eigen::VectorXd mine = io::level_violations(file.problem, solver.solution().x);
+  const GuessedSolve run = solve_from_the_files_guess("controller_realistic_seed5151_trial22.json");
+  ASSERT_TRUE(run.loaded);
+  const Status status = run.status;
+  const Eigen::VectorXd& reference = run.reference;
+  const Eigen::VectorXd& mine = run.mine;
   EXPECT_EQ(status, Status::kOptimal);
   EXPECT_EQ(lexicographic_compare(mine, reference), 0)
       << "solver " << mine.transpose() << ", reference " << reference.transpose();
-  EXPECT_LE(solver.solution().certificate.worst(), Options{}.certificate_tolerance);
+  EXPECT_LE(run.certificate, Options{}.certificate_tolerance);
 }
 
 // KNOWN DEFECT, not fixed (docs/notes/hls-speed.md, "Open"): a warm start from a random guess
@@ -136,13 +157,11 @@ TEST(SolverExactness, AWarmStartWhoseCertificateFailsRestartsCold) {
 // the gradient's) accepts the residual; a cap of 1e8 catches it but then a cold solve of another
 // hunt (seed 4242) is refused. Enable this test when the cause is fixed.
 TEST(SolverExactness, DISABLED_NearlyDependentFrozenRowsDoNotCertifyAWrongPoint) {
-  const io::ProblemFile file = io::read_problem_file(std::string(POISE_HLS_FIXTURES_DIR) +
-                                                     "/controller_realistic_seed789_trial14.json");
-  ASSERT_TRUE(file.solution.has_value() && file.solution_guess.has_value());
-  const Eigen::VectorXd reference = io::level_violations(file.problem, *file.solution);
-  Solver solver;
-  const Status status = solver.solve(file.problem, WarmStart{&*file.solution_guess, nullptr});
-  const Eigen::VectorXd mine = io::level_violations(file.problem, solver.solution().x);
+  const GuessedSolve run = solve_from_the_files_guess("controller_realistic_seed789_trial14.json");
+  ASSERT_TRUE(run.loaded);
+  const Status status = run.status;
+  const Eigen::VectorXd& reference = run.reference;
+  const Eigen::VectorXd& mine = run.mine;
   if (status == Status::kOptimal) {
     EXPECT_EQ(lexicographic_compare(mine, reference), 0)
         << "solver " << mine.transpose() << ", reference " << reference.transpose();
