@@ -61,6 +61,11 @@ constexpr double kSlopeTolerance = 1e-12;
 // sum |mu_h| ||a_h||, with a wide margin (docs/hls.md, "Certificate").
 constexpr double kMultiplierRounding = 1e-8;
 constexpr double kMultiplierGrowth = 1e10;
+// How far a frozen row implied by the hard rows may drift from its frozen value, as a fraction
+// of the certificate's primal tolerance (relative to |value| + ||a|| ||x||).
+constexpr double kImpliedDrift = 0.01;
+// A working row's residual below this times |target| + ||a|| ||x|| is rounding.
+constexpr double kResidualRounding = 1e-12;
 
 enum class Role : std::uint8_t {
   kNone,     // not held: must stay inside [lower, upper] (levels above and current level)
@@ -211,12 +216,14 @@ struct Solver::Impl {
   void solve_least_squares(int rows_ls, int cols);
   void compute_slopes(int k);
   bool ratio_test(int k, double& alpha, int& blocking, ActiveState& side);
+  bool level_unsatisfied() const;
+  double gradient_residual(int g, double x_norm) const;
   void compute_hard_multipliers(int k);
   bool switch_crossed_rows();
   bool pick_leaving(int k, int& leaving);
   void start_level(int k, const WarmStart& guess);
   Status iterate(int k);
-  void restore_hard_rows();
+  void restore_hard_rows(int k);
   bool certify_level(int k);
   void add_violated_rows(int k);
   void freeze_level(int k);
@@ -1110,6 +1117,7 @@ bool Solver::Impl::ratio_test(int k, double& alpha, int& blocking, ActiveState& 
   const double p_norm = p.norm();
   if (p_norm == 0.0)
     return false;
+  const double x_norm = x.norm();
   const bool bland = degenerate_streak > 3;
   const double tie = 1e-12;
   double best_ap = 0.0;
@@ -1119,11 +1127,17 @@ bool Solver::Impl::ratio_test(int k, double& alpha, int& blocking, ActiveState& 
     double step;
     ActiveState s;
     if (r.role == Role::kImplied) {
-      // Implied to within the dependence tolerance: a step that still moves it is stopped at
-      // once and the row becomes a hard pivot.
+      // Implied to within the dependence tolerance: a step may move it by its tiny independent
+      // part only within a drift budget far inside the certificate's primal tolerance; the
+      // step that would exceed the budget stops on it and the row becomes a hard pivot. (Made
+      // a pivot at the first move, as it once was, a row independent by 3e-11 became a pivot
+      // that small: multipliers of 1e11, and signs too noisy to pick the leaving bounds.)
       if (std::abs(a_p) <= 10.0 * kSlopeTolerance * r.norm * p_norm)
         continue;
-      step = 0.0;
+      const double budget =
+          kImpliedDrift * options.primal_tolerance * (std::abs(r.frozen_value) + r.norm * x_norm);
+      const double drift = value[g] - r.frozen_value;
+      step = std::max(0.0, (budget - (a_p > 0.0 ? drift : -drift)) / std::abs(a_p));
       s = r.side;
     } else if (r.role != Role::kNone) {
       continue;
@@ -1152,6 +1166,30 @@ bool Solver::Impl::ratio_test(int k, double& alpha, int& blocking, ActiveState& 
   return blocking >= 0;
 }
 
+// Some working row is off its target beyond the feasibility tolerance. Only then does the
+// level's objective have a gradient: the least-squares gradient of every working row whose
+// residual is above rounding (gradient_residual). Dropping the residuals within the
+// feasibility tolerance instead made it another function's gradient: rows with targets of 1e3
+// have a tolerance of 1e-6, and at a level's optimum their residuals of 1e-6 weighed as much as
+// the others' 1e-4 (a cold solve refused as not stationary at its optimum).
+bool Solver::Impl::level_unsatisfied() const {
+  for (int t = rh; t < work_end(); ++t) {
+    const int g = f_row[t];
+    if (std::abs(value[g] - target_of(g)) > feasibility_tolerance(target_of(g)))
+      return true;
+  }
+  return false;
+}
+
+// A working row's residual as the level's gradient takes it: zero at rounding level (an
+// unsatisfiable all-zero row makes a level unsatisfied, and the 1e-14 residuals of the rows it
+// leaves exact are no gradient: their multipliers would be noise over noise).
+double Solver::Impl::gradient_residual(int g, double x_norm) const {
+  const double r = value[g] - target_of(g);
+  const double rounding = kResidualRounding * (std::abs(target_of(g)) + rows[g].norm * x_norm);
+  return std::abs(r) > rounding ? r : 0.0;
+}
+
 // Multipliers of the hard rows from the raw gradient of the level's objective:
 //   gradient = sum over working rows of (a x - target) a  +  damping^2 x,
 //   L_H^T mu = Q_H^T gradient, and the KKT multipliers are -mu (gradient + A_H^T (-mu) = 0).
@@ -1159,13 +1197,14 @@ void Solver::Impl::compute_hard_multipliers(int k) {
   const double damping = problem->levels[k].damping;
   gradient.setZero();
   gradient_scale = 0.0;
-  for (int t = rh; t < work_end(); ++t) {
-    const int g = f_row[t];
-    const double r = value[g] - target_of(g);
-    if (std::abs(r) <= feasibility_tolerance(target_of(g)))
-      continue;
-    add_row_to(g, r, gradient);
-    gradient_scale += std::abs(r) * rows[g].norm;
+  if (level_unsatisfied()) {
+    const double x_norm = x.norm();
+    for (int t = rh; t < work_end(); ++t) {
+      const int g = f_row[t];
+      const double r = gradient_residual(g, x_norm);
+      add_row_to(g, r, gradient);
+      gradient_scale += std::abs(r) * rows[g].norm;
+    }
   }
   if (damping > 0.0) {
     gradient.noalias() += damping * damping * x;
@@ -1361,7 +1400,7 @@ Status Solver::Impl::iterate(int k) {
         return Status::kOptimal;
       // Optimal for the factorization: put the hard rows back on their targets and take the
       // working rows' least-squares step once more from there (it keeps the hard rows).
-      restore_hard_rows();
+      restore_hard_rows(k);
       refresh_values(level_begin[k + 1]);
       refined = true;
       continue;
@@ -1385,7 +1424,11 @@ Status Solver::Impl::iterate(int k) {
 // every step p of a later level moves a hard row by (a^T Q)_free y, which grows with |y|. The
 // correction dx = Q_H L_H^{-1} (target - A_H x) puts the hard rows back on their targets to
 // rounding (A_H Q_H = L_H). Skipped if it would be large (a badly conditioned hard block).
-void Solver::Impl::restore_hard_rows() {
+// Beyond rounding it is not free: the hard block's condition number multiplies the residuals
+// (7e-13 became a correction of 4e-9 once), and a row that is not held, a bound that had just
+// left, was taken 4e-9 out of its sides. So a correction beyond 1e-12 |x| is cut short where
+// it would take a row that is not held out of its sides (the rows of levels 0..k).
+void Solver::Impl::restore_hard_rows(int k) {
   if (rh == 0)
     return;
   auto z = mu.head(rh);
@@ -1394,9 +1437,28 @@ void Solver::Impl::restore_hard_rows() {
     z[t] = target_of(g) - dot(g, x);
   }
   F.topLeftCorner(rh, rh).triangularView<Eigen::Lower>().solveInPlace(z);
-  if (!(z.norm() <= 1e-8 * (1.0 + x.norm())))
+  const double x_scale = 1.0 + x.norm();
+  const double z_norm = z.norm();
+  if (!(z_norm <= 1e-8 * x_scale))
     return;
-  x.noalias() += Q.leftCols(rh) * z;
+  if (z_norm <= 1e-12 * x_scale) {
+    x.noalias() += Q.leftCols(rh) * z;
+    return;
+  }
+  p.noalias() = Q.leftCols(rh) * z;  // p is free: the next step recomputes it
+  double fraction = 1.0;
+  for (int g = 0; g < level_begin[k + 1]; ++g) {
+    const RowInfo& r = rows[g];
+    if (r.role != Role::kNone)
+      continue;
+    const double a_dx = dot(g, p);
+    const double v = dot(g, x);
+    if (a_dx > 0.0 && v + a_dx > r.upper)
+      fraction = std::min(fraction, std::max(0.0, r.upper - v) / a_dx);
+    else if (a_dx < 0.0 && v + a_dx < r.lower)
+      fraction = std::min(fraction, std::max(0.0, v - r.lower) / -a_dx);
+  }
+  x.noalias() += fraction * p;
 }
 
 // The level's KKT conditions checked on the raw rows (docs/hls.md, "Certificate"): rows of the
@@ -1422,18 +1484,24 @@ bool Solver::Impl::certify_level(int k) {
       c.primal = std::max(c.primal, rel);
     }
   }
-  // The level's raw gradient: every row's violation beyond the feasibility tolerance.
+  // The level's raw gradient: the working rows' residuals when the level is not satisfied
+  // (as compute_hard_multipliers has it), and every other row's violation beyond the
+  // feasibility tolerance (at an optimum there is none: such a row would have entered).
   const double damping = problem->levels[k].damping;
   gradient.setZero();
   double scale = 0.0;
+  const bool unsatisfied = level_unsatisfied();
   for (int g = level_begin[k]; g < level_begin[k + 1]; ++g) {
     const RowInfo& r = rows[g];
     double v = 0.0;
-    if (value[g] > r.upper + feasibility_tolerance(r.upper))
+    if (r.role == Role::kWork) {
+      v = unsatisfied ? gradient_residual(g, x_norm) : 0.0;
+    } else if (value[g] > r.upper + feasibility_tolerance(r.upper)) {
       v = value[g] - r.upper;
-    else if (value[g] < r.lower - feasibility_tolerance(r.lower))
+    } else if (value[g] < r.lower - feasibility_tolerance(r.lower)) {
       v = value[g] - r.lower;
-    if (v == 0.0)  // within the feasibility tolerance: the solver treats it as satisfied
+    }
+    if (v == 0.0)  // satisfied, or within the feasibility tolerance of a side it need not hold
       continue;
     add_row_to(g, v, gradient);
     scale += std::abs(v) * r.norm;

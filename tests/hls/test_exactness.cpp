@@ -25,7 +25,8 @@ using testing::reference_cascade;
 // 600 (x0 + 4e-11 x1) = 600, i.e. x1 = 0 exactly (a row independent of level 1 only by a tail
 // of relative size 4e-11); level 3 wants x1 = 1000. The exact optimum keeps x1 = 0. Dropping the
 // stored row's tail (as the solver once did below 1e-10 ||a||) lets level 3 move x1 and leaves
-// level 2 violated by 600 * 4e-11 * 1000 = 2.4e-5 while it reports optimal.
+// level 2 violated by 600 * 4e-11 * 1000 = 2.4e-5 while it reports optimal. The row may drift
+// within the implied rows' budget (1e-13 of |600| + ||a|| ||x||, docs/hls.md): x1 <= 0.005.
 TEST(SolverExactness, ARowIndependentByATinyTailStaysHeld) {
   Problem problem;
   problem.num_variables = 2;
@@ -46,8 +47,8 @@ TEST(SolverExactness, ARowIndependentByATinyTailStaysHeld) {
   ASSERT_EQ(solver.solve(problem), Status::kOptimal);
   const Eigen::VectorXd v = io::level_violations(problem, solver.solution().x);
   EXPECT_LE(v[0], 1e-12);
-  EXPECT_LE(v[1], 1e-9) << "x = " << solver.solution().x.transpose();
-  EXPECT_NEAR(v[2], 1000.0, 1e-6);
+  EXPECT_LE(v[1], 1.3e-10) << "x = " << solver.solution().x.transpose();
+  EXPECT_GE(v[2], 1000.0 - 0.0051) << "x = " << solver.solution().x.transpose();
 }
 
 // Ticks of Test 2 with pushes (physics) where a cold start once reported optimal at level
@@ -132,41 +133,77 @@ TEST(SolverExactness, NearlyDependentHardRowsDoNotCertifyAWrongPoint) {
             0);
 }
 
-// Another warm start from a random guess (seed 5151, trial 22 of the same hunt) ends its last
-// level 0.2 % above the optimum at a point whose active set is not optimal: the certificate
-// rightly fails there, twice. Refusing is honest, but the solve must continue to the optimum:
-// it restarts cold (Certificate::cold_restart), which reaches it.
-TEST(SolverExactness, AWarmStartWhoseCertificateFailsRestartsCold) {
+// Another warm start from a random guess (seed 5151, trial 22 of the same hunt) ended its last
+// level 0.2 % above the optimum at a point whose active set is not optimal; the certificate
+// rightly failed there, twice, and the solve restarted cold (Certificate::cold_restart, tested
+// below in SolverCertificate.AWarmSolveThatFailsItsCertificateRestartsCold). Since the
+// certificate's gradient keeps the residuals within the feasibility tolerance, this start
+// reaches the optimum directly; either way it must end there.
+TEST(SolverExactness, AWarmStartThatOnceEndedAtANonOptimalActiveSetReachesTheOptimum) {
   const GuessedSolve run = solve_from_the_files_guess("controller_realistic_seed5151_trial22.json");
   ASSERT_TRUE(run.loaded);
   const Status status = run.status;
   const Eigen::VectorXd& reference = run.reference;
   const Eigen::VectorXd& mine = run.mine;
   EXPECT_EQ(status, Status::kOptimal);
-  EXPECT_EQ(lexicographic_compare(mine, reference), 0)
+  // Not worse; better is allowed: the reference trades rounding-level violations of a level
+  // above (as in ControllerRealisticFamilyAgainstTheReference).
+  EXPECT_LE(mine[0], 1e-9) << "the bounds hold to the feasibility tolerance";
+  EXPECT_LE(lexicographic_compare(mine, reference), 0)
       << "solver " << mine.transpose() << ", reference " << reference.transpose();
   EXPECT_LE(run.certificate, Options{}.certificate_tolerance);
 }
 
-// KNOWN DEFECT, not fixed (docs/notes/hls-speed.md, "Open"): a warm start from a random guess
-// (controller_realistic seed 789, trial 14) ends the last level at 5.4025 where the optimum is
-// 5.3738, and says optimal. Three frozen rows of level 3 are nearly dependent and entered the
-// hard block as tiny pivots: multipliers of 1e11, whose products with row changes below the
-// feasibility tolerance hide a descent direction (along it every row above stays within 1e-9).
-// The certificate's rounding allowance (1e-8 times the multipliers' scale, capped at 1e10 times
-// the gradient's) accepts the residual; a cap of 1e8 catches it but then a cold solve of another
-// hunt (seed 4242) is refused. Enable this test when the cause is fixed.
-TEST(SolverExactness, DISABLED_NearlyDependentFrozenRowsDoNotCertifyAWrongPoint) {
+// A warm start from a random guess (controller_realistic seed 789, trial 14) ended the last
+// level at 5.4025 where the optimum is 5.3738, and said optimal. Three frozen rows of level 3,
+// implied by the hard rows to within 2e-11 to 4e-11 of their norms, became hard pivots that
+// small as soon as a step moved them: multipliers of 1e11, too noisy to tell which bound should
+// leave, and whose rounding the certificate's allowance excused. Implied rows now drift within
+// a budget far inside the primal tolerance before they become pivots (docs/hls.md, "Method").
+TEST(SolverExactness, NearlyDependentFrozenRowsDoNotCertifyAWrongPoint) {
   const GuessedSolve run = solve_from_the_files_guess("controller_realistic_seed789_trial14.json");
   ASSERT_TRUE(run.loaded);
-  const Status status = run.status;
-  const Eigen::VectorXd& reference = run.reference;
-  const Eigen::VectorXd& mine = run.mine;
-  if (status == Status::kOptimal) {
-    EXPECT_EQ(lexicographic_compare(mine, reference), 0)
-        << "solver " << mine.transpose() << ", reference " << reference.transpose();
-  }
-  EXPECT_EQ(status, Status::kOptimal);
+  EXPECT_EQ(run.status, Status::kOptimal);
+  EXPECT_EQ(lexicographic_compare(run.mine, run.reference), 0)
+      << "solver " << run.mine.transpose() << ", reference " << run.reference.transpose();
+  EXPECT_LE(run.certificate, Options{}.certificate_tolerance);
+}
+
+// A cold solve (controller_realistic, seed 5151, trial 42 of a hunt with other guesses) reached
+// level 1's optimum and was refused there: the certificate's gradient dropped the residuals
+// within the feasibility tolerance, 1e-9 (1 + |target|), and rows with targets of 1e3 had
+// residuals of 1e-6 that weighed as much as the others' 1e-4 (stationarity 2e-2). The gradient
+// now takes every working row's residual above rounding (docs/hls.md, "Certificate").
+TEST(SolverExactness, AColdSolveIsNotRefusedAtItsOptimum) {
+  const io::ProblemFile file = io::read_problem_file(
+      std::string(POISE_HLS_FIXTURES_DIR) + "/controller_realistic_cold_seed5151_trial42.json");
+  ASSERT_TRUE(file.solution.has_value());
+  Solver cold;
+  ASSERT_EQ(cold.solve(file.problem), Status::kOptimal);
+  const Eigen::VectorXd mine = io::level_violations(file.problem, cold.solution().x);
+  const Eigen::VectorXd reference = io::level_violations(file.problem, *file.solution);
+  EXPECT_EQ(lexicographic_compare(mine, reference), 0)
+      << "solver " << mine.transpose() << ", reference " << reference.transpose();
+  EXPECT_LE(cold.solution().certificate.worst(), Options{}.certificate_tolerance);
+}
+
+// A cold solve (controller_realistic, seed 11, trial 53 of the same hunt) was refused for a
+// level-0 bound 3.7e-9 below its side: the bound had just left the hard block, and the
+// refinement step that puts the hard rows back on their targets turned residuals of 7e-13,
+// through a hard block with a condition number near 1e4, into a correction that moved it
+// unguarded. The correction now stops at the sides of the rows that are not held.
+TEST(SolverExactness, TheRefinementStepKeepsRowsThatAreNotHeldInsideTheirSides) {
+  const io::ProblemFile file = io::read_problem_file(
+      std::string(POISE_HLS_FIXTURES_DIR) + "/controller_realistic_cold_seed11_trial53.json");
+  ASSERT_TRUE(file.solution.has_value());
+  Solver cold;
+  ASSERT_EQ(cold.solve(file.problem), Status::kOptimal);
+  const Eigen::VectorXd mine = io::level_violations(file.problem, cold.solution().x);
+  const Eigen::VectorXd reference = io::level_violations(file.problem, *file.solution);
+  EXPECT_LE(mine[0], 1e-12) << "the bounds of level 0 hold";
+  EXPECT_LE(lexicographic_compare(mine, reference), 0)
+      << "solver " << mine.transpose() << ", reference " << reference.transpose();
+  EXPECT_LE(cold.solution().certificate.worst(), Options{}.certificate_tolerance);
 }
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -225,6 +262,35 @@ TEST(SolverCertificate, AnUnmetCertificateIsNeverCalledOptimal) {
       EXPECT_TRUE(solver.solution().x.allFinite());
       ++refused;
     }
+  }
+  EXPECT_GT(refused, 0) << "rounding should break a zero tolerance on some of these problems";
+}
+
+// A warm solve whose certificate fails twice starts again cold (the path the method's argument
+// covers) before it may refuse. With a certificate no solve can meet, every refused warm solve
+// must have restarted, and its iterations count both attempts.
+TEST(SolverCertificate, AWarmSolveThatFailsItsCertificateRestartsCold) {
+  ProblemGenerator gen(78);
+  Options strict;
+  strict.primal_tolerance = 0.0;
+  strict.certificate_tolerance = 0.0;
+  Solver warm(strict), cold(strict);
+  int refused = 0;
+  for (int trial = 0; trial < 10; ++trial) {
+    const Problem problem = gen.controller_realistic(12, 6, 10);
+    Eigen::VectorXd guess(problem.num_variables);
+    for (int j = 0; j < guess.size(); ++j)
+      guess[j] = 3.0 * gen.normal();
+    const Status status = warm.solve(problem, WarmStart{&guess, nullptr});
+    if (status != Status::kCertificateFailed) {
+      EXPECT_FALSE(warm.solution().certificate.cold_restart) << "trial " << trial;
+      continue;
+    }
+    ++refused;
+    EXPECT_TRUE(warm.solution().certificate.cold_restart) << "trial " << trial;
+    ASSERT_EQ(cold.solve(problem), Status::kCertificateFailed) << "trial " << trial;
+    EXPECT_FALSE(cold.solution().certificate.cold_restart) << "a cold solve never restarts";
+    EXPECT_GE(warm.solution().iterations, cold.solution().iterations) << "trial " << trial;
   }
   EXPECT_GT(refused, 0) << "rounding should break a zero tolerance on some of these problems";
 }
