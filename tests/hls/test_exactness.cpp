@@ -213,31 +213,39 @@ constexpr int kTrials = 30;
 #endif
 
 // The controller-realistic family (random_problems.hpp): many l = u bounds, all-zero, duplicate
-// and dependent rows, row norms from 0.02 to 600, a row independent by 1e-11 only. The solver
-// must never be lexicographically worse than the reference while saying optimal; a refusal
-// (certificate_failed) is allowed but must stay rare, and the reference may be the worse of the
-// two (it is a plain textbook method that trades rounding-level violations of a level above).
+// and dependent rows, row norms from 0.02 to 600, a row independent by 1e-11 only. Cold and
+// warm from a random guess, the solver must never be lexicographically worse than the reference
+// and never refuse (hunts over 13 other seeds, 2340 solves, found none since the fixtures above
+// were fixed); the reference may be the worse of the two (it is a plain textbook method that
+// trades rounding-level violations of a level above).
 TEST(SolverExactness, ControllerRealisticFamilyAgainstTheReference) {
   ProblemGenerator gen(9091);
   Solver solver;
   int refused = 0, reference_worse = 0;
   for (int trial = 0; trial < kTrials; ++trial) {
     const Problem problem = gen.controller_realistic(12, 6, 10);
-    const Status status = solver.solve(problem);
-    if (status == Status::kCertificateFailed) {
-      ++refused;
-      continue;
-    }
-    ASSERT_EQ(status, Status::kOptimal) << "trial " << trial;
+    Eigen::VectorXd guess(problem.num_variables);
+    for (int j = 0; j < guess.size(); ++j)
+      guess[j] = 3.0 * gen.normal();
     const auto ref = reference_cascade(problem);
-    const Eigen::VectorXd mine = io::level_violations(problem, solver.solution().x);
     const Eigen::VectorXd theirs = io::level_violations(problem, ref.x);
-    const int order = lexicographic_compare(mine, theirs);
-    ASSERT_LE(order, 0) << "trial " << trial << ": solver " << mine.transpose() << ", reference "
-                        << theirs.transpose();
-    reference_worse += order < 0;
+    for (const bool warm : {false, true}) {
+      const Status status =
+          warm ? solver.solve(problem, WarmStart{&guess, nullptr}) : solver.solve(problem);
+      if (status == Status::kCertificateFailed) {
+        ADD_FAILURE() << "trial " << trial << (warm ? " warm" : " cold") << " refused";
+        ++refused;
+        continue;
+      }
+      ASSERT_EQ(status, Status::kOptimal) << "trial " << trial;
+      const Eigen::VectorXd mine = io::level_violations(problem, solver.solution().x);
+      const int order = lexicographic_compare(mine, theirs);
+      ASSERT_LE(order, 0) << "trial " << trial << (warm ? " warm" : " cold") << ": solver "
+                          << mine.transpose() << ", reference " << theirs.transpose();
+      reference_worse += order < 0;
+    }
   }
-  EXPECT_LE(refused, kTrials / 10);
+  RecordProperty("refused", refused);
   RecordProperty("reference_worse", reference_worse);  // often: rounding-level trades
 }
 
