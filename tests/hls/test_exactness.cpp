@@ -187,6 +187,24 @@ TEST(SolverExactness, AColdSolveIsNotRefusedAtItsOptimum) {
   EXPECT_LE(cold.solution().certificate.worst(), Options{}.certificate_tolerance);
 }
 
+// A cold solve (trial 20 of ControllerRealisticFamilyAgainstTheReference below) reached its
+// optimum and was refused there: at the last level the hard rows span every direction (28 of
+// them, 28 variables), one of them a pivot of 1.1e-6 of its norm, and the multipliers reach 1e15
+// against a gradient of 210. The stationarity residual of that square solve is its rounding
+// (1e-16 x 4.5e15), not a descent direction: with no freedom only the signs decide.
+TEST(SolverExactness, ALevelWithoutFreedomIsCertifiedByItsSignsAlone) {
+  const io::ProblemFile file = io::read_problem_file(
+      std::string(POISE_HLS_FIXTURES_DIR) + "/controller_realistic_cold_seed9091_trial20.json");
+  ASSERT_TRUE(file.solution.has_value());
+  Solver cold;
+  ASSERT_EQ(cold.solve(file.problem), Status::kOptimal);
+  const Eigen::VectorXd mine = io::level_violations(file.problem, cold.solution().x);
+  const Eigen::VectorXd reference = io::level_violations(file.problem, *file.solution);
+  EXPECT_LE(lexicographic_compare(mine, reference), 0)
+      << "solver " << mine.transpose() << ", reference " << reference.transpose();
+  EXPECT_LE(cold.solution().certificate.worst(), Options{}.certificate_tolerance);
+}
+
 // A cold solve (controller_realistic, seed 11, trial 53 of the same hunt) was refused for a
 // level-0 bound 3.7e-9 below its side: the bound had just left the hard block, and the
 // refinement step that puts the hard rows back on their targets turned residuals of 7e-13,
@@ -215,11 +233,9 @@ constexpr int kTrials = 30;
 // The controller-realistic family (random_problems.hpp): many l = u bounds, all-zero, duplicate
 // and dependent rows, row norms from 0.02 to 600, a row independent by 1e-11 only. Cold and
 // warm from a random guess, the solver must never be lexicographically worse than the reference
-// while saying optimal; a refusal (certificate_failed) is allowed but must stay rare (one cold
-// solve here, trial 20: the hard block becomes square and so ill-conditioned that its
-// multipliers reach 1e15, and the certificate cannot tell its optimum; docs/notes/hls-speed.md).
-// The reference may be the worse of the two (it is a plain textbook method that trades
-// rounding-level violations of a level above).
+// while saying optimal, and never refuse (hunts over 18 other seeds, 2430 solves, found none
+// once the fixtures above were fixed). The reference may be the worse of the two (it is a plain
+// textbook method that trades rounding-level violations of a level above).
 TEST(SolverExactness, ControllerRealisticFamilyAgainstTheReference) {
   ProblemGenerator gen(9091);
   Solver solver;
@@ -235,6 +251,7 @@ TEST(SolverExactness, ControllerRealisticFamilyAgainstTheReference) {
       const Status status =
           warm ? solver.solve(problem, WarmStart{&guess, nullptr}) : solver.solve(problem);
       if (status == Status::kCertificateFailed) {
+        ADD_FAILURE() << "trial " << trial << (warm ? " warm" : " cold") << " refused";
         ++refused;
         continue;
       }
@@ -246,7 +263,6 @@ TEST(SolverExactness, ControllerRealisticFamilyAgainstTheReference) {
       reference_worse += order < 0;
     }
   }
-  EXPECT_LE(refused, kTrials / 10);
   RecordProperty("refused", refused);
   RecordProperty("reference_worse", reference_worse);  // often: rounding-level trades
 }
