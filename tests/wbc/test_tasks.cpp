@@ -546,6 +546,48 @@ TEST(CopInSole, AcceptsInsideAndRejectsOutside) {
   EXPECT_EQ(f.A.bottomRows(4).norm(), 0.0);
 }
 
+// The point-mass CoP now, z₀ = c − c̈₀/ω², against the support valid now: the stance sole's CoP
+// box in single support, the box around both feet's boxes in double support. c̈₀ is chosen to put
+// z₀ on a given point (the other preview variables zero).
+TEST(CurrentCop, BoundsThePointMassCopNowToTheSupport) {
+  auto satisfied = [](const Bench::Filled& rows, const Eigen::VectorXd& x) {
+    const Eigen::VectorXd v = rows.A * x;
+    return ((v - rows.lower).array() >= -1e-9).all() && ((rows.upper - v).array() >= -1e-9).all();
+  };
+  for (const double t : {0.5, 0.1}) {  // single support (right stance), initial double support
+    Bench b(generic_state(26), t);
+    const walk::Phase& phase = b.preview.phase();
+    ASSERT_EQ(phase.double_support, t < 0.3);
+    const auto f = b.fill(b.make("current_cop"));
+    const walk::AffineRows& z0 = b.preview.current_cop();
+    auto x_with_cop_at = [&](const Eigen::Vector2d& target) {
+      const Eigen::Matrix2d A = z0.A.leftCols(2);  // z₀ depends on c̈₀ only
+      EXPECT_EQ(z0.A.rightCols(z0.A.cols() - 2).norm(), 0.0);
+      Eigen::VectorXd x = Eigen::VectorXd::Zero(b.layout.num_variables);
+      x.segment<2>(b.layout.preview.offset) = A.inverse() * (target - z0.b);
+      return x;
+    };
+    const walk::Footstep& stance = b.feet.of(phase.support);
+    const Eigen::Matrix2d R = stance.R_world_foot();
+    const Eigen::Vector2d half = b.preview.config().cop_half_size;
+    auto at = [&](double sx, double sy) {  // a point of the stance sole's box, scaled
+      return Eigen::Vector2d(stance.p_world + R * Eigen::Vector2d(sx * half.x(), sy * half.y()));
+    };
+    for (const double sx : {-1.0, 1.0}) {
+      for (const double sy : {-1.0, 1.0}) {
+        EXPECT_TRUE(satisfied(f, x_with_cop_at(at(0.9 * sx, 0.9 * sy)))) << t;
+        EXPECT_FALSE(satisfied(f, x_with_cop_at(at(1.1 * sx, 0.0)))) << t;
+      }
+    }
+    const walk::Footstep& other = b.feet.of(walk::other(phase.support));
+    const Eigen::Vector2d middle = 0.5 * (stance.p_world + other.p_world);
+    const Eigen::Vector2d beyond = other.p_world + 1.2 * (other.p_world - stance.p_world);
+    // Between the feet: inside the double support's box, outside the single support's.
+    EXPECT_EQ(satisfied(f, x_with_cop_at(middle)), phase.double_support) << t;
+    EXPECT_FALSE(satisfied(f, x_with_cop_at(beyond))) << t;
+  }
+}
+
 // The rectangular sole's torsion bounds against wrenches the sole can hold (point forces inside
 // the pyramid at its four corners: every one must pass) and torsions it cannot (beyond the
 // closed form at the centre, any torsion at a corner).
