@@ -79,6 +79,16 @@ scenario::Scenario soak_scenario(const SoakConfig& c, std::uint64_t seed) {
     torsion.field = "controller.tasks.surface_torsion";
     torsion.enabled = true;
     s.controller.tasks.push_back(torsion);
+    // The point-mass CoP now (z₀ = c − c̈₀/ω²) inside the support now, on its default level 3:
+    // without it, after a push or while walking backwards the preview meets capturability with a
+    // c̈₀ whose CoP is far outside the stance sole; the contact force then has a yaw moment about
+    // the CoM that the sole's torsion cannot cancel, and the pelvis spins
+    // (docs/notes/robustness.md, "Soak: the yaw spins").
+    scenario::TaskEntry current_cop;
+    current_cop.name = "current_cop";
+    current_cop.field = "controller.tasks.current_cop";
+    current_cop.enabled = true;
+    s.controller.tasks.push_back(current_cop);
   }
   scenario::HandTarget target;
   target.site = scenario::SiteName::kRightHand;

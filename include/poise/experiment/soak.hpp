@@ -23,10 +23,10 @@ struct SoakConfig {
   double impulse_min = 5.0, impulse_max = 15.0;   // N·s
   double first_push = 2.0;                        // s
   double push_gap_min = 3.0, push_gap_max = 8.0;  // s
-  // The controller: the adaptive gait with the angular-momentum and surface-torsion tasks and
-  // without the joint disturbance estimate (true, the default: docs/notes/robustness.md, "Soak:
-  // the adaptive gait's falls", "Soak: stance feet pivoting on a corner"), or the paper's fixed
-  // gait with every default (false).
+  // The controller: the adaptive gait with the angular-momentum, surface-torsion and current-CoP
+  // tasks and without the joint disturbance estimate (true, the default:
+  // docs/notes/robustness.md, "Soak: the adaptive gait's falls", "Soak: stance feet pivoting on
+  // a corner", "Soak: the yaw spins"), or the paper's fixed gait with every default (false).
   bool adaptive_gait = true;
   // Throws std::invalid_argument naming the field (non-positive duration, inverted ranges,
   // push gaps under 3 s ...).
