@@ -546,6 +546,91 @@ TEST(CopInSole, AcceptsInsideAndRejectsOutside) {
   EXPECT_EQ(f.A.bottomRows(4).norm(), 0.0);
 }
 
+// The point-mass CoP now, z₀ = c − c̈₀/ω², against the support: the sole box in single support,
+// the convex hull of both soles in double support (a point of their bounding box outside the
+// hull is rejected; the `box` form accepts it), the margin, and the capturability gate.
+TEST(CurrentCop, KeepsTheCopNowInTheSoleOrTheHullOfBothSoles) {
+  auto satisfied = [](const Bench::Filled& rows, const Eigen::VectorXd& x) {
+    const Eigen::VectorXd v = rows.A * x;
+    return ((v - rows.lower).array() >= -1e-9).all() && ((rows.upper - v).array() >= -1e-9).all();
+  };
+  // x whose c̈₀ puts the point-mass CoP now at z (world).
+  auto cop_at = [](const Bench& b, const Eigen::Vector2d& z) {
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(b.layout.num_variables);
+    const double w2 = b.preview.omega() * b.preview.omega();
+    x.segment<2>(b.layout.preview.offset + b.preview.com_acc_index()) =
+        w2 * (b.preview.current_cop().b - z);
+    EXPECT_LT(
+        (b.preview.current_cop().value(x.segment(b.layout.preview.offset, b.layout.preview.size)) -
+         z)
+            .norm(),
+        1e-9);
+    return x;
+  };
+  const Eigen::Vector2d half = Eigen::Vector2d(0.09, 0.05);  // the bench's sole box
+
+  // Single support on the right foot (t = 0.5 s), the foot turned by 0.3 rad.
+  Bench ss(generic_state(25), 0.5);
+  ASSERT_FALSE(ss.preview.phase().double_support);
+  ASSERT_EQ(ss.preview.phase().support, walk::Foot::kRight);
+  ss.feet.right = walk::Footstep{Eigen::Vector2d(0.05, -0.1), 0.3, walk::Foot::kRight};
+  const Eigen::Matrix2d R = ss.feet.right.R_world_foot();
+  const Eigen::Vector2d o = ss.feet.right.p_world;
+  const auto sole = ss.fill(ss.make("current_cop"));
+  EXPECT_TRUE(satisfied(sole, cop_at(ss, o)));
+  for (const double sx : {-1.0, 1.0}) {
+    for (const double sy : {-1.0, 1.0}) {
+      const Eigen::Vector2d corner(sx * half.x(), sy * half.y());
+      EXPECT_TRUE(satisfied(sole, cop_at(ss, o + R * (0.95 * corner))));
+    }
+  }
+  EXPECT_FALSE(satisfied(sole, cop_at(ss, o + R * Eigen::Vector2d(1.1 * half.x(), 0.0))));
+  EXPECT_FALSE(satisfied(sole, cop_at(ss, o + R * Eigen::Vector2d(0.0, -1.1 * half.y()))));
+  // The left foot is in the air: its sole does not count.
+  EXPECT_FALSE(satisfied(sole, cop_at(ss, ss.feet.left.p_world)));
+  // Only the whole-body variables' c̈₀ columns are used.
+  EXPECT_EQ(sole.A.leftCols(ss.layout.preview.offset).norm(), 0.0);
+  EXPECT_EQ(sole.A.rightCols(ss.layout.preview.size - 2).norm(), 0.0);
+
+  // margin: shrinks the support (0.02 m) or lets z₀ outside it (−0.03 m).
+  const Eigen::Vector2d near_edge = o + R * Eigen::Vector2d(0.95 * half.x(), 0.0);
+  const Eigen::Vector2d beyond_edge = o + R * Eigen::Vector2d(1.2 * half.x(), 0.0);
+  EXPECT_FALSE(
+      satisfied(ss.fill(ss.make("current_cop", {{"margin", 0.02}})), cop_at(ss, near_edge)));
+  EXPECT_TRUE(
+      satisfied(ss.fill(ss.make("current_cop", {{"margin", -0.03}})), cop_at(ss, beyond_edge)));
+  EXPECT_FALSE(satisfied(sole, cop_at(ss, beyond_edge)));
+
+  // when: not_capturable: inert while the timer's plan is capturable, the sole box when not.
+  const auto gated = ss.make("current_cop", {{"when", "not_capturable"}});
+  ss.in.capture_margin = 0.01;
+  const auto off = ss.fill(gated);
+  EXPECT_EQ(off.A.norm(), 0.0);
+  EXPECT_TRUE(satisfied(off, cop_at(ss, beyond_edge)));
+  ss.in.capture_margin = -0.01;
+  EXPECT_FALSE(satisfied(ss.fill(gated), cop_at(ss, beyond_edge)));
+  EXPECT_TRUE(satisfied(ss.fill(gated), cop_at(ss, o)));
+
+  // Double support (t = 0.1 s, the initial one), the left foot 0.2 m ahead.
+  Bench ds(generic_state(26), 0.1);
+  ASSERT_TRUE(ds.preview.phase().double_support);
+  ds.feet.left = walk::Footstep{Eigen::Vector2d(0.2, 0.095), 0.0, walk::Foot::kLeft};
+  ds.feet.right = walk::Footstep{Eigen::Vector2d(0.0, -0.095), 0.0, walk::Foot::kRight};
+  const auto hull = ds.fill(ds.make("current_cop"));
+  const auto box = ds.fill(ds.make("current_cop", {{"support", "box"}}));
+  const Eigen::Vector2d mid(0.1, 0.0), front_right(0.2, -0.095), back_left(0.0, 0.095);
+  for (const Eigen::Vector2d& z : {mid, ds.feet.left.p_world, ds.feet.right.p_world}) {
+    EXPECT_TRUE(satisfied(hull, cop_at(ds, z)));
+    EXPECT_TRUE(satisfied(box, cop_at(ds, z)));
+  }
+  for (const Eigen::Vector2d& z : {front_right, back_left}) {  // in the bounding box, not the hull
+    EXPECT_FALSE(satisfied(hull, cop_at(ds, z)));
+    EXPECT_TRUE(satisfied(box, cop_at(ds, z)));
+  }
+  EXPECT_FALSE(satisfied(hull, cop_at(ds, Eigen::Vector2d(0.1, 0.16))));
+  EXPECT_FALSE(satisfied(box, cop_at(ds, Eigen::Vector2d(0.1, 0.16))));
+}
+
 // The rectangular sole's torsion bounds against wrenches the sole can hold (point forces inside
 // the pyramid at its four corners: every one must pass) and torsions it cannot (beyond the
 // closed form at the centre, any torsion at a corner).
