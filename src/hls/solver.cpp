@@ -154,8 +154,8 @@ struct Solver::Impl {
 
   const Problem* problem = nullptr;
   int iterations = 0;
+  int iteration_budget = 0;  // of this attempt (solve_once)
   int degenerate_streak = 0;
-  bool started_warm = false;    // the last solve_once used the guess
   double gradient_scale = 0.0;  // of the last multiplier computation
 
   int stored() const { return rh + rw + md + hd; }
@@ -165,7 +165,7 @@ struct Solver::Impl {
   bool same_shape(const Problem& problem) const;
   bool load_rows(const Problem& problem);
   Status solve(const Problem& problem, const WarmStart& guess);
-  Status solve_once(const Problem& problem, const WarmStart& guess);
+  Status solve_once(const Problem& problem, const WarmStart& guess, int budget);
 
   // Row access.
   double dot(int g, const Eigen::VectorXd& v) const;
@@ -1352,7 +1352,7 @@ Status Solver::Impl::iterate(int k) {
     }
     if (blocking >= 0) {
       degenerate_streak = alpha <= 1e-14 ? degenerate_streak + 1 : 0;
-      if (iterations >= options.max_iterations)
+      if (iterations >= iteration_budget)
         return Status::kIterationLimit;
       ++iterations;
       RowInfo& r = rows[blocking];
@@ -1388,7 +1388,7 @@ Status Solver::Impl::iterate(int k) {
       continue;
     }
     if (switch_crossed_rows()) {
-      if (iterations >= options.max_iterations)
+      if (iterations >= iteration_budget)
         return Status::kIterationLimit;
       ++iterations;
       refined = false;
@@ -1405,7 +1405,7 @@ Status Solver::Impl::iterate(int k) {
       refined = true;
       continue;
     }
-    if (iterations >= options.max_iterations)
+    if (iterations >= iteration_budget)
       return Status::kIterationLimit;
     ++iterations;
     if (rows[leaving].role == Role::kWork) {
@@ -1635,23 +1635,48 @@ void Solver::Impl::fill_solution(Status status) {
   solution.status = status;
 }
 
+// The guess is used (solve_once reads it) if it has a finite x of the right size that is not
+// zero, or an active set shaped like the problem. A zero x without an active set is a cold start:
+// restarting it would repeat it.
+namespace {
+
+bool uses_guess(const Problem& pr, const WarmStart& guess) {
+  const bool x_used = guess.x != nullptr && guess.x->size() == pr.num_variables &&
+                      guess.x->allFinite() && !guess.x->isZero(0.0);
+  const bool active_used =
+      guess.active != nullptr && static_cast<int>(guess.active->size()) == pr.num_levels();
+  return x_used || active_used;
+}
+
+}  // namespace
+
 // A warm start can reach a point whose certificate fails even after refactorizing (a random
 // guess in the hunts of docs/notes/hls-speed.md, once in 900 trials): the active set it was led to
 // is not optimal, and refusing would leave the caller without a solution. The cold start, which
 // takes rows in priority order from x = 0, is the path the method's proof covers (docs/hls.md):
 // the solve continues from there, and says certificate_failed only if that fails too.
+//
+// A warm start can also be far worse than a cold one: when the problem changed a lot since the
+// guess (a push, a new step in the preview), the guessed active set is left one row per
+// iteration (a soak tick took 206 iterations warm, 28 cold, and hit the controller's cap of
+// 200). So a warm attempt gets half of max_iterations; if it does not finish, the cold start
+// gets the rest. (A failed certificate gives the cold start a budget of its own, as before.)
 Status Solver::Impl::solve(const Problem& pr, const WarmStart& guess) {
-  Status status = solve_once(pr, guess);
-  if (status == Status::kCertificateFailed && started_warm) {
+  const int budget = options.max_iterations;
+  const bool warm = uses_guess(pr, guess);
+  Status status = solve_once(pr, guess, warm ? std::max(1, budget / 2) : budget);
+  if (warm && (status == Status::kCertificateFailed || status == Status::kIterationLimit)) {
     const int warm_iterations = iterations;
-    status = solve_once(pr, WarmStart{});
+    const int cold_budget =
+        status == Status::kIterationLimit ? std::max(1, budget - warm_iterations) : budget;
+    status = solve_once(pr, WarmStart{}, cold_budget);
     solution.iterations += warm_iterations;
     solution.certificate.cold_restart = true;
   }
   return status;
 }
 
-Status Solver::Impl::solve_once(const Problem& pr, const WarmStart& guess) {
+Status Solver::Impl::solve_once(const Problem& pr, const WarmStart& guess, int budget) {
   // Validation is folded into reading the rows; the full check (which names the bad field and
   // throws) runs only when the sizes or a value look wrong.
   if (!shapes_plausible(pr))
@@ -1672,10 +1697,8 @@ Status Solver::Impl::solve_once(const Problem& pr, const WarmStart& guess) {
   } else {
     x.setZero();
   }
-  // A zero x without an active set is a cold start: restarting it would repeat it.
-  started_warm = !x.isZero(0.0) || (guess.active != nullptr &&
-                                    static_cast<int>(guess.active->size()) == pr.num_levels());
   iterations = 0;
+  iteration_budget = budget;
   solution.certificate = Certificate{};
   Status status = Status::kOptimal;
   for (int k = 0; k < levels && status == Status::kOptimal; ++k) {

@@ -25,7 +25,8 @@ enum class Status {
 const char* to_string(Status status);
 
 struct Options {
-  // Active-set changes, summed over all levels, per attempt (a cold restart has its own).
+  // Active-set changes, summed over all levels. A warm start gets half; if it stops there, the
+  // cold restart gets the rest. (After a failed certificate the cold restart has its own.)
   int max_iterations = 500;
   // A row counts as violated when it is outside [l, u] by more than this times (1 + |side|).
   double feasibility_tolerance = 1e-9;
@@ -57,8 +58,9 @@ struct Certificate {
   double stationarity = 0.0;  // || grad_k + sum_h mu_h a_h || over the gradient's scale
   double sign = 0.0;          // an active inequality's multiplier of the wrong sign
   int refactorizations = 0;   // levels whose first check failed and were refactorized
-  // A warm start whose certificate failed even after refactorizing was solved again from a
-  // cold start (the values above are then the cold solve's).
+  // A warm start was solved again from a cold start (the values above are then the cold
+  // solve's): its certificate failed even after refactorizing, or it had not finished within
+  // half of Options::max_iterations.
   bool cold_restart = false;
   double worst() const;
 };
