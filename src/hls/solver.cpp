@@ -1659,17 +1659,17 @@ bool uses_guess(const Problem& pr, const WarmStart& guess) {
 // A warm start can also be far worse than a cold one: when the problem changed a lot since the
 // guess (a push, a new step in the preview), the guessed active set is left one row per
 // iteration (a soak tick took 206 iterations warm, 28 cold, and hit the controller's cap of
-// 200). So a warm attempt gets half of max_iterations; if it does not finish, the cold start
-// gets the rest. (A failed certificate gives the cold start a budget of its own, as before.)
+// 200). A warm start that reaches max_iterations is solved again cold, with a budget of its
+// own. (Half the budget for the warm attempt and the rest for the cold one was tried: warm
+// solves of 115 and 145 iterations, whose cold solves need more than the remaining 100, then
+// ended at the cap; docs/notes/hls-speed.md.)
 Status Solver::Impl::solve(const Problem& pr, const WarmStart& guess) {
   const int budget = options.max_iterations;
   const bool warm = uses_guess(pr, guess);
-  Status status = solve_once(pr, guess, warm ? std::max(1, budget / 2) : budget);
+  Status status = solve_once(pr, guess, budget);
   if (warm && (status == Status::kCertificateFailed || status == Status::kIterationLimit)) {
     const int warm_iterations = iterations;
-    const int cold_budget =
-        status == Status::kIterationLimit ? std::max(1, budget - warm_iterations) : budget;
-    status = solve_once(pr, WarmStart{}, cold_budget);
+    status = solve_once(pr, WarmStart{}, budget);
     solution.iterations += warm_iterations;
     solution.certificate.cold_restart = true;
   }

@@ -410,12 +410,11 @@ TEST(SolverDamping, BoundsLeavingDuringTheDampedLastLevel) {
   EXPECT_GE(leaving_trials, 30);  // the family does exercise bounds leaving
 }
 
-
 // A soak tick (poise soak --seed 49, 6.685 s) warm-started from the previous tick's solution
 // took 206 iterations where a cold start takes 28: the problem had changed (a new step in the
 // preview), and the guessed active set is left one row per iteration. With the controller's
-// cap of 200 it ended at iteration_limit. A warm attempt now gets half of max_iterations, then
-// the cold start gets the rest.
+// cap of 200 it ended at iteration_limit. A warm start that reaches the cap is now solved again
+// cold, with a budget of its own.
 TEST(SolverWarmStart, AGuessFarFromTheOptimumGivesWayToAColdStart) {
   const io::ProblemFile file = io::read_problem_file(std::string(POISE_HLS_FIXTURES_DIR) +
                                                      "/soak_seed49_tick_001337_from_001336.json");
@@ -427,13 +426,13 @@ TEST(SolverWarmStart, AGuessFarFromTheOptimumGivesWayToAColdStart) {
   const WarmStart guess{&*file.solution_guess, &*file.active_set};
   ASSERT_EQ(warm.solve(file.problem, guess), Status::kOptimal);
   EXPECT_TRUE(warm.solution().certificate.cold_restart);
-  EXPECT_LE(warm.solution().iterations, options.max_iterations) << "both attempts share the cap";
+  EXPECT_LE(warm.solution().iterations, 2 * options.max_iterations) << "one cap per attempt";
   ASSERT_EQ(cold.solve(file.problem), Status::kOptimal);
   const Eigen::VectorXd vw = io::level_violations(file.problem, warm.solution().x);
   const Eigen::VectorXd vc = io::level_violations(file.problem, cold.solution().x);
   EXPECT_EQ(first_difference(vw, vc), -1)
       << "warm " << vw.transpose() << ", cold " << vc.transpose();
-  // A warm start that finishes within half the budget is not restarted.
+  // A warm start that finishes within the cap is not restarted.
   Solver quick(options);
   ASSERT_EQ(quick.solve(file.problem, cold.solution()), Status::kOptimal);
   EXPECT_FALSE(quick.solution().certificate.cold_restart);

@@ -25,8 +25,7 @@ enum class Status {
 const char* to_string(Status status);
 
 struct Options {
-  // Active-set changes, summed over all levels. A warm start gets half; if it stops there, the
-  // cold restart gets the rest. (After a failed certificate the cold restart has its own.)
+  // Active-set changes, summed over all levels, per attempt (a cold restart has its own).
   int max_iterations = 500;
   // A row counts as violated when it is outside [l, u] by more than this times (1 + |side|).
   double feasibility_tolerance = 1e-9;
@@ -59,8 +58,8 @@ struct Certificate {
   double sign = 0.0;          // an active inequality's multiplier of the wrong sign
   int refactorizations = 0;   // levels whose first check failed and were refactorized
   // A warm start was solved again from a cold start (the values above are then the cold
-  // solve's): its certificate failed even after refactorizing, or it had not finished within
-  // half of Options::max_iterations.
+  // solve's): its certificate failed even after refactorizing, or it reached
+  // Options::max_iterations.
   bool cold_restart = false;
   double worst() const;
 };
