@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -822,9 +823,73 @@ namespace {
 
 Scenario load_chain(const std::filesystem::path& file, std::vector<std::filesystem::path>& chain);
 
+// The offset of the first byte that is not part of a well-formed UTF-8 sequence (overlong forms,
+// surrogates and code points beyond U+10FFFF included) or that starts a control character YAML
+// does not allow (C0 other than tab, line feed and carriage return; DEL; C1 other than NEL), or
+// npos; `control` tells which. YAML is printable Unicode text; yaml-cpp passes bad bytes through
+// unchecked (and reads a NUL in a plain scalar as a lone 0xa0 byte), and a scenario holding them
+// could not be written back (to_yaml) as YAML that parses (findings of the scenario fuzz target).
+std::size_t first_invalid_character(const std::string& text, bool& control) {
+  control = false;
+  const auto* bytes = reinterpret_cast<const unsigned char*>(text.data());
+  const std::size_t size = text.size();
+  std::size_t i = 0;
+  while (i < size) {
+    const unsigned char b = bytes[i];
+    int length = 0;
+    std::uint32_t min = 0, code = 0;
+    if (b < 0x80) {
+      if ((b < 0x20 && b != '\t' && b != '\n' && b != '\r') || b == 0x7F) {
+        control = true;
+        return i;
+      }
+      ++i;
+      continue;
+    } else if ((b & 0xE0) == 0xC0) {
+      length = 2, min = 0x80, code = b & 0x1F;
+    } else if ((b & 0xF0) == 0xE0) {
+      length = 3, min = 0x800, code = b & 0x0F;
+    } else if ((b & 0xF8) == 0xF0) {
+      length = 4, min = 0x10000, code = b & 0x07;
+    } else {
+      return i;
+    }
+    if (i + length > size)
+      return i;
+    for (int k = 1; k < length; ++k) {
+      const unsigned char c = bytes[i + k];
+      if ((c & 0xC0) != 0x80)
+        return i;
+      code = (code << 6) | (c & 0x3F);
+    }
+    if (code < min || code > 0x10FFFF || (code >= 0xD800 && code <= 0xDFFF))
+      return i;
+    if (code >= 0x80 && code <= 0x9F && code != 0x85) {
+      control = true;
+      return i;
+    }
+    i += length;
+  }
+  return std::string::npos;
+}
+
 Scenario parse_chain(const std::string& yaml_text, const std::filesystem::path& origin,
                      std::vector<std::filesystem::path>& chain) {
   const Reader r(origin.empty() ? std::string("<scenario>") : origin.string());
+  bool control = false;
+  if (const std::size_t bad = first_invalid_character(yaml_text, control);
+      bad != std::string::npos) {
+    const auto line = 1 + std::count(yaml_text.begin(), yaml_text.begin() + bad, '\n');
+    char byte[8];
+    std::snprintf(byte, sizeof(byte), "0x%02x", static_cast<unsigned char>(yaml_text[bad]));
+    const std::string where =
+        (origin.empty() ? std::string("<scenario>") : origin.string()) + ":" + std::to_string(line);
+    throw std::invalid_argument(
+        control ? where + ": control character (byte " + byte +
+                      ") not allowed in YAML; expected printable text (tab, line feed and "
+                      "carriage return are the only control characters allowed)"
+                : where + ": not valid UTF-8 (byte " + byte + "); a scenario is UTF-8 text");
+  }
   YAML::Node loaded;
   try {
     loaded = YAML::Load(yaml_text);

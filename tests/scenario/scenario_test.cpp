@@ -346,6 +346,32 @@ TEST(Scenario, InvalidYamlIsReportedWithTheFile) {
   EXPECT_NE(message.find("not valid YAML"), std::string::npos) << message;
 }
 
+// YAML is Unicode text. A byte that is not UTF-8 (the scenario fuzz target found one in a task
+// parameter's key: read, but to_yaml's output of it did not parse) is an error with its line.
+TEST(Scenario, TextThatIsNotPrintableUtf8IsRejectedWithItsLine) {
+  const std::string message = error_of("duration: 15\nname: \"a\xfe\xff-b\"\n");
+  EXPECT_NE(message.find("example.yaml:2: not valid UTF-8 (byte 0xfe)"), std::string::npos)
+      << message;
+  EXPECT_NE(error_of("name: \"\xc0\xaf\"\n").find("not valid UTF-8"), std::string::npos)
+      << "an overlong form";
+  EXPECT_NE(error_of("name: \"\xed\xa0\x80\"\n").find("not valid UTF-8"), std::string::npos)
+      << "a surrogate";
+  EXPECT_NE(error_of("name: \"\xe2\x82\"\n").find("not valid UTF-8"), std::string::npos)
+      << "a truncated sequence";
+  // Control characters YAML does not allow (yaml-cpp read "site\0_orientation" as "site", 0xa0,
+  // "orientation"): a NUL, DEL, a C1 control.
+  const std::string nul = error_of(std::string("duration: 15\nname: a\0b\n", 23));
+  EXPECT_NE(nul.find("example.yaml:2: control character (byte 0x00)"), std::string::npos) << nul;
+  EXPECT_NE(error_of("name: a\x7f\n").find("control character"), std::string::npos) << "DEL";
+  EXPECT_NE(error_of("name: \"\xc2\x81\"\n").find("control character"), std::string::npos)
+      << "U+0081";
+  // Well-formed UTF-8 stays accepted, tabs included.
+  EXPECT_EQ(
+      parse("duration: 15\nname: \"\xc3\xa9t\xc3\xa9 \xe2\x86\x92 \xf0\x9f\xa4\x96\"\n", kOrigin)
+          .name,
+      "\xc3\xa9t\xc3\xa9 \xe2\x86\x92 \xf0\x9f\xa4\x96");
+}
+
 TEST(Scenario, ActiveWaypointIndex) {
   const Scenario s = parse(kExample, kOrigin);
   const HandTarget& target = *s.hand_target;
