@@ -154,7 +154,6 @@ struct Solver::Impl {
 
   const Problem* problem = nullptr;
   int iterations = 0;
-  int iteration_budget = 0;  // of this attempt (solve_once)
   int degenerate_streak = 0;
   double gradient_scale = 0.0;  // of the last multiplier computation
 
@@ -165,7 +164,7 @@ struct Solver::Impl {
   bool same_shape(const Problem& problem) const;
   bool load_rows(const Problem& problem);
   Status solve(const Problem& problem, const WarmStart& guess);
-  Status solve_once(const Problem& problem, const WarmStart& guess, int budget);
+  Status solve_once(const Problem& problem, const WarmStart& guess);
 
   // Row access.
   double dot(int g, const Eigen::VectorXd& v) const;
@@ -1352,7 +1351,7 @@ Status Solver::Impl::iterate(int k) {
     }
     if (blocking >= 0) {
       degenerate_streak = alpha <= 1e-14 ? degenerate_streak + 1 : 0;
-      if (iterations >= iteration_budget)
+      if (iterations >= options.max_iterations)
         return Status::kIterationLimit;
       ++iterations;
       RowInfo& r = rows[blocking];
@@ -1388,7 +1387,7 @@ Status Solver::Impl::iterate(int k) {
       continue;
     }
     if (switch_crossed_rows()) {
-      if (iterations >= iteration_budget)
+      if (iterations >= options.max_iterations)
         return Status::kIterationLimit;
       ++iterations;
       refined = false;
@@ -1405,7 +1404,7 @@ Status Solver::Impl::iterate(int k) {
       refined = true;
       continue;
     }
-    if (iterations >= iteration_budget)
+    if (iterations >= options.max_iterations)
       return Status::kIterationLimit;
     ++iterations;
     if (rows[leaving].role == Role::kWork) {
@@ -1635,11 +1634,11 @@ void Solver::Impl::fill_solution(Status status) {
   solution.status = status;
 }
 
+namespace {
+
 // The guess is used (solve_once reads it) if it has a finite x of the right size that is not
 // zero, or an active set shaped like the problem. A zero x without an active set is a cold start:
 // restarting it would repeat it.
-namespace {
-
 bool uses_guess(const Problem& pr, const WarmStart& guess) {
   const bool x_used = guess.x != nullptr && guess.x->size() == pr.num_variables &&
                       guess.x->allFinite() && !guess.x->isZero(0.0);
@@ -1664,19 +1663,18 @@ bool uses_guess(const Problem& pr, const WarmStart& guess) {
 // solves of 115 and 145 iterations, whose cold solves need more than the remaining 100, then
 // ended at the cap; docs/notes/hls-speed.md.)
 Status Solver::Impl::solve(const Problem& pr, const WarmStart& guess) {
-  const int budget = options.max_iterations;
   const bool warm = uses_guess(pr, guess);
-  Status status = solve_once(pr, guess, budget);
+  Status status = solve_once(pr, guess);
   if (warm && (status == Status::kCertificateFailed || status == Status::kIterationLimit)) {
     const int warm_iterations = iterations;
-    status = solve_once(pr, WarmStart{}, budget);
+    status = solve_once(pr, WarmStart{});
     solution.iterations += warm_iterations;
     solution.certificate.cold_restart = true;
   }
   return status;
 }
 
-Status Solver::Impl::solve_once(const Problem& pr, const WarmStart& guess, int budget) {
+Status Solver::Impl::solve_once(const Problem& pr, const WarmStart& guess) {
   // Validation is folded into reading the rows; the full check (which names the bad field and
   // throws) runs only when the sizes or a value look wrong.
   if (!shapes_plausible(pr))
@@ -1698,7 +1696,6 @@ Status Solver::Impl::solve_once(const Problem& pr, const WarmStart& guess, int b
     x.setZero();
   }
   iterations = 0;
-  iteration_budget = budget;
   solution.certificate = Certificate{};
   Status status = Status::kOptimal;
   for (int k = 0; k < levels && status == Status::kOptimal; ++k) {

@@ -87,8 +87,8 @@ INSTANTIATE_TEST_SUITE_P(Fixtures, RecordedTick,
                                            "reach_push_physics_tick_000519.json",
                                            "reach_push_physics_tick_001797.json"));
 
-// A fixture of a random-guess hunt (problem, guess, the reference cascade's solution) solved
-// warm from its guess: the level violations of the solver and of the reference.
+// A fixture of a hunt (problem, the reference cascade's solution, for warm starts the guess)
+// solved warm from its guess or cold: the level violations of the solver and of the reference.
 struct GuessedSolve {
   bool loaded = false;
   io::ProblemFile file;
@@ -97,18 +97,24 @@ struct GuessedSolve {
   double certificate = 0.0;
 };
 
-GuessedSolve solve_from_the_files_guess(const std::string& name) {
+GuessedSolve solve_fixture(const std::string& name, bool from_guess) {
   GuessedSolve run;
   run.file = io::read_problem_file(std::string(POISE_HLS_FIXTURES_DIR) + "/" + name);
-  if (!run.file.solution.has_value() || !run.file.solution_guess.has_value())
+  if (!run.file.solution.has_value() || (from_guess && !run.file.solution_guess.has_value()))
     return run;
   run.loaded = true;
   run.reference = io::level_violations(run.file.problem, *run.file.solution);
   Solver solver;
-  run.status = solver.solve(run.file.problem, WarmStart{&*run.file.solution_guess, nullptr});
+  run.status = from_guess
+                   ? solver.solve(run.file.problem, WarmStart{&*run.file.solution_guess, nullptr})
+                   : solver.solve(run.file.problem);
   run.mine = io::level_violations(run.file.problem, solver.solution().x);
   run.certificate = solver.solution().certificate.worst();
   return run;
+}
+
+GuessedSolve solve_from_the_files_guess(const std::string& name) {
+  return solve_fixture(name, true);
 }
 
 // A warm start from a random guess (a controller-realistic problem; the file's solution is the
@@ -175,16 +181,14 @@ TEST(SolverExactness, NearlyDependentFrozenRowsDoNotCertifyAWrongPoint) {
 // residuals of 1e-6 that weighed as much as the others' 1e-4 (stationarity 2e-2). The gradient
 // now takes every working row's residual above rounding (docs/hls.md, "Certificate").
 TEST(SolverExactness, AColdSolveIsNotRefusedAtItsOptimum) {
-  const io::ProblemFile file = io::read_problem_file(
-      std::string(POISE_HLS_FIXTURES_DIR) + "/controller_realistic_cold_seed5151_trial42.json");
-  ASSERT_TRUE(file.solution.has_value());
-  Solver cold;
-  ASSERT_EQ(cold.solve(file.problem), Status::kOptimal);
-  const Eigen::VectorXd mine = io::level_violations(file.problem, cold.solution().x);
-  const Eigen::VectorXd reference = io::level_violations(file.problem, *file.solution);
+  const GuessedSolve run = solve_fixture("controller_realistic_cold_seed5151_trial42.json", false);
+  ASSERT_TRUE(run.loaded);
+  ASSERT_EQ(run.status, Status::kOptimal);
+  const Eigen::VectorXd& mine = run.mine;
+  const Eigen::VectorXd& reference = run.reference;
   EXPECT_EQ(lexicographic_compare(mine, reference), 0)
       << "solver " << mine.transpose() << ", reference " << reference.transpose();
-  EXPECT_LE(cold.solution().certificate.worst(), Options{}.certificate_tolerance);
+  EXPECT_LE(run.certificate, Options{}.certificate_tolerance);
 }
 
 // A cold solve (trial 20 of ControllerRealisticFamilyAgainstTheReference below) reached its
@@ -193,16 +197,14 @@ TEST(SolverExactness, AColdSolveIsNotRefusedAtItsOptimum) {
 // against a gradient of 210. The stationarity residual of that square solve is its rounding
 // (1e-16 x 4.5e15), not a descent direction: with no freedom only the signs decide.
 TEST(SolverExactness, ALevelWithoutFreedomIsCertifiedByItsSignsAlone) {
-  const io::ProblemFile file = io::read_problem_file(
-      std::string(POISE_HLS_FIXTURES_DIR) + "/controller_realistic_cold_seed9091_trial20.json");
-  ASSERT_TRUE(file.solution.has_value());
-  Solver cold;
-  ASSERT_EQ(cold.solve(file.problem), Status::kOptimal);
-  const Eigen::VectorXd mine = io::level_violations(file.problem, cold.solution().x);
-  const Eigen::VectorXd reference = io::level_violations(file.problem, *file.solution);
+  const GuessedSolve run = solve_fixture("controller_realistic_cold_seed9091_trial20.json", false);
+  ASSERT_TRUE(run.loaded);
+  ASSERT_EQ(run.status, Status::kOptimal);
+  const Eigen::VectorXd& mine = run.mine;
+  const Eigen::VectorXd& reference = run.reference;
   EXPECT_LE(lexicographic_compare(mine, reference), 0)
       << "solver " << mine.transpose() << ", reference " << reference.transpose();
-  EXPECT_LE(cold.solution().certificate.worst(), Options{}.certificate_tolerance);
+  EXPECT_LE(run.certificate, Options{}.certificate_tolerance);
 }
 
 // A cold solve (controller_realistic, seed 11, trial 53 of the same hunt) was refused for a
@@ -211,17 +213,15 @@ TEST(SolverExactness, ALevelWithoutFreedomIsCertifiedByItsSignsAlone) {
 // through a hard block with a condition number near 1e4, into a correction that moved it
 // unguarded. The correction now stops at the sides of the rows that are not held.
 TEST(SolverExactness, TheRefinementStepKeepsRowsThatAreNotHeldInsideTheirSides) {
-  const io::ProblemFile file = io::read_problem_file(
-      std::string(POISE_HLS_FIXTURES_DIR) + "/controller_realistic_cold_seed11_trial53.json");
-  ASSERT_TRUE(file.solution.has_value());
-  Solver cold;
-  ASSERT_EQ(cold.solve(file.problem), Status::kOptimal);
-  const Eigen::VectorXd mine = io::level_violations(file.problem, cold.solution().x);
-  const Eigen::VectorXd reference = io::level_violations(file.problem, *file.solution);
+  const GuessedSolve run = solve_fixture("controller_realistic_cold_seed11_trial53.json", false);
+  ASSERT_TRUE(run.loaded);
+  ASSERT_EQ(run.status, Status::kOptimal);
+  const Eigen::VectorXd& mine = run.mine;
+  const Eigen::VectorXd& reference = run.reference;
   EXPECT_LE(mine[0], 1e-12) << "the bounds of level 0 hold";
   EXPECT_LE(lexicographic_compare(mine, reference), 0)
       << "solver " << mine.transpose() << ", reference " << reference.transpose();
-  EXPECT_LE(cold.solution().certificate.worst(), Options{}.certificate_tolerance);
+  EXPECT_LE(run.certificate, Options{}.certificate_tolerance);
 }
 
 #if defined(__SANITIZE_ADDRESS__)
