@@ -1531,14 +1531,12 @@ bool Solver::Impl::certify_level(int k) {
         c.sign = std::max(c.sign, sign * m[t] * rows[g].norm / scale);
       }
     }
-    // With the hard rows spanning every direction (rh = n) there is no step to take and the
-    // residual is the rounding of a square solve, however large the multipliers of an
-    // ill-conditioned block make it: only the multipliers' signs (and the rows above) decide.
-    c.stationarity = rh == n
-                         ? 0.0
-                         : residual_n.norm() /
-                               (scale + kMultiplierRounding *
-                                            std::min(multiplier_scale, kMultiplierGrowth * scale));
+    // Also with the hard rows spanning every direction (rh = n): a tiny pivot among them
+    // blocks a direction that is free in fact, and skipping this check there certified a warm
+    // start 1.6 % above the last level's optimum (NoLevelIsCertifiedOnItsSignsAlone).
+    c.stationarity =
+        residual_n.norm() /
+        (scale + kMultiplierRounding * std::min(multiplier_scale, kMultiplierGrowth * scale));
   } else if (scale > 0.0) {
     c.stationarity = gradient.norm() / scale;
   }

@@ -191,19 +191,19 @@ TEST(SolverExactness, AColdSolveIsNotRefusedAtItsOptimum) {
   EXPECT_LE(run.certificate, Options{}.certificate_tolerance);
 }
 
-// A cold solve (trial 20 of ControllerRealisticFamilyAgainstTheReference below) reached its
-// optimum and was refused there: at the last level the hard rows span every direction (28 of
-// them, 28 variables), one of them a pivot of 1.1e-6 of its norm, and the multipliers reach 1e15
-// against a gradient of 210. The stationarity residual of that square solve is its rounding
-// (1e-16 x 4.5e15), not a descent direction: with no freedom only the signs decide.
-TEST(SolverExactness, ALevelWithoutFreedomIsCertifiedByItsSignsAlone) {
-  const GuessedSolve run = solve_fixture("controller_realistic_cold_seed9091_trial20.json", false);
+// A square hard block (as many independent rows as variables) seemed to leave nothing to check
+// but the multipliers' signs, and skipping stationarity there stopped a cold solve's refusal
+// at its optimum (seed 9091, trial 20 of the family test below). But a tiny pivot among those
+// rows blocks a direction that is free in fact: this warm start (controller_realistic, seed
+// 5151, trial 25 of a hunt) was then certified at 5.0082 where the optimum is 4.9292. The check
+// stays; the warm start's certificate fails and it restarts cold, which reaches the optimum.
+TEST(SolverExactness, NoLevelIsCertifiedOnItsSignsAlone) {
+  const GuessedSolve run =
+      solve_from_the_files_guess("controller_realistic_seed5151_hunt2_trial25.json");
   ASSERT_TRUE(run.loaded);
-  ASSERT_EQ(run.status, Status::kOptimal);
-  const Eigen::VectorXd& mine = run.mine;
-  const Eigen::VectorXd& reference = run.reference;
-  EXPECT_LE(lexicographic_compare(mine, reference), 0)
-      << "solver " << mine.transpose() << ", reference " << reference.transpose();
+  EXPECT_EQ(run.status, Status::kOptimal);
+  EXPECT_LE(lexicographic_compare(run.mine, run.reference), 0)
+      << "solver " << run.mine.transpose() << ", reference " << run.reference.transpose();
   EXPECT_LE(run.certificate, Options{}.certificate_tolerance);
 }
 
@@ -233,9 +233,11 @@ constexpr int kTrials = 30;
 // The controller-realistic family (random_problems.hpp): many l = u bounds, all-zero, duplicate
 // and dependent rows, row norms from 0.02 to 600, a row independent by 1e-11 only. Cold and
 // warm from a random guess, the solver must never be lexicographically worse than the reference
-// while saying optimal, and never refuse (hunts over 18 other seeds, 2430 solves, found none
-// once the fixtures above were fixed). The reference may be the worse of the two (it is a plain
-// textbook method that trades rounding-level violations of a level above).
+// while saying optimal; a refusal (certificate_failed) is allowed but must stay rare (one cold
+// solve here, trial 20: a square, ill-conditioned hard block with multipliers of 1e15, whose
+// rounding the certificate cannot tell from a descent direction; docs/notes/hls-speed.md). The
+// reference may be the worse of the two (it is a plain textbook method that trades
+// rounding-level violations of a level above).
 TEST(SolverExactness, ControllerRealisticFamilyAgainstTheReference) {
   ProblemGenerator gen(9091);
   Solver solver;
@@ -251,7 +253,6 @@ TEST(SolverExactness, ControllerRealisticFamilyAgainstTheReference) {
       const Status status =
           warm ? solver.solve(problem, WarmStart{&guess, nullptr}) : solver.solve(problem);
       if (status == Status::kCertificateFailed) {
-        ADD_FAILURE() << "trial " << trial << (warm ? " warm" : " cold") << " refused";
         ++refused;
         continue;
       }
@@ -263,6 +264,7 @@ TEST(SolverExactness, ControllerRealisticFamilyAgainstTheReference) {
       reference_worse += order < 0;
     }
   }
+  EXPECT_LE(refused, kTrials / 10);
   RecordProperty("refused", refused);
   RecordProperty("reference_worse", reference_worse);  // often: rounding-level trades
 }
