@@ -663,6 +663,7 @@ const TickReport& Controller::tick(double t, const Eigen::VectorXd& q, const Eig
                        single ? &swing : nullptr);
     }
   }
+  impl_->in.capture_margin = timer_ ? rep.timing.axis_margin.minCoeff() : kInf;
   fill_problem(t);
 
   hls::Solver& solver = impl_->solver;

@@ -241,6 +241,43 @@ TEST(AngularMomentum, RowsEqualTheMomentumRatePlusItsDecay) {
   EXPECT_EQ(f.lower, f.upper);
 }
 
+// recovery_scale: while the step timer finds no capturable plan (capture_margin < 0) the rows
+// are scaled by it (0: inert, the momentum free); while a plan is capturable, or without a timer
+// (+inf), they are the task's rows whatever the scale.
+TEST(AngularMomentum, RecoveryScaleActsOnlyWhileNoPlanIsCapturable) {
+  const State s = generic_state(31);
+  Bench b(s);
+  const auto plain = b.fill(b.make("angular_momentum"));
+  ASSERT_GT(plain.A.norm(), 0.0);
+  ASSERT_GT(plain.lower.norm(), 0.0);
+  for (const double margin : {std::numeric_limits<double>::infinity(), 0.0, 0.02}) {
+    b.in.capture_margin = margin;
+    for (const double scale : {0.0, 0.5}) {
+      const auto f = b.fill(b.make("angular_momentum", {{"recovery_scale", scale}}));
+      EXPECT_EQ(f.A, plain.A) << margin << " " << scale;
+      EXPECT_EQ(f.lower, plain.lower) << margin << " " << scale;
+      EXPECT_EQ(f.upper, plain.upper) << margin << " " << scale;
+    }
+  }
+  b.in.capture_margin = -0.01;
+  const auto task_off = b.make("angular_momentum", {{"recovery_scale", 0.0}});
+  const auto off = b.fill(task_off);
+  EXPECT_EQ(off.A.norm(), 0.0);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(off.lower[i], -hls::kInfinity);
+    EXPECT_EQ(off.upper[i], hls::kInfinity);
+  }
+  EXPECT_FALSE(task_off->status(b.in).active);
+  const auto half = b.fill(b.make("angular_momentum", {{"recovery_scale", 0.5}}));
+  EXPECT_LT((half.A - 0.5 * plain.A).norm(), 1e-12 * plain.A.norm());
+  EXPECT_LT((half.lower - 0.5 * plain.lower).norm(), 1e-12 * plain.lower.norm());
+  EXPECT_EQ(half.lower, half.upper);
+  // Scale 1 (the default) is the plain task while recovering too.
+  const auto one = b.fill(b.make("angular_momentum"));
+  EXPECT_EQ(one.A, plain.A);
+  EXPECT_EQ(one.lower, plain.lower);
+}
+
 TEST(ContactsHeld, FootInTheAirLeavesItsRowsInert) {
   Bench b(generic_state(5));
   b.in.contacts = ContactState{false, true};

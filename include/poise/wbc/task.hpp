@@ -60,6 +60,10 @@ struct TickInputs {
   // Estimated constant disturbance of the horizontal CoM acceleration (m/s², world; zero unless
   // ControllerConfig::com_disturbance is on): com_coupling asks the model for c̈₀ − this.
   Eigen::Vector2d com_disturbance = Eigen::Vector2d::Zero();
+  // The step timer's DCM margin of the plan chosen this tick (m, the worse axis; negative: no
+  // plan is capturable with the CoP now in the support; walk::StepTimingDecision::axis_margin).
+  // +inf without a timer (the fixed gait).
+  double capture_margin = std::numeric_limits<double>::infinity();
   // Joints that tasks with an active target move on their own this tick (release_joints); the
   // posture task leaves them free (no stiffness, damping only), as the paper does for the arm
   // that reaches.
