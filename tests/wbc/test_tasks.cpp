@@ -776,6 +776,42 @@ TEST(SiteOrientation, LookAtTurnsTheAxisTowardsThePoint) {
   EXPECT_THROW(b.make("site_orientation", {{"look_at", {1, 0, 1}}, {"axes", {"roll"}}}), TaskError);
 }
 
+// recovery_scale: the rows scaled by it only while no plan is capturable (0: inert).
+TEST(SiteOrientation, RecoveryScaleActsOnlyWhileNoPlanIsCapturable) {
+  Bench b(generic_state(44));
+  const TaskParams torso = {{"site", "torso"}, {"reference", {0.0, 0.1, 0.0}}, {"kp", 30.0}};
+  auto with_scale = [&](double scale) {
+    TaskParams p = torso;
+    p["recovery_scale"] = scale;
+    return b.make("site_orientation", p);
+  };
+  const auto plain = b.fill(b.make("site_orientation", torso));
+  ASSERT_EQ(plain.A.rows(), 3);
+  ASSERT_GT(plain.A.norm(), 0.0);
+  ASSERT_GT(plain.lower.norm(), 0.0);
+  for (const double margin : {std::numeric_limits<double>::infinity(), 0.0}) {
+    b.in.capture_margin = margin;
+    const auto f = b.fill(with_scale(0.0));
+    EXPECT_EQ(f.A, plain.A) << margin;
+    EXPECT_EQ(f.lower, plain.lower) << margin;
+    EXPECT_EQ(f.upper, plain.upper) << margin;
+  }
+  b.in.capture_margin = -0.02;
+  const auto off = b.fill(with_scale(0.0));
+  EXPECT_EQ(off.A.norm(), 0.0);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(off.lower[i], -hls::kInfinity);
+    EXPECT_EQ(off.upper[i], hls::kInfinity);
+  }
+  const auto half = b.fill(with_scale(0.5));
+  EXPECT_LT((half.A - 0.5 * plain.A).norm(), 1e-12 * plain.A.norm());
+  EXPECT_LT((half.lower - 0.5 * plain.lower).norm(), 1e-12 * plain.lower.norm());
+  EXPECT_EQ(half.lower, half.upper);
+  const auto one = b.fill(b.make("site_orientation", torso));
+  EXPECT_EQ(one.A, plain.A);
+  EXPECT_EQ(one.lower, plain.lower);
+}
+
 TEST(SiteInHalfspace, RowIsTheNormalAccelerationWithTheDamperBound) {
   const State s = generic_state(43);
   Bench b(s);

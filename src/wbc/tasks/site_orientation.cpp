@@ -5,6 +5,8 @@
 // [roll, pitch] keeps the site level whichever way it faces. Look-at: the site axis `axis`
 // turns towards the point, 2 rows across it (the roll about the line of sight is free), with the
 // line of sight's own rotation as velocity reference so a moving point is followed.
+// `recovery_scale` scales the rows while the step timer finds no capturable plan
+// (TickInputs::capture_margin < 0; 0: inert, the site free during a recovery).
 #include <Eigen/Geometry>
 
 #include <array>
@@ -27,8 +29,9 @@ struct Params {
   PointReference look_at;
   Eigen::Vector3d axis = Eigen::Vector3d::UnitX();
   std::vector<std::string> axes = {"roll", "pitch", "yaw"};
-  double kp = 30.0;  // 1/s²
-  double kd = -1.0;  // 1/s; < 0: critically damped
+  double kp = 30.0;             // 1/s²
+  double kd = -1.0;             // 1/s; < 0: critically damped
+  double recovery_scale = 1.0;  // row factor while no plan is capturable
 };
 
 void read_reference(const TaskParams& v, Params& p, const std::string& field) {
@@ -78,7 +81,8 @@ class SiteOrientation final : public Task {
         reference_(p.reference),
         look_at_(p.look_at),
         kp_(p.kp),
-        kd_(derivative_gain(p.kp, p.kd)) {
+        kd_(derivative_gain(p.kp, p.kd)),
+        recovery_scale_(p.recovery_scale) {
     gaze_ = look_at_.kind != PointReference::Kind::kNone;
     if (gaze_) {
       if (reference_.kind != OrientationReference::Kind::kUnset)
@@ -118,6 +122,18 @@ class SiteOrientation final : public Task {
   }
 
   void fill(const TickInputs& in, Rows rows) const override {
+    const double s = in.capture_margin < 0.0 ? recovery_scale_ : 1.0;
+    if (s == 0.0)
+      return;  // inert while recovering
+    fill_rows(in, rows);
+    if (s != 1.0) {
+      rows.A *= s;
+      rows.lower *= s;
+      rows.upper *= s;
+    }
+  }
+
+  void fill_rows(const TickInputs& in, Rows rows) const {
     const robot::Frame& f = in.robot->frame(frame_);
     Eigen::Vector3d wanted;
     std::array<Eigen::Vector3d, 3> basis;
@@ -234,7 +250,7 @@ class SiteOrientation final : public Task {
   OrientationReference reference_;
   PointReference look_at_;
   Eigen::Vector3d axis_ = Eigen::Vector3d::UnitX();
-  double kp_, kd_;
+  double kp_, kd_, recovery_scale_;
   bool gaze_ = false;
   bool yaw_free_ = true;
   std::array<int, 3> axes_{0, 1, 2};
@@ -261,7 +277,10 @@ void register_site_orientation(TaskRegistry& registry) {
                  "controlled rotations: about the heading's x, its y, the vertical")
           .number("kp", &Params::kp, Range::kNonNegative, "stiffness, 1/s²")
           .number("kd", &Params::kd, Range::kDampingOrAuto,
-                  "damping, 1/s (negative: critically damped, 2√kp)")));
+                  "damping, 1/s (negative: critically damped, 2√kp)")
+          .number("recovery_scale", &Params::recovery_scale, Range::kNonNegative,
+                  "factor on the rows while the step timer finds no capturable plan (adaptive "
+                  "gait; 0: the site is free during a recovery; 1: always the same task)")));
 }
 
 }  // namespace poise::wbc::tasks
