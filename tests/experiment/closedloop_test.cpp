@@ -316,7 +316,9 @@ TEST_P(ClosedLoop, TableHandStaysAboveTheTopAndLandsSmoothly) {
 
 // ---- the adaptive gait (gait: adaptive, docs/walk.md "Step timing") ----
 
-// A scenario with the adaptive gait and the angular momentum task on.
+// A scenario with the adaptive gait as the push maps run it (scenarios/pushmap_*_adaptive.yaml):
+// the angular momentum task on, and the trunk's orientation among the weighted objectives
+// (level 4, weight 3) instead of level 3, so that the trunk may pitch against a push.
 scenario::Scenario adaptive(scenario::Scenario s) {
   s.controller.gait = scenario::GaitMode::kAdaptive;
   scenario::TaskEntry am;
@@ -324,6 +326,12 @@ scenario::Scenario adaptive(scenario::Scenario s) {
   am.field = "controller.tasks.angular_momentum";
   am.enabled = true;
   s.controller.tasks.push_back(am);
+  scenario::TaskEntry torso;
+  torso.name = "torso_orientation";
+  torso.field = "controller.tasks.torso_orientation";
+  torso.level = 4.0;
+  torso.weight = 3.0;
+  s.controller.tasks.push_back(torso);
   return s;
 }
 
