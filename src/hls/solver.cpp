@@ -66,6 +66,17 @@ constexpr double kMultiplierGrowth = 1e10;
 constexpr double kImpliedDrift = 0.01;
 // A working row's residual below this times |target| + ||a|| ||x|| is rounding.
 constexpr double kResidualRounding = 1e-12;
+// An inequality of a level above whose part independent of the hard rows is below this times
+// ||a|| is skipped when it blocks a step, not made a pivot: held as a pivot of 2.4e-10, a bound
+// made the multipliers 2e12 times the gradient's scale, and the certificate could not tell a
+// point 0.15 % above the last level's optimum from rounding. A skipped row moves by at most
+// this times ||a|| ||p|| per step, and the certificate checks it.
+constexpr double kNearlyImpliedInequality = 1e-9;
+// The refactorization after a failed certificate treats rows implied to within this times ||a||
+// as dependent: two pivots of 8e-7 and 2e-8 made a square hard block whose multipliers (8e13)
+// were noise, and the level could not be certified; without those rows it continues to the
+// optimum. (Later steps that move such a row take it back as a pivot.)
+constexpr double kRefactorDependence = 1e-6;
 
 enum class Role : std::uint8_t {
   kNone,     // not held: must stay inside [lower, upper] (levels above and current level)
@@ -130,6 +141,8 @@ struct Solver::Impl {
   std::vector<int> f_row;  // F row -> global row id
   std::vector<int> f_pos;  // global row id -> F row, -1 if not stored
   int rh = 0, rw = 0, md = 0, hd = 0;
+  double refactor_dependence = 0.0;  // kRefactorDependence while refactorize() runs, else 0
+  Certificate level_certificate;     // the last certify_level() call's residuals
   // The current level is the last one and damped: its working rows stay unreduced (all in the
   // dependent block) and each step is one QR of [F_W; mu I] in the free columns (see
   // compute_damped_step). Its pivots would only serve later levels, and there are none.
@@ -172,7 +185,9 @@ struct Solver::Impl {
   void load_frame_row(int g, Eigen::VectorXd& out) const;
   double target_of(int g) const;
   double rank_tolerance(int g) const { return options.rank_tolerance * rows[g].norm; }
-  double dependence_tolerance(int g) const { return options.dependence_tolerance * rows[g].norm; }
+  double dependence_tolerance(int g) const {
+    return std::max(options.dependence_tolerance, refactor_dependence) * rows[g].norm;
+  }
   double feasibility_tolerance(double side) const {
     return options.feasibility_tolerance * (1.0 + std::abs(side));
   }
@@ -726,7 +741,9 @@ void Solver::Impl::remove_work(int g) {
 // proves it independent: then only a tail at rounding level counts as implied.
 bool Solver::Impl::add_hard(int g, bool moved) {
   load_frame_row(g, f_new);
-  const double implied_below = moved ? kSlopeTolerance * rows[g].norm : dependence_tolerance(g);
+  double implied_below = moved ? kSlopeTolerance * rows[g].norm : dependence_tolerance(g);
+  if (!moved && !rows[g].frozen)
+    implied_below = std::max(implied_below, kNearlyImpliedInequality * rows[g].norm);
   if (f_new.segment(rh, n - rh).norm() <= implied_below)
     return false;
   const int c_free = rh + rw;
@@ -1118,7 +1135,10 @@ bool Solver::Impl::ratio_test(int k, double& alpha, int& blocking, ActiveState& 
     return false;
   const double x_norm = x.norm();
   const bool bland = degenerate_streak > 3;
-  const double tie = 1e-12;
+  // Steps closer than this are a tie, broken by the steeper row. It is a distance along p over
+  // |p|: a row that is not chosen overshoots its side by the difference times its slope (a
+  // fixed 1e-12 let a bound be crossed by 3e-4 when |p| was 1e13).
+  const double tie = 1e-12 * (1.0 + x_norm) / p_norm;
   double best_ap = 0.0;
   for (int g = 0; g < level_begin[k + 1]; ++g) {
     const RowInfo& r = rows[g];
@@ -1475,8 +1495,13 @@ bool Solver::Impl::certify_level(int k) {
       violation = std::abs(value[g] - r.frozen_value);
       reference = std::abs(r.frozen_value);
     } else {
+      // Not held: inside its sides within the feasibility tolerance, as its level's iterations
+      // had it (a row of level 1 left 3.5e-7 beyond a side of 456, within that level's
+      // tolerance, refused level 2 once).
+      const double side = value[g] > r.upper ? r.upper : r.lower;
       violation = std::max({value[g] - r.upper, r.lower - value[g], 0.0});
-      reference = violation > 0.0 ? std::abs(value[g] > r.upper ? r.upper : r.lower) : 0.0;
+      violation = std::max(0.0, violation - feasibility_tolerance(side));
+      reference = std::abs(side);
     }
     if (violation > 0.0) {
       const double rel = violation / (reference + r.norm * x_norm + 1e-300);
@@ -1540,10 +1565,7 @@ bool Solver::Impl::certify_level(int k) {
   } else if (scale > 0.0) {
     c.stationarity = gradient.norm() / scale;
   }
-  Certificate& worst = solution.certificate;
-  worst.primal = std::max(worst.primal, c.primal);
-  worst.stationarity = std::max(worst.stationarity, c.stationarity);
-  worst.sign = std::max(worst.sign, c.sign);
+  level_certificate = c;
   return c.primal <= options.primal_tolerance && c.stationarity <= options.certificate_tolerance &&
          c.sign <= options.certificate_tolerance;
 }
@@ -1703,6 +1725,7 @@ Status Solver::Impl::solve_once(const Problem& pr, const WarmStart& guess) {
     if (options.check_invariants)
       check_invariants("level start");
     degenerate_streak = 0;
+    level_certificate = Certificate{};
     for (int attempt = 0;; ++attempt) {
       status = iterate(k);
       if (status != Status::kOptimal || !x.allFinite())
@@ -1714,9 +1737,17 @@ Status Solver::Impl::solve_once(const Problem& pr, const WarmStart& guess) {
         break;
       }
       ++solution.certificate.refactorizations;
+      refactor_dependence = kRefactorDependence;
       refactorize(k);
+      refactor_dependence = 0.0;
       degenerate_streak = 0;
     }
+    // The level's residuals are those of its last attempt: a first attempt that failed and was
+    // refactorized does not count against a level certified after it.
+    Certificate& worst = solution.certificate;
+    worst.primal = std::max(worst.primal, level_certificate.primal);
+    worst.stationarity = std::max(worst.stationarity, level_certificate.stationarity);
+    worst.sign = std::max(worst.sign, level_certificate.sign);
     if (!x.allFinite()) {
       status = Status::kNumericalError;
       break;

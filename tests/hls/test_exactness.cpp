@@ -224,6 +224,69 @@ TEST(SolverExactness, TheRefinementStepKeepsRowsThatAreNotHeldInsideTheirSides) 
   EXPECT_LE(run.certificate, Options{}.certificate_tolerance);
 }
 
+// A warm start from x ~ 30 N(0, 1) (controller_realistic, seed 314, trial 49 of a hunt) took a
+// level-0 bound into the hard block that the other hard rows implied to within 2.4e-10 of its
+// norm, just above the dependence tolerance: multipliers of 2e12 times the gradient's scale,
+// whose rounding the certificate's allowance excused, and it said optimal at 6.4769 where the
+// last level's optimum is 6.4672 (a cold start reaches it). Such an inequality is now skipped,
+// not made a pivot (docs/hls.md, "Method").
+TEST(SolverExactness, ANearlyImpliedBoundIsNotHeldAsAPivot) {
+  const GuessedSolve run = solve_from_the_files_guess("controller_realistic_seed314_trial49.json");
+  ASSERT_TRUE(run.loaded);
+  ASSERT_EQ(run.status, Status::kOptimal);
+  EXPECT_LE(run.mine[0], 1e-10) << "the skipped bound drifts by rounding only";
+  EXPECT_LE(lexicographic_compare(run.mine, run.reference), 0)
+      << "solver " << run.mine.transpose() << ", reference " << run.reference.transpose();
+  EXPECT_LE(run.certificate, Options{}.certificate_tolerance);
+}
+
+// A cold solve (controller_realistic, seed 2718, trial 24) took a step with |p| = 1e13 and a
+// step length of 2.4e-15, where two bounds' steps differed by 4e-17: a tie under the fixed
+// 1e-12, broken for the steeper row, and the other bound was crossed by 3.5e-4. The next level
+// held it there and was refused. Ties are now a distance along p (docs/hls.md, "Method").
+TEST(SolverExactness, ATieInTheRatioTestNeverCrossesABound) {
+  const GuessedSolve run = solve_fixture("controller_realistic_cold_seed2718_trial24.json", false);
+  ASSERT_TRUE(run.loaded);
+  ASSERT_EQ(run.status, Status::kOptimal);
+  EXPECT_LE(run.mine[0], 1e-12) << "the bounds of level 0 hold";
+  EXPECT_LE(lexicographic_compare(run.mine, run.reference), 0)
+      << "solver " << run.mine.transpose() << ", reference " << run.reference.transpose();
+  EXPECT_LE(run.certificate, Options{}.certificate_tolerance);
+}
+
+// controller_realistic, seed 8, trial 58, refused cold and from both guesses of its hunt: level
+// 1 ended with one of its inequalities 3.5e-7 beyond a side of 456, inside the feasibility
+// tolerance (4.6e-7) with which its own iterations treat the rows, and level 2's certificate
+// counted that as a primal violation of 2.6e-11 (> 1e-11). A row that is not held is now inside
+// its sides within that tolerance for the certificate too.
+TEST(SolverExactness, ARowInsideItsLevelsToleranceDoesNotRefuseTheNextLevel) {
+  for (const bool from_guess : {false, true}) {
+    const GuessedSolve run = solve_fixture("controller_realistic_seed8_trial58.json", from_guess);
+    ASSERT_TRUE(run.loaded);
+    ASSERT_EQ(run.status, Status::kOptimal) << (from_guess ? "warm" : "cold");
+    EXPECT_LE(lexicographic_compare(run.mine, run.reference), 0)
+        << "solver " << run.mine.transpose() << ", reference " << run.reference.transpose();
+    EXPECT_LE(run.certificate, Options{}.certificate_tolerance);
+  }
+}
+
+// controller_realistic, seed 24, trial 5, refused cold and warm: at the last level the hard
+// block was square (28 rows, 28 variables) with two small pivots (a frozen row's 7.6e-7, a
+// bound's 1.8e-8) whose product made it so ill-conditioned that its multipliers (8e13) were
+// noise, and no refactorization could certify it. The refactorization after a failed check now
+// treats rows implied to within 1e-6 of their norms as dependent, and the level continues to
+// the optimum (16.4123; it had stopped at 16.4199).
+TEST(SolverExactness, AnIllConditionedHardBlockIsRebuiltWithoutItsNearlyDependentRows) {
+  for (const bool from_guess : {false, true}) {
+    const GuessedSolve run = solve_fixture("controller_realistic_seed24_trial5.json", from_guess);
+    ASSERT_TRUE(run.loaded);
+    ASSERT_EQ(run.status, Status::kOptimal) << (from_guess ? "warm" : "cold");
+    EXPECT_LE(lexicographic_compare(run.mine, run.reference), 0)
+        << "solver " << run.mine.transpose() << ", reference " << run.reference.transpose();
+    EXPECT_LE(run.certificate, Options{}.certificate_tolerance);
+  }
+}
+
 #if defined(__SANITIZE_ADDRESS__)
 constexpr int kTrials = 6;
 #else
@@ -233,9 +296,9 @@ constexpr int kTrials = 30;
 // The controller-realistic family (random_problems.hpp): many l = u bounds, all-zero, duplicate
 // and dependent rows, row norms from 0.02 to 600, a row independent by 1e-11 only. Cold and
 // warm from a random guess, the solver must never be lexicographically worse than the reference
-// while saying optimal; a refusal (certificate_failed) is allowed but must stay rare (one cold
-// solve here, trial 20: a square, ill-conditioned hard block with multipliers of 1e15, whose
-// rounding the certificate cannot tell from a descent direction; docs/notes/hls-speed.md). The
+// while saying optimal; a refusal (certificate_failed) is allowed but must stay rare (there was
+// one cold solve here, trial 20, a square, ill-conditioned hard block with multipliers of 1e15,
+// before the fifth pass's fixes of docs/notes/hls-speed.md; none since). The
 // reference may be the worse of the two (it is a plain textbook method that trades
 // rounding-level violations of a level above).
 TEST(SolverExactness, ControllerRealisticFamilyAgainstTheReference) {

@@ -53,7 +53,9 @@ struct Options {
 // What the solver verified of each level's optimality from the raw problem data (not from its
 // factorization), the worst over the levels solved. All values are relative (docs/hls.md).
 struct Certificate {
-  double primal = 0.0;        // a row of a level above outside its frozen value or its sides
+  // The worst over the levels of each level's last check (a check that failed and was
+  // followed by a refactorization and a check that passed does not count).
+  double primal = 0.0;        // a row of a level above off its frozen value or its sides
   double stationarity = 0.0;  // || grad_k + sum_h mu_h a_h || over the gradient's scale
   double sign = 0.0;          // an active inequality's multiplier of the wrong sign
   int refactorizations = 0;   // levels whose first check failed and were refactorized
