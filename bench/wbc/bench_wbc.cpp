@@ -1,12 +1,14 @@
 // One control tick (robot update + fill + warm-started solve + torques) over the ticks of a
 // walking run towards the paper's hand target, in ideal integration. The loop advances the state
 // between ticks outside the timed region, so every tick sees a new state as in closed loop.
-// Counters: mean_ms / median_ms / p90_ms / max_ms of one tick, solve_ms (solver only, mean),
-// iterations.
+// Counters: mean_ms / median_ms / p90_ms / max_ms of one tick, max_warm_ms (the slowest tick
+// that is not the first of a run), max_first_ms (the slowest first tick, a cold start),
+// max_cpu_ms (the slowest tick in thread CPU time), solve_ms (solver only, mean), iterations.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <vector>
 
 #include "closed_loop.hpp"
@@ -16,6 +18,12 @@ namespace {
 
 using namespace poise;
 
+double thread_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
+}
+
 void run_ticks(benchmark::State& state, bool with_target, bool adaptive = false) {
   const robot::Model model = robot::Model::load(POISE_HRP2LIKE_MODEL);
   // The paper's hierarchy; the hand task with the paper's target, or without a target (its rows
@@ -23,11 +31,13 @@ void run_ticks(benchmark::State& state, bool with_target, bool adaptive = false)
   wbc::ControllerConfig config;
   if (with_target)
     config.hierarchy.at("hand").params["target"] = {1.0, -0.3, 0.8};
-  // The adaptive gait as the push maps run it (docs/wbc.md): step timing every tick, the
-  // angular momentum task on.
+  // The adaptive gait as the push maps run it (scenarios/pushmap_*_adaptive.yaml): step timing
+  // every tick, the angular momentum task on, the trunk among the weighted objectives.
   if (adaptive) {
     config.gait.adaptive = true;
     config.hierarchy.at("angular_momentum").enabled = true;
+    config.hierarchy.at("torso_orientation").level = 4;
+    config.hierarchy.at("torso_orientation").weight = 3;
   }
   wbc::Controller controller(model, config);
   const double dt = 0.005;
@@ -36,16 +46,26 @@ void run_ticks(benchmark::State& state, bool with_target, bool adaptive = false)
   int tick = 0;
   std::vector<double> tick_ms;
   tick_ms.reserve(1 << 16);
+  std::vector<double> first_ms;  // the first tick after each reset: a cold start
+  first_ms.reserve(1 << 10);
+  double later_max_ms = 0.0;
+  double max_cpu_ms = 0.0;
   double solve_ms = 0.0;
   long iterations = 0;
   for (auto _ : state) {
+    const double cpu_start = thread_cpu_ms();
     const auto start = std::chrono::steady_clock::now();
     const wbc::TickReport& r = controller.tick(tick * dt, loop.q(), loop.v());
     benchmark::DoNotOptimize(controller.tau().data());
     const double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    max_cpu_ms = std::max(max_cpu_ms, thread_cpu_ms() - cpu_start);
     state.SetIterationTime(ms * 1e-3);
     tick_ms.push_back(ms);
+    if (tick == 0)
+      first_ms.push_back(ms);
+    else
+      later_max_ms = std::max(later_max_ms, ms);
     solve_ms += r.solve_ms;
     iterations += r.iterations;
     loop.step(controller.qdd(), controller.contacts());
@@ -64,6 +84,13 @@ void run_ticks(benchmark::State& state, bool with_target, bool adaptive = false)
   state.counters["median_ms"] = tick_ms[tick_ms.size() / 2];
   state.counters["p90_ms"] = tick_ms[tick_ms.size() * 9 / 10];
   state.counters["max_ms"] = tick_ms.back();
+  // The slowest tick that is not the first after a reset (the first solves cold), and the
+  // slowest first tick.
+  state.counters["max_warm_ms"] = later_max_ms;
+  state.counters["max_first_ms"] = *std::max_element(first_ms.begin(), first_ms.end());
+  // The slowest tick in this thread's CPU time: on a shared machine a wall-clock maximum of one
+  // or two scheduler time slices (4-8 ms) is the tick being preempted, not its work.
+  state.counters["max_cpu_ms"] = max_cpu_ms;
   state.counters["solve_ms"] = solve_ms / n;
   state.counters["iterations"] = static_cast<double>(iterations) / n;
 }
