@@ -287,6 +287,23 @@ TEST(SolverExactness, AnIllConditionedHardBlockIsRebuiltWithoutItsNearlyDependen
   }
 }
 
+// Open (docs/notes/hls-speed.md, fifth pass): a controller-realistic problem perturbed by 1e-3
+// (seed 507, trial 35 of a hunt that warm-starts each problem from its unperturbed copy's
+// solution) is refused from every start, on the previous solver too: level 1 ends with its
+// gradient (3e-6) outside the span of the hard rows (stationarity 3.2e-4). The solver is
+// lexicographically better than the reference there at level 1 (0.066 against 0.21); a refusal
+// is the honest status, but the level's optimum is reachable.
+TEST(SolverExactness, DISABLED_APerturbedProblemIsSolvedAtLevelOne) {
+  for (const bool from_guess : {false, true}) {
+    const GuessedSolve run =
+        solve_fixture("controller_realistic_perturbed_seed507_trial35.json", from_guess);
+    ASSERT_TRUE(run.loaded);
+    ASSERT_EQ(run.status, Status::kOptimal) << (from_guess ? "warm" : "cold");
+    EXPECT_LE(lexicographic_compare(run.mine, run.reference), 0)
+        << "solver " << run.mine.transpose() << ", reference " << run.reference.transpose();
+  }
+}
+
 #if defined(__SANITIZE_ADDRESS__)
 constexpr int kTrials = 6;
 #else
