@@ -142,7 +142,6 @@ struct Solver::Impl {
   std::vector<int> f_pos;  // global row id -> F row, -1 if not stored
   int rh = 0, rw = 0, md = 0, hd = 0;
   double refactor_dependence = 0.0;  // kRefactorDependence while refactorize() runs, else 0
-  Certificate level_certificate;     // the last certify_level() call's residuals
   // The current level is the last one and damped: its working rows stay unreduced (all in the
   // dependent block) and each step is one QR of [F_W; mu I] in the free columns (see
   // compute_damped_step). Its pivots would only serve later levels, and there are none.
@@ -238,7 +237,7 @@ struct Solver::Impl {
   void start_level(int k, const WarmStart& guess);
   Status iterate(int k);
   void restore_hard_rows(int k);
-  bool certify_level(int k);
+  bool certify_level(int k, Certificate& c);
   void add_violated_rows(int k);
   void freeze_level(int k);
   void record_multipliers(int k);
@@ -838,8 +837,10 @@ bool Solver::Impl::close_hard_gap() {
   return reshaped;
 }
 
-// Rebuilds the frame from the raw rows for the current roles (after a failed certificate).
+// Rebuilds the frame from the raw rows for the current roles (after a failed certificate), with
+// rows implied to within kRefactorDependence taken as dependent.
 void Solver::Impl::refactorize(int k) {
+  refactor_dependence = kRefactorDependence;
   ++frame_version;
   reset_frame();
   int count = 0;
@@ -873,6 +874,7 @@ void Solver::Impl::refactorize(int k) {
       rows[g].role = Role::kNone;
   }
   add_violated_rows(k);
+  refactor_dependence = 0.0;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1482,12 +1484,12 @@ void Solver::Impl::restore_hard_rows(int k) {
 
 // The level's KKT conditions checked on the raw rows (docs/hls.md, "Certificate"): rows of the
 // levels above at their frozen values or inside their sides, stationarity of the level's
-// gradient against the hard rows' multipliers, and the multipliers' signs. Accumulates the
-// worst values into the solution's certificate; true if all are within tolerance.
-bool Solver::Impl::certify_level(int k) {
+// gradient against the hard rows' multipliers, and the multipliers' signs. Writes the
+// level's residuals into c; true if all are within tolerance.
+bool Solver::Impl::certify_level(int k, Certificate& c) {
   refresh_values(level_begin[k + 1]);
   const double x_norm = x.norm();
-  Certificate c;
+  c = Certificate{};
   for (int g = 0; g < level_begin[k]; ++g) {
     const RowInfo& r = rows[g];
     double violation, reference;
@@ -1565,7 +1567,6 @@ bool Solver::Impl::certify_level(int k) {
   } else if (scale > 0.0) {
     c.stationarity = gradient.norm() / scale;
   }
-  level_certificate = c;
   return c.primal <= options.primal_tolerance && c.stationarity <= options.certificate_tolerance &&
          c.sign <= options.certificate_tolerance;
 }
@@ -1725,21 +1726,19 @@ Status Solver::Impl::solve_once(const Problem& pr, const WarmStart& guess) {
     if (options.check_invariants)
       check_invariants("level start");
     degenerate_streak = 0;
-    level_certificate = Certificate{};
+    Certificate level_certificate;  // of the level's last check
     for (int attempt = 0;; ++attempt) {
       status = iterate(k);
       if (status != Status::kOptimal || !x.allFinite())
         break;
-      if (certify_level(k))
+      if (certify_level(k, level_certificate))
         break;
       if (attempt == 1) {
         status = Status::kCertificateFailed;
         break;
       }
       ++solution.certificate.refactorizations;
-      refactor_dependence = kRefactorDependence;
       refactorize(k);
-      refactor_dependence = 0.0;
       degenerate_streak = 0;
     }
     // The level's residuals are those of its last attempt: a first attempt that failed and was

@@ -117,6 +117,17 @@ GuessedSolve solve_from_the_files_guess(const std::string& name) {
   return solve_fixture(name, true);
 }
 
+// The fixture was read, its solve says optimal and is not lexicographically worse than the
+// reference (better is allowed: the reference trades rounding-level violations of a level
+// above). Call under ASSERT_NO_FATAL_FAILURE.
+void expect_optimal_and_not_worse(const GuessedSolve& run, const char* start) {
+  ASSERT_TRUE(run.loaded);
+  ASSERT_EQ(run.status, Status::kOptimal) << start;
+  EXPECT_LE(lexicographic_compare(run.mine, run.reference), 0)
+      << start << ": solver " << run.mine.transpose() << ", reference "
+      << run.reference.transpose();
+}
+
 // A warm start from a random guess (a controller-realistic problem; the file's solution is the
 // reference cascade's) once took a level-0 bound into the hard block as a pivot of 1e-12 (the
 // hard rows nearly implied it) and then a frozen row as one of 4e-11: multipliers of 1e13, whose
@@ -214,13 +225,8 @@ TEST(SolverExactness, NoLevelIsCertifiedOnItsSignsAlone) {
 // unguarded. The correction now stops at the sides of the rows that are not held.
 TEST(SolverExactness, TheRefinementStepKeepsRowsThatAreNotHeldInsideTheirSides) {
   const GuessedSolve run = solve_fixture("controller_realistic_cold_seed11_trial53.json", false);
-  ASSERT_TRUE(run.loaded);
-  ASSERT_EQ(run.status, Status::kOptimal);
-  const Eigen::VectorXd& mine = run.mine;
-  const Eigen::VectorXd& reference = run.reference;
-  EXPECT_LE(mine[0], 1e-12) << "the bounds of level 0 hold";
-  EXPECT_LE(lexicographic_compare(mine, reference), 0)
-      << "solver " << mine.transpose() << ", reference " << reference.transpose();
+  ASSERT_NO_FATAL_FAILURE(expect_optimal_and_not_worse(run, "cold"));
+  EXPECT_LE(run.mine[0], 1e-12) << "the bounds of level 0 hold";
   EXPECT_LE(run.certificate, Options{}.certificate_tolerance);
 }
 
@@ -232,11 +238,8 @@ TEST(SolverExactness, TheRefinementStepKeepsRowsThatAreNotHeldInsideTheirSides) 
 // not made a pivot (docs/hls.md, "Method").
 TEST(SolverExactness, ANearlyImpliedBoundIsNotHeldAsAPivot) {
   const GuessedSolve run = solve_from_the_files_guess("controller_realistic_seed314_trial49.json");
-  ASSERT_TRUE(run.loaded);
-  ASSERT_EQ(run.status, Status::kOptimal);
+  ASSERT_NO_FATAL_FAILURE(expect_optimal_and_not_worse(run, "warm"));
   EXPECT_LE(run.mine[0], 1e-10) << "the skipped bound drifts by rounding only";
-  EXPECT_LE(lexicographic_compare(run.mine, run.reference), 0)
-      << "solver " << run.mine.transpose() << ", reference " << run.reference.transpose();
   EXPECT_LE(run.certificate, Options{}.certificate_tolerance);
 }
 
@@ -246,11 +249,8 @@ TEST(SolverExactness, ANearlyImpliedBoundIsNotHeldAsAPivot) {
 // held it there and was refused. Ties are now a distance along p (docs/hls.md, "Method").
 TEST(SolverExactness, ATieInTheRatioTestNeverCrossesABound) {
   const GuessedSolve run = solve_fixture("controller_realistic_cold_seed2718_trial24.json", false);
-  ASSERT_TRUE(run.loaded);
-  ASSERT_EQ(run.status, Status::kOptimal);
+  ASSERT_NO_FATAL_FAILURE(expect_optimal_and_not_worse(run, "cold"));
   EXPECT_LE(run.mine[0], 1e-12) << "the bounds of level 0 hold";
-  EXPECT_LE(lexicographic_compare(run.mine, run.reference), 0)
-      << "solver " << run.mine.transpose() << ", reference " << run.reference.transpose();
   EXPECT_LE(run.certificate, Options{}.certificate_tolerance);
 }
 
@@ -262,10 +262,7 @@ TEST(SolverExactness, ATieInTheRatioTestNeverCrossesABound) {
 TEST(SolverExactness, ARowInsideItsLevelsToleranceDoesNotRefuseTheNextLevel) {
   for (const bool from_guess : {false, true}) {
     const GuessedSolve run = solve_fixture("controller_realistic_seed8_trial58.json", from_guess);
-    ASSERT_TRUE(run.loaded);
-    ASSERT_EQ(run.status, Status::kOptimal) << (from_guess ? "warm" : "cold");
-    EXPECT_LE(lexicographic_compare(run.mine, run.reference), 0)
-        << "solver " << run.mine.transpose() << ", reference " << run.reference.transpose();
+    ASSERT_NO_FATAL_FAILURE(expect_optimal_and_not_worse(run, from_guess ? "warm" : "cold"));
     EXPECT_LE(run.certificate, Options{}.certificate_tolerance);
   }
 }
@@ -279,28 +276,23 @@ TEST(SolverExactness, ARowInsideItsLevelsToleranceDoesNotRefuseTheNextLevel) {
 TEST(SolverExactness, AnIllConditionedHardBlockIsRebuiltWithoutItsNearlyDependentRows) {
   for (const bool from_guess : {false, true}) {
     const GuessedSolve run = solve_fixture("controller_realistic_seed24_trial5.json", from_guess);
-    ASSERT_TRUE(run.loaded);
-    ASSERT_EQ(run.status, Status::kOptimal) << (from_guess ? "warm" : "cold");
-    EXPECT_LE(lexicographic_compare(run.mine, run.reference), 0)
-        << "solver " << run.mine.transpose() << ", reference " << run.reference.transpose();
+    ASSERT_NO_FATAL_FAILURE(expect_optimal_and_not_worse(run, from_guess ? "warm" : "cold"));
     EXPECT_LE(run.certificate, Options{}.certificate_tolerance);
   }
 }
 
 // Open (docs/notes/hls-speed.md, fifth pass): a controller-realistic problem perturbed by 1e-3
 // (seed 507, trial 35 of a hunt that warm-starts each problem from its unperturbed copy's
-// solution) is refused from every start, on the previous solver too: level 1 ends with its
-// gradient (3e-6) outside the span of the hard rows (stationarity 3.2e-4). The solver is
-// lexicographically better than the reference there at level 1 (0.066 against 0.21); a refusal
-// is the honest status, but the level's optimum is reachable.
+// solution) is refused from every start, on the previous solver too: level 1's certificate
+// finds a gradient of 1.7e-6 in the working rows' free directions (stationarity 3.2e-4), made
+// of six rows' residuals of 3e-9 to 1e-8 that the least-squares step counts and the gradient
+// drops as rounding (below kResidualRounding (|t| + ||a|| ||x||), 5e-8 there). The solver is
+// lexicographically better than the reference at level 1 (0.066 against 0.21).
 TEST(SolverExactness, DISABLED_APerturbedProblemIsSolvedAtLevelOne) {
   for (const bool from_guess : {false, true}) {
     const GuessedSolve run =
         solve_fixture("controller_realistic_perturbed_seed507_trial35.json", from_guess);
-    ASSERT_TRUE(run.loaded);
-    ASSERT_EQ(run.status, Status::kOptimal) << (from_guess ? "warm" : "cold");
-    EXPECT_LE(lexicographic_compare(run.mine, run.reference), 0)
-        << "solver " << run.mine.transpose() << ", reference " << run.reference.transpose();
+    ASSERT_NO_FATAL_FAILURE(expect_optimal_and_not_worse(run, from_guess ? "warm" : "cold"));
   }
 }
 

@@ -79,12 +79,24 @@ struct TickInputs {
   }
 };
 
+// A task's `recovery_scale` as the factor on its rows this tick: the scale while the step timer
+// finds no capturable plan (TickInputs::capture_margin < 0), else 1. 0 makes the rows inert.
+inline double recovery_factor(const TickInputs& in, double recovery_scale) {
+  return in.capture_margin < 0.0 ? recovery_scale : 1.0;
+}
+
 struct Rows {
   Eigen::Ref<Eigen::MatrixXd> A;
   Eigen::Ref<Eigen::VectorXd> lower;
   Eigen::Ref<Eigen::VectorXd> upper;
   // Sets row i to the equality a x = value.
   void equal(int i, double value) { lower[i] = upper[i] = value; }
+  // Multiplies every row by s > 0 (in a weighted level: its weight by s²).
+  void scale(double s) {
+    A *= s;
+    lower *= s;
+    upper *= s;
+  }
 };
 
 struct BoundRows {

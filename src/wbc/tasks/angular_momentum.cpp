@@ -20,26 +20,27 @@ class AngularMomentum final : public Task {
   explicit AngularMomentum(const Params& p) : kd_(p.kd), recovery_scale_(p.recovery_scale) {}
   int rows(const VariableLayout&, const walk::Preview&) const override { return 3; }
   void fill(const TickInputs& in, Rows rows) const override {
-    const double s = recovering(in) ? recovery_scale_ : 1.0;
+    const double s = recovery_factor(in, recovery_scale_);
     if (s == 0.0)
       return;  // inert
     const robot::Data& d = *in.robot;
     for (int i = 0; i < 3; ++i) {
       rows.A.row(i).segment(in.layout->qdd.offset, in.layout->qdd.size) =
-          s * d.angular_momentum_matrix().row(i);
-      rows.equal(i, s * (-kd_ * d.angular_momentum()[i] - d.angular_momentum_bias()[i]));
+          d.angular_momentum_matrix().row(i);
+      rows.equal(i, -kd_ * d.angular_momentum()[i] - d.angular_momentum_bias()[i]);
     }
+    if (s != 1.0)
+      rows.scale(s);
   }
   bool has_status() const override { return true; }
   TaskStatus status(const TickInputs& in) const override {
     TaskStatus s;
-    s.active = !(recovering(in) && recovery_scale_ == 0.0);
+    s.active = recovery_factor(in, recovery_scale_) != 0.0;
     s.error = in.robot->angular_momentum().norm();  // kg m²/s
     return s;
   }
 
  private:
-  static bool recovering(const TickInputs& in) { return in.capture_margin < 0.0; }
   double kd_, recovery_scale_;
 };
 

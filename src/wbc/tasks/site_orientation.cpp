@@ -122,15 +122,12 @@ class SiteOrientation final : public Task {
   }
 
   void fill(const TickInputs& in, Rows rows) const override {
-    const double s = in.capture_margin < 0.0 ? recovery_scale_ : 1.0;
+    const double s = recovery_factor(in, recovery_scale_);
     if (s == 0.0)
       return;  // inert while recovering
     fill_rows(in, rows);
-    if (s != 1.0) {
-      rows.A *= s;
-      rows.lower *= s;
-      rows.upper *= s;
-    }
+    if (s != 1.0)
+      rows.scale(s);
   }
 
   void fill_rows(const TickInputs& in, Rows rows) const {
