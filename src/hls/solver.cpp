@@ -77,6 +77,10 @@ constexpr double kNearlyImpliedInequality = 1e-9;
 // were noise, and the level could not be certified; without those rows it continues to the
 // optimum. (Later steps that move such a row take it back as a pivot.)
 constexpr double kRefactorDependence = 1e-6;
+// A row's downdated tail norm (promote_dependent) is computed afresh once it has fallen below
+// this fraction of its last exact value (both squared: the downdate keeps about 1e-8 of
+// relative accuracy, and a tail near the rank tolerance is always an exact one).
+constexpr double kTailRecompute = 1e-8;
 
 enum class Role : std::uint8_t {
   kNone,     // not held: must stay inside [lower, upper] (levels above and current level)
@@ -123,6 +127,10 @@ struct Solver::Impl {
   Eigen::VectorXd slope;  // a p per row
 
   Eigen::MatrixXd Q;  // n x n orthogonal frame
+  // A row-major copy of Q for loading many rows at once (a row's frame row sums rows of Q,
+  // strided in Q itself), valid while q_version == q_rows_version.
+  RowMajorMatrix q_rows;
+  long q_version = 0, q_rows_version = -1;
   // While Q is a permutation (from the identity by column swaps only: simple bounds entering an
   // untouched frame), Q(v, var_col[v]) = 1 and a row's frame row is a scatter of its nonzeros.
   bool frame_permutation = true;
@@ -136,6 +144,8 @@ struct Solver::Impl {
   Eigen::MatrixXd deferred_v;  // (n - c0) x count, unit lower trapezoidal
   Eigen::VectorXd deferred_tau;
   Eigen::MatrixXd deferred_t, deferred_w, deferred_m;  // also the blocked damped QR's scratch
+  Eigen::MatrixXd deferred_va;                         // the rows of deferred_v that change Q
+  std::vector<int> column_order;                       // scratch list of frame positions
   Eigen::VectorXd scratch_n;
   RowMajorMatrix F;        // capacity x n, rows in the frame (see the file comment)
   std::vector<int> f_row;  // F row -> global row id
@@ -162,7 +172,8 @@ struct Solver::Impl {
   // top rows of ls, R in ls_r, and the frame column of each factorized column.
   Eigen::MatrixXd ls_r;
   std::vector<int> ls_frame_col;
-  std::vector<int> row_list;  // scratch list of row ids
+  std::vector<int> row_list;            // scratch list of row ids
+  Eigen::VectorXd tail_sq, tail_exact;  // promote_dependent's tail norms, per F row
 
   const Problem* problem = nullptr;
   int iterations = 0;
@@ -182,6 +193,7 @@ struct Solver::Impl {
   double dot(int g, const Eigen::VectorXd& v) const;
   void add_row_to(int g, double factor, Eigen::VectorXd& out) const;  // out += factor a
   void load_frame_row(int g, Eigen::VectorXd& out) const;
+  void append_rows(int count);
   double target_of(int g) const;
   double rank_tolerance(int g) const { return options.rank_tolerance * rows[g].norm; }
   double dependence_tolerance(int g) const {
@@ -283,8 +295,12 @@ void Solver::Impl::reserve(const Problem& pr) {
   value.setZero(total);
   slope.setZero(total);
   row_list.assign(total, 0);
+  tail_sq.setZero(total + 1);
+  tail_exact.setZero(total + 1);
   const int capacity = total + 1;
   Q.setIdentity(n, n);
+  q_rows.setZero(n, n);
+  q_rows_version = -1;
   var_col.assign(n, 0);
   col_var.assign(n, 0);
   reset_frame();
@@ -311,6 +327,8 @@ void Solver::Impl::reserve(const Problem& pr) {
   deferred_t.setZero(n, n);
   deferred_w.setZero(n, n);
   deferred_m.setZero(n, n);
+  deferred_va.setZero(n, n);
+  column_order.assign(n, 0);
   scratch_n.setZero(n);
   solution.x.setZero(n);
   solution.level_violation.setZero(levels);
@@ -454,6 +472,16 @@ void Solver::Impl::load_frame_row(int g, Eigen::VectorXd& out) const {
       out[var_col[nz_col[e]]] = nz_val[e];
     return;
   }
+  if (q_rows_version == q_version) {
+    if (r.variable >= 0) {
+      out = q_rows.row(r.variable).transpose();
+      return;
+    }
+    out.setZero();
+    for (int e = r.nz_begin; e < r.nz_end; ++e)
+      out += nz_val[e] * q_rows.row(nz_col[e]).transpose();
+    return;
+  }
   if (r.variable >= 0) {
     out = Q.row(r.variable).transpose();
     return;
@@ -461,6 +489,24 @@ void Solver::Impl::load_frame_row(int g, Eigen::VectorXd& out) const {
   out.setZero();
   for (int e = r.nz_begin; e < r.nz_end; ++e)
     out += nz_val[e] * Q.row(nz_col[e]).transpose();
+}
+
+// Appends the rows row_list[0, count) to the working block as dependent rows. When they read
+// more rows of Q than Q has, Q is first copied row-major (one pass instead of strided reads).
+void Solver::Impl::append_rows(int count) {
+  if (!frame_permutation && q_rows_version != q_version) {
+    long reads = 0;
+    for (int i = 0; i < count; ++i) {
+      const RowInfo& r = rows[row_list[i]];
+      reads += r.variable >= 0 ? 1 : r.nz_end - r.nz_begin;
+    }
+    if (reads > n) {
+      q_rows = Q;
+      q_rows_version = q_version;
+    }
+  }
+  for (int i = 0; i < count; ++i)
+    append_dependent(row_list[i]);
 }
 
 double Solver::Impl::target_of(int g) const {
@@ -471,6 +517,7 @@ double Solver::Impl::target_of(int g) const {
 }
 
 void Solver::Impl::reset_frame() {
+  ++q_version;
   Q.setIdentity();
   frame_permutation = true;
   for (int j = 0; j < n; ++j)
@@ -540,6 +587,7 @@ void Solver::Impl::reflect_segment(Eigen::Ref<Eigen::RowVectorXd> v, int c, int 
   if (count == 0)
     return;
   ++frame_version;
+  ++q_version;
   const int rows_affected = stored() - row_begin;
   if (count == 1 && deferred_count > 0)
     flush_deferred_frame();  // a swap after deferred reflections: Q must be explicit
@@ -598,17 +646,37 @@ void Solver::Impl::flush_deferred_frame() {
   if (k == 0)
     return;
   deferred_count = 0;
+  ++q_version;
   const int c0 = deferred_c0, len = n - c0;
-  const auto V = deferred_v.topLeftCorner(len, k);
+  // Only the block's positions that some reflector reaches change (V T V^T is zero in the
+  // others' rows and columns, which keep their unit column of the permutation): the products
+  // run over those rows of V alone (the controller's level 1 leaves the preview's free
+  // variables untouched, about a third of the block).
+  int active = 0;
+  for (int i = 0; i < len; ++i) {
+    bool reached = false;
+    for (int l = 0; l < k && !reached; ++l)
+      reached = deferred_v(i, l) != 0.0;
+    if (reached)
+      column_order[active++] = i;
+  }
+  auto V = deferred_va.topLeftCorner(active, k);
+  for (int l = 0; l < k; ++l) {
+    for (int a = 0; a < active; ++a)
+      V(a, l) = deferred_v(column_order[a], l);
+  }
   auto T = deferred_t.topLeftCorner(k, k);
   form_wy_factor(V, deferred_tau.data(), T);
-  auto W = deferred_w.topLeftCorner(len, k);
+  auto W = deferred_w.topLeftCorner(active, k);
   W.noalias() = V * T.triangularView<Eigen::Upper>();
-  auto M = deferred_m.topLeftCorner(len, len);
+  auto M = deferred_m.topLeftCorner(active, active);
   M.noalias() = W * V.transpose();
-  for (int j = 0; j < len; ++j) {
-    for (int i = 0; i < len; ++i)
-      Q(col_var[c0 + i], c0 + j) = (i == j ? 1.0 : 0.0) - M(i, j);
+  for (int b = 0; b < active; ++b) {
+    const int j = column_order[b];
+    for (int a = 0; a < active; ++a) {
+      const int i = column_order[a];
+      Q(col_var[c0 + i], c0 + j) = (i == j ? 1.0 : 0.0) - M(a, b);
+    }
   }
 }
 
@@ -637,6 +705,7 @@ void Solver::Impl::reflect_row_tail(int t, int c) {
 
 void Solver::Impl::rotate(int c1, int c2, const Eigen::JacobiRotation<double>& G, int row_begin) {
   ++frame_version;
+  ++q_version;
   frame_permutation = false;
   Q.applyOnTheRight(c1, c2, G);
   const int count = stored() - row_begin;
@@ -688,12 +757,17 @@ void Solver::Impl::promote_dependent() {
   if (unreduced || md == 0 || rh + rw >= n)
     return;
   defer_frame = true;
+  // Each row's squared norm beyond the pivot columns, downdated by the entry that each pivot's
+  // column takes from it (the reflections are orthogonal on the tail) and computed afresh when
+  // the downdate has cancelled most of the last exact value (as LAPACK's pivoted QR does).
+  for (int t = rh + rw; t < work_end(); ++t)
+    tail_sq[t] = tail_exact[t] = F.row(t).segment(rh + rw, n - rh - rw).squaredNorm();
   while (md > 0 && rh + rw < n) {
     const int c = rh + rw;
     int best = -1;
     double best_ratio = 1.0;
     for (int t = c; t < work_end(); ++t) {
-      const double ratio = tail_norm(t, c) / std::max(rank_tolerance(f_row[t]), 1e-300);
+      const double ratio = std::sqrt(tail_sq[t]) / std::max(rank_tolerance(f_row[t]), 1e-300);
       if (ratio > best_ratio) {
         best_ratio = ratio;
         best = t;
@@ -702,9 +776,17 @@ void Solver::Impl::promote_dependent() {
     if (best < 0)
       break;
     swap_f_rows(best, c);
+    std::swap(tail_sq[best], tail_sq[c]);
+    std::swap(tail_exact[best], tail_exact[c]);
     reflect_row_tail(c, c);
     ++rw;
     --md;
+    for (int t = c + 1; t < work_end() && c + 1 < n; ++t) {
+      const double f = F(t, c);
+      tail_sq[t] -= f * f;
+      if (tail_sq[t] <= kTailRecompute * tail_exact[t])
+        tail_sq[t] = tail_exact[t] = F.row(t).segment(c + 1, n - c - 1).squaredNorm();
+    }
   }
   defer_frame = false;
   flush_deferred_frame();
@@ -1302,6 +1384,7 @@ bool Solver::Impl::pick_leaving(int k, int& leaving) {
 // Rows of level k violated beyond the feasibility tolerance and not yet held join the working
 // set at the violated side.
 void Solver::Impl::add_violated_rows(int k) {
+  int count = 0;
   for (int pass = 0; pass < 2; ++pass) {
     for (int g = level_begin[k]; g < level_begin[k + 1]; ++g) {
       RowInfo& r = rows[g];
@@ -1317,10 +1400,11 @@ void Solver::Impl::add_violated_rows(int k) {
       }
       if (side != ActiveState::kInactive) {
         r.side = side;
-        append_dependent(g);
+        row_list[count++] = g;
       }
     }
   }
+  append_rows(count);
   promote_dependent();
 }
 
@@ -1338,6 +1422,7 @@ void Solver::Impl::start_level(int k, const WarmStart& guess) {
     }
   }
   // Bounds first: in an untouched frame they enter as column swaps.
+  int count = 0;
   for (int pass = 0; pass < 2 && warm != nullptr; ++pass) {
     for (int g = level_begin[k]; g < level_begin[k + 1]; ++g) {
       RowInfo& r = rows[g];
@@ -1350,10 +1435,11 @@ void Solver::Impl::start_level(int k, const WarmStart& guess) {
                          value[g] <= r.upper + feasibility_tolerance(r.upper));
       if (fits) {
         r.side = w;
-        append_dependent(g);
+        row_list[count++] = g;
       }
     }
   }
+  append_rows(count);
   add_violated_rows(k);
 }
 
