@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -36,6 +37,29 @@ std::vector<hls::Problem>& recorded() {
   return problems;
 }
 
+// Each solve's own time, so that the report has the median, the 99th percentile and the
+// maximum next to Google Benchmark's mean (the targets of docs/notes/hls-speed.md are stated
+// in those). Sized before the loop: nothing is allocated while solves are timed.
+struct SolveTimes {
+  std::vector<double> us;
+  std::size_t count = 0;
+  explicit SolveTimes(std::size_t capacity) : us(capacity) {}
+  void add(std::chrono::steady_clock::duration d) {
+    if (count < us.size())
+      us[count++] = std::chrono::duration<double, std::micro>(d).count();
+  }
+  void report(benchmark::State& state) {
+    if (count == 0)
+      return;
+    std::sort(us.begin(), us.begin() + static_cast<std::ptrdiff_t>(count));
+    state.counters["median_us"] = us[count / 2];
+    state.counters["p99_us"] = us[std::min(count - 1, count * 99 / 100)];
+    state.counters["max_us"] = us[count - 1];
+  }
+};
+
+constexpr std::size_t kMaxTimedSolves = 1 << 20;
+
 // One benchmark iteration = the next tick, warm-started from the tick before (the first tick
 // of each pass from the last one: one poor start in N).
 void BM_ReplayWarm(benchmark::State& state) {
@@ -47,8 +71,11 @@ void BM_ReplayWarm(benchmark::State& state) {
   previous = solver.solution();
   std::size_t t = 1 % problems.size();
   int not_optimal = 0;
+  SolveTimes times(kMaxTimedSolves);
   for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
     not_optimal += solver.solve(problems[t], previous) != hls::Status::kOptimal;
+    times.add(std::chrono::steady_clock::now() - start);
     state.PauseTiming();
     previous = solver.solution();
     t = (t + 1) % problems.size();
@@ -56,6 +83,7 @@ void BM_ReplayWarm(benchmark::State& state) {
   }
   state.counters["ticks"] = static_cast<double>(problems.size());
   state.counters["not_optimal"] = not_optimal;
+  times.report(state);
 }
 
 void BM_ReplayCold(benchmark::State& state) {
@@ -64,12 +92,16 @@ void BM_ReplayCold(benchmark::State& state) {
   solver.reserve(problems.front());
   std::size_t t = 0;
   int not_optimal = 0;
+  SolveTimes times(kMaxTimedSolves);
   for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
     not_optimal += solver.solve(problems[t]) != hls::Status::kOptimal;
+    times.add(std::chrono::steady_clock::now() - start);
     t = (t + 1) % problems.size();
   }
   state.counters["ticks"] = static_cast<double>(problems.size());
   state.counters["not_optimal"] = not_optimal;
+  times.report(state);
 }
 
 }  // namespace
