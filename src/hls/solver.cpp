@@ -27,6 +27,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -81,6 +82,40 @@ constexpr double kRefactorDependence = 1e-6;
 // this fraction of its last exact value (both squared: the downdate keeps about 1e-8 of
 // relative accuracy, and a tail near the rank tolerance is always an exact one).
 constexpr double kTailRecompute = 1e-8;
+
+// The damped last level's QR (factorize_damped) runs on GCC/Clang vector types as wide as the
+// target has (a wider one would change the ABI): at its sizes (about 110 x 45) Eigen's
+// matrix-vector and rank-one kernels are bound by their cost per call and by memory traffic,
+// and a loop that applies one reflector and forms the next one's dot product in the same pass
+// over a column takes 0.55 of the time (docs/notes/hls-speed.md, sixth pass).
+#if defined(__AVX512F__)
+constexpr int kLanes = 8;
+#elif defined(__AVX__)
+constexpr int kLanes = 4;
+#else
+constexpr int kLanes = 2;
+#endif
+typedef double Lanes __attribute__((vector_size(kLanes * sizeof(double))));
+
+inline Lanes load_lanes(const double* p) {
+  Lanes v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+inline void store_lanes(double* p, Lanes v) {
+  std::memcpy(p, &v, sizeof v);
+}
+
+inline double sum_lanes(Lanes v) {  // pairwise: a shorter chain of dependent additions
+  double t[kLanes];
+  std::memcpy(t, &v, sizeof v);
+  for (int width = kLanes / 2; width > 0; width /= 2) {
+    for (int i = 0; i < width; ++i)
+      t[i] += t[i + width];
+  }
+  return t[0];
+}
 
 enum class Role : std::uint8_t {
   kNone,     // not held: must stay inside [lower, upper] (levels above and current level)
@@ -166,8 +201,9 @@ struct Solver::Impl {
   Eigen::VectorXd reflector;
   Eigen::VectorXd householder_work;
   Eigen::VectorXd rhs, y, gradient, frame_gradient, mu, residual_n;
-  Eigen::MatrixXd ls;      // least-squares workspace
-  Eigen::VectorXd ls_tau;  // its Householder coefficients
+  Eigen::MatrixXd ls;           // least-squares workspace
+  Eigen::VectorXd ls_tau;       // its Householder coefficients
+  Eigen::VectorXd damped_dots;  // factorize_damped's scratch
   // The damped last level's QR (compute_damped_step): the data rows' Householder parts in the
   // top rows of ls, R in ls_r, and the frame column of each factorized column.
   Eigen::MatrixXd ls_r;
@@ -235,6 +271,7 @@ struct Solver::Impl {
   void compute_damped_step(double damping);
   bool damped_factorization_valid() const;
   void damped_reflect_column(int j, double damping, int end);
+  void damped_reflector(double* d, int j, int chunks, double damping);
   void factorize_damped(double damping);
   void extend_damped(double damping);
   bool factorize_least_squares(int rows_data, int cols, double damping);
@@ -318,8 +355,9 @@ void Solver::Impl::reserve(const Problem& pr) {
   frame_gradient.setZero(n);
   mu.setZero(n);
   residual_n.setZero(n);
-  ls.setZero(capacity + n, n);
+  ls.setZero(capacity + n + kLanes, n);  // + the damped QR's padding rows
   ls_tau.setZero(n);
+  damped_dots.setZero(n);
   ls_r.setZero(n, n);
   ls_frame_col.assign(n, 0);
   deferred_v.setZero(n, n);
@@ -1128,35 +1166,110 @@ void Solver::Impl::damped_reflect_column(int j, double damping, int end) {
   w *= -tau;
 }
 
+// Reflector j of the damped QR from damping row j (mu e_j) and its data column d (padded to
+// `chunks` vectors): d becomes its Householder part, R(j, j) = beta.
+void Solver::Impl::damped_reflector(double* d, int j, int chunks, double damping) {
+  Lanes squares = {};
+  for (int k = 0; k < chunks; ++k) {
+    const Lanes v = load_lanes(d + k * kLanes);
+    squares += v * v;
+  }
+  const double sigma2 = sum_lanes(squares);
+  double tau = 0.0, beta = damping;
+  if (sigma2 > 0.0) {
+    beta = -std::sqrt(damping * damping + sigma2);
+    const double divisor = damping - beta;
+    for (int k = 0; k < chunks; ++k)
+      store_lanes(d + k * kLanes, load_lanes(d + k * kLanes) / divisor);
+    tau = (beta - damping) / beta;
+  }
+  ls_r(j, j) = beta;
+  ls_tau[j] = tau;
+}
+
 void Solver::Impl::factorize_damped(double damping) {
   const int cols = n - rh;
+  const int padded = (md + kLanes - 1) / kLanes * kLanes;
   ls.topLeftCorner(md, cols) = F.block(rh, rh, md, cols);
+  if (padded > md)
+    ls.block(md, 0, padded - md, cols).setZero();
   ls_r.topLeftCorner(cols, cols).setZero();
   ls_cols = cols;
   for (int j = 0; j < cols; ++j)
     ls_frame_col[j] = rh + j;
-  // Blocked: a panel's reflectors one by one on the panel, then on the trailing columns at once
-  // as (H_j0 ... H_j1)^T = I - V T^T V^T, V = [E; D]. E (the panel's damping rows) is zero in the
-  // trailing columns, so V^T C = D^T C_data, and those damping rows become R's rows -T^T V^T C.
-  constexpr int kPanel = 8;
-  for (int j0 = 0; j0 < cols; j0 += kPanel) {
-    const int j1 = std::min(cols, j0 + kPanel);
-    for (int j = j0; j < j1; ++j)
-      damped_reflect_column(j, damping, j1);
-    const int trailing = cols - j1, b = j1 - j0;
-    if (trailing == 0)
-      continue;
-    const auto D = ls.block(0, j0, md, b);
-    auto T = deferred_t.topLeftCorner(b, b);
-    // The panel's damping parts are distinct unit vectors: V^T V = D^T D off the diagonal.
-    form_wy_factor(D, ls_tau.data() + j0, T);
-    auto C = ls.block(0, j1, md, trailing);
-    auto VtC = deferred_m.topLeftCorner(b, trailing);
-    VtC.noalias() = D.transpose() * C;
-    auto Y = deferred_w.topLeftCorner(b, trailing);
-    Y.noalias() = T.transpose().triangularView<Eigen::Lower>() * VtC;
-    C.noalias() -= D * Y;
-    ls_r.block(j0, j1, b, trailing) = -Y;
+  // Right-looking, one pass over each later column per reflector: column j + 1 takes
+  // reflector j and gives reflector j + 1 first, so that the pass that applies reflector j to
+  // a later column also forms that column's dot product with reflector j + 1 (for the next
+  // pass), four columns at a time. The padding rows are zero and stay zero.
+  double* const base = ls.data();
+  const Eigen::Index ld = ls.outerStride();
+  const int chunks = padded / kLanes;
+  double* const dots = damped_dots.data();  // dots[c] = reflector j . column c
+  if (cols > 0)
+    damped_reflector(base, 0, chunks, damping);
+  for (int c = 1; c < cols; ++c) {
+    const double* x = base + c * ld;
+    Lanes sum = {};
+    for (int k = 0; k < chunks; ++k)
+      sum += load_lanes(base + k * kLanes) * load_lanes(x + k * kLanes);
+    dots[c] = sum_lanes(sum);
+  }
+  for (int j = 0; j + 1 < cols; ++j) {
+    const double* d = base + j * ld;
+    const double tau = ls_tau[j];
+    double* next = base + (j + 1) * ld;
+    const double f_next = tau * dots[j + 1];
+    ls_r(j, j + 1) = -f_next;
+    for (int k = 0; k < chunks; ++k) {
+      store_lanes(next + k * kLanes,
+                  load_lanes(next + k * kLanes) - f_next * load_lanes(d + k * kLanes));
+    }
+    damped_reflector(next, j + 1, chunks, damping);
+    int c = j + 2;
+    for (; c + 4 <= cols; c += 4) {
+      double* c0 = base + c * ld;
+      double* c1 = c0 + ld;
+      double* c2 = c1 + ld;
+      double* c3 = c2 + ld;
+      const double f0 = tau * dots[c], f1 = tau * dots[c + 1];
+      const double f2 = tau * dots[c + 2], f3 = tau * dots[c + 3];
+      ls_r(j, c) = -f0;
+      ls_r(j, c + 1) = -f1;
+      ls_r(j, c + 2) = -f2;
+      ls_r(j, c + 3) = -f3;
+      Lanes a0 = {}, a1 = {}, a2 = {}, a3 = {};
+      for (int k = 0; k < chunks; ++k) {
+        const Lanes v = load_lanes(d + k * kLanes), u = load_lanes(next + k * kLanes);
+        const Lanes x0 = load_lanes(c0 + k * kLanes) - f0 * v;
+        const Lanes x1 = load_lanes(c1 + k * kLanes) - f1 * v;
+        const Lanes x2 = load_lanes(c2 + k * kLanes) - f2 * v;
+        const Lanes x3 = load_lanes(c3 + k * kLanes) - f3 * v;
+        store_lanes(c0 + k * kLanes, x0);
+        store_lanes(c1 + k * kLanes, x1);
+        store_lanes(c2 + k * kLanes, x2);
+        store_lanes(c3 + k * kLanes, x3);
+        a0 += u * x0;
+        a1 += u * x1;
+        a2 += u * x2;
+        a3 += u * x3;
+      }
+      dots[c] = sum_lanes(a0);
+      dots[c + 1] = sum_lanes(a1);
+      dots[c + 2] = sum_lanes(a2);
+      dots[c + 3] = sum_lanes(a3);
+    }
+    for (; c < cols; ++c) {
+      double* c0 = base + c * ld;
+      const double f0 = tau * dots[c];
+      ls_r(j, c) = -f0;
+      Lanes a0 = {};
+      for (int k = 0; k < chunks; ++k) {
+        const Lanes x0 = load_lanes(c0 + k * kLanes) - f0 * load_lanes(d + k * kLanes);
+        store_lanes(c0 + k * kLanes, x0);
+        a0 += load_lanes(next + k * kLanes) * x0;
+      }
+      dots[c] = sum_lanes(a0);
+    }
   }
   ls_version = frame_version;
   ls_rows = md;
