@@ -178,9 +178,9 @@ struct Solver::Impl {
   int deferred_c0 = 0, deferred_count = 0;
   Eigen::MatrixXd deferred_v;  // (n - c0) x count, unit lower trapezoidal
   Eigen::VectorXd deferred_tau;
-  Eigen::MatrixXd deferred_t, deferred_w, deferred_m;  // also the blocked damped QR's scratch
+  Eigen::MatrixXd deferred_t, deferred_w, deferred_m;  // the WY product's factors
   Eigen::MatrixXd deferred_va;                         // the rows of deferred_v that change Q
-  std::vector<int> column_order;                       // scratch list of frame positions
+  std::vector<int> column_order;                       // those rows' positions in the block
   Eigen::VectorXd scratch_n;
   RowMajorMatrix F;        // capacity x n, rows in the frame (see the file comment)
   std::vector<int> f_row;  // F row -> global row id
@@ -253,6 +253,7 @@ struct Solver::Impl {
                       Eigen::Ref<Eigen::MatrixXd> T);
   void rotate(int c1, int c2, const Eigen::JacobiRotation<double>& G, int row_begin);
   double tail_norm(int t, int c) const;
+  double tail_squared(int t, int c) const;  // tail_norm squared
 
   // Working and hard block updates.
   void add_work(int g);
@@ -270,7 +271,8 @@ struct Solver::Impl {
   void compute_step(int k);
   void compute_damped_step(double damping);
   bool damped_factorization_valid() const;
-  void damped_reflect_column(int j, double damping, int end);
+  // The damped QR's data rows rounded up to whole vectors (the extra rows are zero).
+  int padded_rows() const { return (md + kLanes - 1) / kLanes * kLanes; }
   void damped_reflector(double* d, int j, int chunks, double damping);
   void factorize_damped(double damping);
   void extend_damped(double damping);
@@ -510,23 +512,21 @@ void Solver::Impl::load_frame_row(int g, Eigen::VectorXd& out) const {
       out[var_col[nz_col[e]]] = nz_val[e];
     return;
   }
-  if (q_rows_version == q_version) {
+  // From the row-major copy while it is current (contiguous rows), else from Q itself.
+  auto sum_rows = [&](const auto& frame) {
     if (r.variable >= 0) {
-      out = q_rows.row(r.variable).transpose();
+      out = frame.row(r.variable).transpose();
       return;
     }
     out.setZero();
     for (int e = r.nz_begin; e < r.nz_end; ++e)
-      out += nz_val[e] * q_rows.row(nz_col[e]).transpose();
-    return;
+      out += nz_val[e] * frame.row(nz_col[e]).transpose();
+  };
+  if (q_rows_version == q_version) {
+    sum_rows(q_rows);
+  } else {
+    sum_rows(Q);
   }
-  if (r.variable >= 0) {
-    out = Q.row(r.variable).transpose();
-    return;
-  }
-  out.setZero();
-  for (int e = r.nz_begin; e < r.nz_end; ++e)
-    out += nz_val[e] * Q.row(nz_col[e]).transpose();
 }
 
 // Appends the rows row_list[0, count) to the working block as dependent rows. When they read
@@ -752,7 +752,11 @@ void Solver::Impl::rotate(int c1, int c2, const Eigen::JacobiRotation<double>& G
 }
 
 double Solver::Impl::tail_norm(int t, int c) const {
-  return c < n ? F.row(t).segment(c, n - c).norm() : 0.0;
+  return std::sqrt(tail_squared(t, c));
+}
+
+double Solver::Impl::tail_squared(int t, int c) const {
+  return c < n ? F.row(t).segment(c, n - c).squaredNorm() : 0.0;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -799,7 +803,7 @@ void Solver::Impl::promote_dependent() {
   // column takes from it (the reflections are orthogonal on the tail) and computed afresh when
   // the downdate has cancelled most of the last exact value (as LAPACK's pivoted QR does).
   for (int t = rh + rw; t < work_end(); ++t)
-    tail_sq[t] = tail_exact[t] = F.row(t).segment(rh + rw, n - rh - rw).squaredNorm();
+    tail_sq[t] = tail_exact[t] = tail_squared(t, rh + rw);
   while (md > 0 && rh + rw < n) {
     const int c = rh + rw;
     int best = -1;
@@ -823,7 +827,7 @@ void Solver::Impl::promote_dependent() {
       const double f = F(t, c);
       tail_sq[t] -= f * f;
       if (tail_sq[t] <= kTailRecompute * tail_exact[t])
-        tail_sq[t] = tail_exact[t] = F.row(t).segment(c + 1, n - c - 1).squaredNorm();
+        tail_sq[t] = tail_exact[t] = tail_squared(t, c + 1);
     }
   }
   defer_frame = false;
@@ -1144,28 +1148,6 @@ bool Solver::Impl::damped_factorization_valid() const {
   return ls_version == frame_version && ls_rh == rh && ls_cols == n - rh && ls_rows == md;
 }
 
-// Column j of the data block (reflectors 0..j-1 applied) and damping row j (mu e_j) give
-// reflector j, applied to the data block's later columns [j+1, end).
-void Solver::Impl::damped_reflect_column(int j, double damping, int end) {
-  auto d = ls.col(j).head(md);
-  const double sigma2 = d.squaredNorm();
-  double tau = 0.0, beta = damping;
-  if (sigma2 > 0.0) {
-    beta = -std::sqrt(damping * damping + sigma2);
-    d /= damping - beta;
-    tau = (beta - damping) / beta;
-  }
-  ls_r(j, j) = beta;
-  ls_tau[j] = tau;
-  const int later = end - j - 1;
-  if (later <= 0 || tau == 0.0)
-    return;
-  auto w = ls_r.row(j).segment(j + 1, later);
-  w.noalias() = d.transpose() * ls.block(0, j + 1, md, later);
-  ls.block(0, j + 1, md, later).noalias() -= (tau * d) * w;
-  w *= -tau;
-}
-
 // Reflector j of the damped QR from damping row j (mu e_j) and its data column d (padded to
 // `chunks` vectors): d becomes its Householder part, R(j, j) = beta.
 void Solver::Impl::damped_reflector(double* d, int j, int chunks, double damping) {
@@ -1189,7 +1171,7 @@ void Solver::Impl::damped_reflector(double* d, int j, int chunks, double damping
 
 void Solver::Impl::factorize_damped(double damping) {
   const int cols = n - rh;
-  const int padded = (md + kLanes - 1) / kLanes * kLanes;
+  const int padded = padded_rows();
   ls.topLeftCorner(md, cols) = F.block(rh, rh, md, cols);
   if (padded > md)
     ls.block(md, 0, padded - md, cols).setZero();
@@ -1279,6 +1261,8 @@ void Solver::Impl::factorize_damped(double damping) {
 // Frame column rh has just been freed: it joins the factorization as its last column.
 void Solver::Impl::extend_damped(double damping) {
   const int c = ls_cols;
+  const int padded = padded_rows();
+  ls.col(c).segment(md, padded - md).setZero();  // damped_reflector reads whole vectors
   auto column = ls.col(c).head(md);
   column = F.block(rh, rh, md, 1);
   for (int j = 0; j < c; ++j) {
@@ -1290,7 +1274,7 @@ void Solver::Impl::extend_damped(double damping) {
   ls_r.row(c).head(c).setZero();
   ls_frame_col[c] = rh;
   ls_cols = c + 1;
-  damped_reflect_column(c, damping, c + 1);
+  damped_reflector(ls.col(c).data(), c, padded / kLanes, damping);
   ls_version = frame_version;
   ls_rh = rh;
 }

@@ -128,6 +128,15 @@ void expect_optimal_and_not_worse(const GuessedSolve& run, const char* start) {
       << run.reference.transpose();
 }
 
+// Cold and from the file's guess: optimal, not worse than the reference, and certified.
+void expect_certified_from_both_starts(const std::string& fixture) {
+  for (const bool from_guess : {false, true}) {
+    const GuessedSolve run = solve_fixture(fixture, from_guess);
+    ASSERT_NO_FATAL_FAILURE(expect_optimal_and_not_worse(run, from_guess ? "warm" : "cold"));
+    EXPECT_LE(run.certificate, Options{}.certificate_tolerance);
+  }
+}
+
 // A warm start from a random guess (a controller-realistic problem; the file's solution is the
 // reference cascade's) once took a level-0 bound into the hard block as a pivot of 1e-12 (the
 // hard rows nearly implied it) and then a frozen row as one of 4e-11: multipliers of 1e13, whose
@@ -260,11 +269,7 @@ TEST(SolverExactness, ATieInTheRatioTestNeverCrossesABound) {
 // counted that as a primal violation of 2.6e-11 (> 1e-11). A row that is not held is now inside
 // its sides within that tolerance for the certificate too.
 TEST(SolverExactness, ARowInsideItsLevelsToleranceDoesNotRefuseTheNextLevel) {
-  for (const bool from_guess : {false, true}) {
-    const GuessedSolve run = solve_fixture("controller_realistic_seed8_trial58.json", from_guess);
-    ASSERT_NO_FATAL_FAILURE(expect_optimal_and_not_worse(run, from_guess ? "warm" : "cold"));
-    EXPECT_LE(run.certificate, Options{}.certificate_tolerance);
-  }
+  expect_certified_from_both_starts("controller_realistic_seed8_trial58.json");
 }
 
 // controller_realistic, seed 24, trial 5, refused cold and warm: at the last level the hard
@@ -274,11 +279,7 @@ TEST(SolverExactness, ARowInsideItsLevelsToleranceDoesNotRefuseTheNextLevel) {
 // treats rows implied to within 1e-6 of their norms as dependent, and the level continues to
 // the optimum (16.4123; it had stopped at 16.4199).
 TEST(SolverExactness, AnIllConditionedHardBlockIsRebuiltWithoutItsNearlyDependentRows) {
-  for (const bool from_guess : {false, true}) {
-    const GuessedSolve run = solve_fixture("controller_realistic_seed24_trial5.json", from_guess);
-    ASSERT_NO_FATAL_FAILURE(expect_optimal_and_not_worse(run, from_guess ? "warm" : "cold"));
-    EXPECT_LE(run.certificate, Options{}.certificate_tolerance);
-  }
+  expect_certified_from_both_starts("controller_realistic_seed24_trial5.json");
 }
 
 // Open (docs/notes/hls-speed.md, fifth pass): a controller-realistic problem perturbed by 1e-3
