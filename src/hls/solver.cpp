@@ -117,6 +117,107 @@ inline double sum_lanes(Lanes v) {  // pairwise: a shorter chain of dependent ad
   return t[0];
 }
 
+// B := B (I - tau v v^T) for a column-major block B (rows x len, leading dimension ld) and v =
+// (1, essential): the Householder reflections of Q's and F's columns (reflect_segment), whose
+// blocks (88 x 40, 20 x 30) are too small for Eigen's kernels to pay their cost per call. Rows
+// go in vectors of W lanes, `group` vectors at a time so that their dot products run in
+// parallel; each group's rows are read twice (dot, then update) while they are in L1.
+template <int W, int group>
+int reflect_row_groups(double* B, Eigen::Index ld, int r, int rows, int len,
+                       const double* essential, double tau) {
+  typedef double V __attribute__((vector_size(W * sizeof(double))));
+  auto load = [](const double* p) {
+    V v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+  };
+  auto store = [](double* p, V v) { std::memcpy(p, &v, sizeof v); };
+  for (; r + group * W <= rows; r += group * W) {
+    V w[group];
+    for (int i = 0; i < group; ++i)
+      w[i] = load(B + r + i * W);
+    for (int j = 1; j < len; ++j) {
+      const double* column = B + j * ld + r;
+      const double e = essential[j - 1];
+      for (int i = 0; i < group; ++i)
+        w[i] += e * load(column + i * W);
+    }
+    for (int i = 0; i < group; ++i) {
+      w[i] *= tau;
+      store(B + r + i * W, load(B + r + i * W) - w[i]);
+    }
+    for (int j = 1; j < len; ++j) {
+      double* column = B + j * ld + r;
+      const double e = essential[j - 1];
+      for (int i = 0; i < group; ++i)
+        store(column + i * W, load(column + i * W) - e * w[i]);
+    }
+  }
+  return r;
+}
+
+void reflect_columns(double* B, Eigen::Index ld, int rows, int len, const double* essential,
+                     double tau) {
+  if (rows <= 0 || len <= 0 || tau == 0.0)
+    return;
+  int r = reflect_row_groups<kLanes, 4>(B, ld, 0, rows, len, essential, tau);
+  r = reflect_row_groups<kLanes, 1>(B, ld, r, rows, len, essential, tau);
+  if constexpr (kLanes > 4)
+    r = reflect_row_groups<4, 1>(B, ld, r, rows, len, essential, tau);
+  if constexpr (kLanes > 2)
+    r = reflect_row_groups<2, 1>(B, ld, r, rows, len, essential, tau);
+  reflect_row_groups<1, 1>(B, ld, r, rows, len, essential, tau);
+}
+
+// The same for a row-major block (F's rows): each row's dot product and update run along the
+// row, two rows at a time. v is the whole reflector (v[0] = 1).
+void reflect_rows(double* B, Eigen::Index ld, int rows, int len, const double* v, double tau) {
+  if (rows <= 0 || len <= 0 || tau == 0.0)
+    return;
+  const int whole = len - len % kLanes;
+  int i = 0;
+  for (; i + 2 <= rows; i += 2) {
+    double* b0 = B + i * ld;
+    double* b1 = b0 + ld;
+    Lanes s0 = {}, s1 = {};
+    for (int j = 0; j < whole; j += kLanes) {
+      const Lanes u = load_lanes(v + j);
+      s0 += u * load_lanes(b0 + j);
+      s1 += u * load_lanes(b1 + j);
+    }
+    double w0 = sum_lanes(s0), w1 = sum_lanes(s1);
+    for (int j = whole; j < len; ++j) {
+      w0 += v[j] * b0[j];
+      w1 += v[j] * b1[j];
+    }
+    w0 *= tau;
+    w1 *= tau;
+    for (int j = 0; j < whole; j += kLanes) {
+      const Lanes u = load_lanes(v + j);
+      store_lanes(b0 + j, load_lanes(b0 + j) - w0 * u);
+      store_lanes(b1 + j, load_lanes(b1 + j) - w1 * u);
+    }
+    for (int j = whole; j < len; ++j) {
+      b0[j] -= w0 * v[j];
+      b1[j] -= w1 * v[j];
+    }
+  }
+  if (i < rows) {
+    double* b0 = B + i * ld;
+    Lanes s0 = {};
+    for (int j = 0; j < whole; j += kLanes)
+      s0 += load_lanes(v + j) * load_lanes(b0 + j);
+    double w0 = sum_lanes(s0);
+    for (int j = whole; j < len; ++j)
+      w0 += v[j] * b0[j];
+    w0 *= tau;
+    for (int j = 0; j < whole; j += kLanes)
+      store_lanes(b0 + j, load_lanes(b0 + j) - w0 * load_lanes(v + j));
+    for (int j = whole; j < len; ++j)
+      b0[j] -= w0 * v[j];
+  }
+}
+
 enum class Role : std::uint8_t {
   kNone,     // not held: must stay inside [lower, upper] (levels above and current level)
   kWork,     // working row of the current level (least-squares target at `side`)
@@ -171,20 +272,20 @@ struct Solver::Impl {
   bool frame_permutation = true;
   std::vector<int> var_col, col_var;
   // Reflections of a row-pivoted triangularization that starts in a permutation frame are not
-  // applied to Q one by one: Q's block [c0, n) is then P (I - V T V^T) (compact WY form), formed
-  // with one matrix product when the triangularization ends (flush_deferred_frame). Meanwhile
-  // only F is read, and Q is stale.
+  // applied to Q one by one: Q's block [c0, n) is then P H_0 ... H_{k-1}, formed when the
+  // triangularization ends (flush_deferred_frame). Meanwhile only F is read, and Q is stale.
   bool defer_frame = false;
   int deferred_c0 = 0, deferred_count = 0;
   Eigen::MatrixXd deferred_v;  // (n - c0) x count, unit lower trapezoidal
   Eigen::VectorXd deferred_tau;
-  Eigen::MatrixXd deferred_t, deferred_w, deferred_m;  // the WY product's factors
-  Eigen::MatrixXd deferred_va;                         // the rows of deferred_v that change Q
-  std::vector<int> column_order;                       // those rows' positions in the block
-  Eigen::VectorXd scratch_n;
-  RowMajorMatrix F;        // capacity x n, rows in the frame (see the file comment)
-  std::vector<int> f_row;  // F row -> global row id
-  std::vector<int> f_pos;  // global row id -> F row, -1 if not stored
+  // The rows of deferred_v that change Q, and the product of the reflections on them (both
+  // padded with zero rows to whole vectors from any row).
+  Eigen::MatrixXd deferred_va, deferred_product;
+  std::vector<int> column_order;  // those rows' positions in the block
+  Eigen::VectorXd reached;        // flush_deferred_frame's scratch
+  RowMajorMatrix F;               // capacity x n, rows in the frame (see the file comment)
+  std::vector<int> f_row;         // F row -> global row id
+  std::vector<int> f_pos;         // global row id -> F row, -1 if not stored
   int rh = 0, rw = 0, md = 0, hd = 0;
   double refactor_dependence = 0.0;  // kRefactorDependence while refactorize() runs, else 0
   // The current level is the last one and damped: its working rows stay unreduced (all in the
@@ -228,7 +329,8 @@ struct Solver::Impl {
   // Row access.
   double dot(int g, const Eigen::VectorXd& v) const;
   void add_row_to(int g, double factor, Eigen::VectorXd& out) const;  // out += factor a
-  void load_frame_row(int g, Eigen::VectorXd& out) const;
+  void load_frame_row(int g, double* out) const;
+  void load_frame_row(int g, Eigen::VectorXd& out) const { load_frame_row(g, out.data()); }
   void append_rows(int count);
   double target_of(int g) const;
   double rank_tolerance(int g) const { return options.rank_tolerance * rows[g].norm; }
@@ -245,12 +347,11 @@ struct Solver::Impl {
   void move_f_row(int from, int to);
   void swap_f_rows(int s, int t);
   void erase_f_row(int t);
+  double* open_f_row(int t, int g);
   void insert_f_row(int t, int g, const Eigen::VectorXd& frame_row);
   void reflect_segment(Eigen::Ref<Eigen::RowVectorXd> v, int c, int row_begin);
   void reflect_row_tail(int t, int c);
   void flush_deferred_frame();
-  void form_wy_factor(Eigen::Ref<const Eigen::MatrixXd> V, const double* tau,
-                      Eigen::Ref<Eigen::MatrixXd> T);
   void rotate(int c1, int c2, const Eigen::JacobiRotation<double>& G, int row_begin);
   double tail_norm(int t, int c) const;
   double tail_squared(int t, int c) const;  // tail_norm squared
@@ -364,12 +465,10 @@ void Solver::Impl::reserve(const Problem& pr) {
   ls_frame_col.assign(n, 0);
   deferred_v.setZero(n, n);
   deferred_tau.setZero(n);
-  deferred_t.setZero(n, n);
-  deferred_w.setZero(n, n);
-  deferred_m.setZero(n, n);
-  deferred_va.setZero(n, n);
+  deferred_va.setZero(n + kLanes, n);
+  deferred_product.setZero(n + kLanes, n);
+  reached.setZero(n);
   column_order.assign(n, 0);
-  scratch_n.setZero(n);
   solution.x.setZero(n);
   solution.level_violation.setZero(levels);
   solution.active.resize(levels);
@@ -499,11 +598,11 @@ void Solver::Impl::add_row_to(int g, double factor, Eigen::VectorXd& out) const 
     out[nz_col[e]] += factor * nz_val[e];
 }
 
-// out = (a_g^T Q)^T.
-void Solver::Impl::load_frame_row(int g, Eigen::VectorXd& out) const {
+// out = (a_g^T Q)^T (n entries).
+void Solver::Impl::load_frame_row(int g, double* out) const {
   const RowInfo& r = rows[g];
   if (frame_permutation) {
-    out.setZero();
+    std::fill(out, out + n, 0.0);
     if (r.variable >= 0) {
       out[var_col[r.variable]] = 1.0;
       return;
@@ -512,20 +611,52 @@ void Solver::Impl::load_frame_row(int g, Eigen::VectorXd& out) const {
       out[var_col[nz_col[e]]] = nz_val[e];
     return;
   }
-  // From the row-major copy while it is current (contiguous rows), else from Q itself.
-  auto sum_rows = [&](const auto& frame) {
+  Eigen::Map<Eigen::VectorXd> result(out, n);
+  if (q_rows_version != q_version) {
     if (r.variable >= 0) {
-      out = frame.row(r.variable).transpose();
+      result = Q.row(r.variable).transpose();
       return;
     }
-    out.setZero();
+    result.setZero();
     for (int e = r.nz_begin; e < r.nz_end; ++e)
-      out += nz_val[e] * frame.row(nz_col[e]).transpose();
-  };
-  if (q_rows_version == q_version) {
-    sum_rows(q_rows);
-  } else {
-    sum_rows(Q);
+      result += nz_val[e] * Q.row(nz_col[e]).transpose();
+    return;
+  }
+  // From the row-major copy (contiguous rows): a sum of a few scaled rows (3 on average in the
+  // controller's levels), kept in registers across the row's nonzeros.
+  if (r.variable >= 0) {
+    result = q_rows.row(r.variable).transpose();
+    return;
+  }
+  const double* const base = q_rows.data();
+  const Eigen::Index ld = q_rows.outerStride();
+  int j = 0;
+  for (; j + 4 * kLanes <= n; j += 4 * kLanes) {
+    Lanes a0 = {}, a1 = {}, a2 = {}, a3 = {};
+    for (int e = r.nz_begin; e < r.nz_end; ++e) {
+      const double a = nz_val[e];
+      const double* row = base + nz_col[e] * ld + j;
+      a0 += a * load_lanes(row);
+      a1 += a * load_lanes(row + kLanes);
+      a2 += a * load_lanes(row + 2 * kLanes);
+      a3 += a * load_lanes(row + 3 * kLanes);
+    }
+    store_lanes(out + j, a0);
+    store_lanes(out + j + kLanes, a1);
+    store_lanes(out + j + 2 * kLanes, a2);
+    store_lanes(out + j + 3 * kLanes, a3);
+  }
+  for (; j + kLanes <= n; j += kLanes) {
+    Lanes a0 = {};
+    for (int e = r.nz_begin; e < r.nz_end; ++e)
+      a0 += nz_val[e] * load_lanes(base + nz_col[e] * ld + j);
+    store_lanes(out + j, a0);
+  }
+  for (; j < n; ++j) {
+    double sum = 0.0;
+    for (int e = r.nz_begin; e < r.nz_end; ++e)
+      sum += nz_val[e] * base[nz_col[e] * ld + j];
+    out[j] = sum;
   }
 }
 
@@ -599,12 +730,18 @@ void Solver::Impl::erase_f_row(int t) {
 
 // Inserts a row at F row t, shifting the rows from t on; the caller adjusts the block counts.
 void Solver::Impl::insert_f_row(int t, int g, const Eigen::VectorXd& frame_row) {
+  std::copy(frame_row.data(), frame_row.data() + n, open_f_row(t, g));
+}
+
+// Makes room for row g at F row t (shifting the rows from t on) and returns that row, to be
+// filled by the caller; the caller adjusts the block counts.
+double* Solver::Impl::open_f_row(int t, int g) {
   ++frame_version;
   for (int i = stored(); i > t; --i)
     move_f_row(i - 1, i);
-  F.row(t) = frame_row.transpose();
   f_row[t] = g;
   f_pos[g] = t;
+  return F.row(t).data();
 }
 
 // The Householder reflection P of columns [c, n) with v[c:] P = (beta, 0, ..., 0), applied to
@@ -665,20 +802,23 @@ void Solver::Impl::reflect_segment(Eigen::Ref<Eigen::RowVectorXd> v, int c, int 
   } else {
     if (deferred_count > 0)
       flush_deferred_frame();
-    Q.middleCols(c, length).applyHouseholderOnTheRight(essential, tau, householder_work.data());
+    reflect_columns(Q.col(c).data(), Q.outerStride(), n, length, essential.data(), tau);
   }
   frame_permutation = false;
   if (rows_affected > 0) {
-    F.block(row_begin, c, rows_affected, length)
-        .applyHouseholderOnTheRight(essential, tau, householder_work.data());
+    h[0] = 1.0;
+    reflect_rows(&F(row_begin, c), F.outerStride(), rows_affected, length, h.data(), tau);
   }
   segment[0] = beta;
   segment.tail(length - 1).setZero();
 }
 
-// Forms Q's block [c0, n) from the permutation it was and the deferred reflections H_1 ... H_k
-// = I - V T V^T, T upper triangular (the forward recurrence of the compact WY form): rows
-// col_var[c0 + i] take e_i^T - (V T V^T)(i, :); the other rows stay zero in these columns.
+// Forms Q's block [c0, n) from the permutation it was and the deferred reflections: rows
+// col_var[c0 + i] take row i of H = H_0 ... H_{k-1}. Only the positions that some reflector
+// reaches change (the others keep their unit column; the controller's level 1 leaves the
+// preview's free variables untouched, about a third of the block), so H is accumulated on
+// those alone, backward (H_j acts on positions j and later, so X = H_j ... H_{k-1} differs
+// from I only from position j on), in vector loops down each column.
 void Solver::Impl::flush_deferred_frame() {
   const int k = deferred_count;
   if (k == 0)
@@ -686,51 +826,72 @@ void Solver::Impl::flush_deferred_frame() {
   deferred_count = 0;
   ++q_version;
   const int c0 = deferred_c0, len = n - c0;
-  // Only the block's positions that some reflector reaches change (V T V^T is zero in the
-  // others' rows and columns, which keep their unit column of the permutation): the products
-  // run over those rows of V alone (the controller's level 1 leaves the preview's free
-  // variables untouched, about a third of the block).
+  // Positions 0 .. k-1 are reached (v_j[j] = 1), later ones where some v_j is nonzero.
+  reached.head(len).setZero();
+  for (int l = 0; l < k; ++l) {
+    const double* v = deferred_v.col(l).data();
+    for (int i = k; i < len; ++i)
+      reached[i] = v[i] != 0.0 ? 1.0 : reached[i];
+  }
   int active = 0;
   for (int i = 0; i < len; ++i) {
-    bool reached = false;
-    for (int l = 0; l < k && !reached; ++l)
-      reached = deferred_v(i, l) != 0.0;
-    if (reached)
+    if (i < k || reached[i] != 0.0)
       column_order[active++] = i;
   }
-  auto V = deferred_va.topLeftCorner(active, k);
+  const int padded = active + kLanes;
+  const Eigen::Index ld = deferred_product.outerStride();
+  const Eigen::Index ldv = deferred_va.outerStride();
   for (int l = 0; l < k; ++l) {
+    double* va = deferred_va.col(l).data();
     for (int a = 0; a < active; ++a)
-      V(a, l) = deferred_v(column_order[a], l);
+      va[a] = deferred_v(column_order[a], l);
+    std::fill(va + active, va + padded, 0.0);
   }
-  auto T = deferred_t.topLeftCorner(k, k);
-  form_wy_factor(V, deferred_tau.data(), T);
-  auto W = deferred_w.topLeftCorner(active, k);
-  W.noalias() = V * T.triangularView<Eigen::Upper>();
-  auto M = deferred_m.topLeftCorner(active, active);
-  M.noalias() = W * V.transpose();
-  for (int b = 0; b < active; ++b) {
-    const int j = column_order[b];
-    for (int a = 0; a < active; ++a) {
-      const int i = column_order[a];
-      Q(col_var[c0 + i], c0 + j) = (i == j ? 1.0 : 0.0) - M(a, b);
+  auto X = deferred_product.topLeftCorner(padded, active);
+  X.setZero();
+  for (int a = 0; a < active; ++a)
+    X(a, a) = 1.0;
+  double* const x0 = deferred_product.data();
+  for (int j = k - 1; j >= 0; --j) {
+    const double* v = deferred_va.data() + j * ldv + j;
+    const double tau = deferred_tau[j];
+    const int chunks = (active - j + kLanes - 1) / kLanes;
+    int c = j;
+    for (; c + 4 <= active; c += 4) {  // four columns at a time: independent dot products
+      double* x[4] = {x0 + c * ld + j, x0 + (c + 1) * ld + j, x0 + (c + 2) * ld + j,
+                      x0 + (c + 3) * ld + j};
+      Lanes s0 = {}, s1 = {}, s2 = {}, s3 = {};
+      for (int q = 0; q < chunks; ++q) {
+        const Lanes u = load_lanes(v + q * kLanes);
+        s0 += u * load_lanes(x[0] + q * kLanes);
+        s1 += u * load_lanes(x[1] + q * kLanes);
+        s2 += u * load_lanes(x[2] + q * kLanes);
+        s3 += u * load_lanes(x[3] + q * kLanes);
+      }
+      const double w[4] = {tau * sum_lanes(s0), tau * sum_lanes(s1), tau * sum_lanes(s2),
+                           tau * sum_lanes(s3)};
+      for (int q = 0; q < chunks; ++q) {
+        const Lanes u = load_lanes(v + q * kLanes);
+        for (int i = 0; i < 4; ++i)
+          store_lanes(x[i] + q * kLanes, load_lanes(x[i] + q * kLanes) - w[i] * u);
+      }
+    }
+    for (; c < active; ++c) {
+      double* col = x0 + c * ld + j;
+      Lanes sum = {};
+      for (int q = 0; q < chunks; ++q)
+        sum += load_lanes(v + q * kLanes) * load_lanes(col + q * kLanes);
+      const double w = tau * sum_lanes(sum);
+      for (int q = 0; q < chunks; ++q)
+        store_lanes(col + q * kLanes,
+                    load_lanes(col + q * kLanes) - w * load_lanes(v + q * kLanes));
     }
   }
-}
-
-// T (k x k, upper triangular) with H_1 ... H_k = I - V T V^T for the reflectors I - tau_j v_j
-// v_j^T in V's columns (the forward recurrence of the compact WY form). Only V^T V enters, so
-// V may omit rows on which its columns are distinct unit vectors.
-void Solver::Impl::form_wy_factor(Eigen::Ref<const Eigen::MatrixXd> V, const double* tau,
-                                  Eigen::Ref<Eigen::MatrixXd> T) {
-  for (int j = 0; j < T.cols(); ++j) {
-    T(j, j) = tau[j];
-    if (j == 0)
-      continue;
-    auto products = scratch_n.head(j);
-    products.noalias() = V.leftCols(j).transpose() * V.col(j);
-    T.col(j).head(j).noalias() = T.topLeftCorner(j, j).triangularView<Eigen::Upper>() * products;
-    T.col(j).head(j) *= -tau[j];
+  for (int b = 0; b < active; ++b) {
+    const int j = column_order[b];
+    const double* col = x0 + b * ld;
+    for (int a = 0; a < active; ++a)
+      Q(col_var[c0 + column_order[a]], c0 + j) = col[a];
   }
 }
 
@@ -787,8 +948,7 @@ void Solver::Impl::add_work(int g) {
 // (used when many rows enter at once: a row-pivoted triangularization is rank-revealing where
 // adding rows one by one in index order is not).
 void Solver::Impl::append_dependent(int g) {
-  load_frame_row(g, f_new);
-  insert_f_row(work_end(), g, f_new);
+  load_frame_row(g, open_f_row(work_end(), g));
   ++md;
   rows[g].role = Role::kWork;
 }
