@@ -160,7 +160,9 @@ void reflect_columns(double* B, Eigen::Index ld, int rows, int len, const double
                      double tau) {
   if (rows <= 0 || len <= 0 || tau == 0.0)
     return;
-  int r = reflect_row_groups<kLanes, 4>(B, ld, 0, rows, len, essential, tau);
+  int r = reflect_row_groups<kLanes, 8>(B, ld, 0, rows, len, essential, tau);
+  r = reflect_row_groups<kLanes, 4>(B, ld, r, rows, len, essential, tau);
+  r = reflect_row_groups<kLanes, 2>(B, ld, r, rows, len, essential, tau);
   r = reflect_row_groups<kLanes, 1>(B, ld, r, rows, len, essential, tau);
   if constexpr (kLanes > 4)
     r = reflect_row_groups<4, 1>(B, ld, r, rows, len, essential, tau);
