@@ -311,7 +311,8 @@ struct Solver::Impl {
   // top rows of ls, R in ls_r, and the frame column of each factorized column.
   Eigen::MatrixXd ls_r;
   std::vector<int> ls_frame_col;
-  std::vector<int> row_list;            // scratch list of row ids
+  std::vector<int> ls_row;    // the row id of each data row (F moves rows between solves of ls)
+  std::vector<int> row_list;  // scratch list of row ids
   Eigen::VectorXd tail_sq, tail_exact;  // promote_dependent's tail norms, per F row
 
   const Problem* problem = nullptr;
@@ -350,6 +351,8 @@ struct Solver::Impl {
   void swap_f_rows(int s, int t);
   void erase_f_row(int t);
   double* open_f_row(int t, int g);
+  void shift_f_rows_down(int from, int to);
+  void shift_f_rows_up(int from, int to);
   void insert_f_row(int t, int g, const Eigen::VectorXd& frame_row);
   void reflect_segment(Eigen::Ref<Eigen::RowVectorXd> v, int c, int row_begin);
   void reflect_row_tail(int t, int c);
@@ -465,6 +468,7 @@ void Solver::Impl::reserve(const Problem& pr) {
   damped_dots.setZero(n);
   ls_r.setZero(n, n);
   ls_frame_col.assign(n, 0);
+  ls_row.assign(capacity, -1);
   deferred_v.setZero(n, n);
   deferred_tau.setZero(n);
   deferred_va.setZero(n + kLanes, n);
@@ -720,27 +724,58 @@ void Solver::Impl::swap_f_rows(int s, int t) {
   f_pos[f_row[t]] = t;
 }
 
+// F rows [from, to) move one row down (toward row 0) or up.
+void Solver::Impl::shift_f_rows_down(int from, int to) {
+  for (int i = from; i < to; ++i)
+    move_f_row(i, i - 1);
+}
+
+void Solver::Impl::shift_f_rows_up(int from, int to) {
+  for (int i = to; i > from; --i)
+    move_f_row(i - 1, i);
+}
+
+// Inserting and removing F rows keep the blocks contiguous and in order, except the damped last
+// level's working rows (unreduced: no pivots among them, and its QR keys its rows by id), which
+// move as a block by taking their last row to their start or their first row to their end: a
+// hard row entering or leaving there moves one of them instead of all 110.
+
 // Removes F row t; the caller adjusts the block counts.
 void Solver::Impl::erase_f_row(int t) {
   ++frame_version;
   f_pos[f_row[t]] = -1;
-  const int end = stored();
-  for (int i = t; i + 1 < end; ++i)
-    move_f_row(i + 1, i);
+  const int pivots_end = rh + rw, dependent_end = work_end(), end = stored();
+  if (unreduced && t < dependent_end && dependent_end > pivots_end) {
+    if (t < pivots_end) {
+      shift_f_rows_down(t + 1, pivots_end);
+      move_f_row(dependent_end - 1, pivots_end - 1);
+    } else if (t != dependent_end - 1) {
+      move_f_row(dependent_end - 1, t);
+    }
+    shift_f_rows_down(dependent_end, end);
+  } else {
+    shift_f_rows_down(t + 1, end);
+  }
   f_row[end - 1] = -1;
 }
 
-// Inserts a row at F row t, shifting the rows from t on; the caller adjusts the block counts.
+// Inserts a row at F row t; the caller adjusts the block counts.
 void Solver::Impl::insert_f_row(int t, int g, const Eigen::VectorXd& frame_row) {
   std::copy(frame_row.data(), frame_row.data() + n, open_f_row(t, g));
 }
 
-// Makes room for row g at F row t (shifting the rows from t on) and returns that row, to be
+// Makes room for row g at F row t (the rows from t on move up) and returns that row, to be
 // filled by the caller; the caller adjusts the block counts.
 double* Solver::Impl::open_f_row(int t, int g) {
   ++frame_version;
-  for (int i = stored(); i > t; --i)
-    move_f_row(i - 1, i);
+  const int pivots_end = rh + rw, dependent_end = work_end(), end = stored();
+  if (unreduced && t <= pivots_end && dependent_end > pivots_end) {
+    shift_f_rows_up(dependent_end, end);
+    move_f_row(pivots_end, dependent_end);
+    shift_f_rows_up(t, pivots_end);
+  } else {
+    shift_f_rows_up(t, end);
+  }
   f_row[t] = g;
   f_pos[g] = t;
   return F.row(t).data();
@@ -1335,6 +1370,8 @@ void Solver::Impl::factorize_damped(double damping) {
   const int cols = n - rh;
   const int padded = padded_rows();
   ls.topLeftCorner(md, cols) = F.block(rh, rh, md, cols);
+  for (int i = 0; i < md; ++i)
+    ls_row[i] = f_row[rh + i];
   if (padded > md)
     ls.block(md, 0, padded - md, cols).setZero();
   ls_r.topLeftCorner(cols, cols).setZero();
@@ -1426,7 +1463,8 @@ void Solver::Impl::extend_damped(double damping) {
   const int padded = padded_rows();
   ls.col(c).segment(md, padded - md).setZero();  // damped_reflector reads whole vectors
   auto column = ls.col(c).head(md);
-  column = F.block(rh, rh, md, 1);
+  for (int i = 0; i < md; ++i)
+    column[i] = F(f_pos[ls_row[i]], rh);
   for (int j = 0; j < c; ++j) {
     const auto v = ls.col(j).head(md);
     const double w = v.dot(column);
@@ -1452,7 +1490,7 @@ void Solver::Impl::compute_damped_step(double damping) {
     r_damp[j] = -damping * Q.col(ls_frame_col[j]).dot(x);
   auto r_data = rhs.head(md);
   for (int i = 0; i < md; ++i) {
-    const int g = f_row[rh + i];
+    const int g = ls_row[i];
     r_data[i] = target_of(g) - value[g];
   }
   for (int j = 0; j < cols; ++j) {
