@@ -124,7 +124,8 @@ TEST(SolverReplay, ColdMatchesTheReferenceOnSampledTicks) {
       continue;  // the reference cycles on rare degenerate ticks
     const Eigen::VectorXd mine = hls::io::level_violations(problem, solver.solution().x);
     const Eigen::VectorXd theirs = hls::io::level_violations(problem, ref.x);
-    EXPECT_LE(lexicographic_compare(mine, theirs), 0)
+    const int levels = hls::testing::comparable_levels(theirs, ref.level_violation);
+    EXPECT_LE(lexicographic_compare(mine.head(levels), theirs.head(levels)), 0)
         << "tick " << t << ": solver " << mine.transpose() << ", reference " << theirs.transpose();
   }
 }

@@ -39,4 +39,24 @@ inline int lexicographic_compare(const Eigen::VectorXd& mine, const Eigen::Vecto
   return 0;
 }
 
+// A reference's final x violating level k by less than its own optimum for level k (its stage
+// k) by more than this, relative.
+constexpr double kLeftOptimum = 1e-10;
+
+// How many leading levels a reference solution can judge another by. Level k's optimum bounds
+// its violation at every point that keeps the levels above it optimal; a final x that violates
+// level k by less has relaxed the levels above within the reference's tolerances and bought
+// something below with it, so the levels after k say nothing. (Fixture
+// medium_seed755_trial24.json: the reference cascade ends level 1 9.4e-9 below its optimum, well
+// inside kAgree, and level 2 1e-6 below the solver.)
+inline int comparable_levels(const Eigen::VectorXd& final_violation,
+                             const Eigen::VectorXd& level_optimum) {
+  for (int k = 0; k < final_violation.size(); ++k) {
+    const double s = std::max(1.0, std::abs(level_optimum[k]));
+    if (final_violation[k] < level_optimum[k] - kLeftOptimum * s)
+      return k + 1;
+  }
+  return static_cast<int>(final_violation.size());
+}
+
 }  // namespace poise::hls::testing

@@ -16,6 +16,7 @@
 namespace poise::hls {
 namespace {
 
+using testing::comparable_levels;
 using testing::first_difference;
 using testing::lexicographic_compare;
 using testing::ProblemGenerator;
@@ -297,6 +298,34 @@ TEST(SolverExactness, DISABLED_APerturbedProblemIsSolvedAtLevelOne) {
   }
 }
 
+// The reference cascade can leave a level's optimum within its tolerances and gain below it:
+// on this medium-family problem (random_problem(30, 5, 20, 10), seed 755 trial 24; the file's
+// solution is the reference's) its x ends level 1 9.4e-9 below the level's optimum, inside the
+// comparison's kAgree, and level 2 1e-6 below the solver's, which then looked worse. The solver
+// keeps level 1 at its optimum (the two-level problem's, on which both agree), and only the
+// levels down to the one the reference left are compared (comparable_levels).
+TEST(SolverExactness, AReferenceThatLeavesALevelsOptimumJudgesOnlyTheLevelsAboveIt) {
+  const io::ProblemFile file =
+      io::read_problem_file(std::string(POISE_HLS_FIXTURES_DIR) + "/medium_seed755_trial24.json");
+  ASSERT_TRUE(file.solution.has_value());
+  Problem two_levels = file.problem;
+  two_levels.levels.resize(2);
+  Solver solver;
+  ASSERT_EQ(solver.solve(two_levels), Status::kOptimal);
+  const Eigen::VectorXd optimum = io::level_violations(two_levels, solver.solution().x);
+  const auto ref = reference_cascade(two_levels);
+  ASSERT_TRUE(ref.converged);
+  EXPECT_NEAR(ref.level_violation[1], optimum[1], 1e-12 * optimum[1]);
+  const Eigen::VectorXd theirs = io::level_violations(file.problem, *file.solution);
+  EXPECT_LT(theirs[1], optimum[1] * (1.0 - 1e-9));  // the reference left level 1's optimum
+  EXPECT_EQ(comparable_levels(theirs.head(2), optimum), 2);
+  ASSERT_EQ(solver.solve(file.problem), Status::kOptimal);
+  const Eigen::VectorXd mine = io::level_violations(file.problem, solver.solution().x);
+  EXPECT_NEAR(mine[1], optimum[1], 1e-12 * optimum[1]);
+  EXPECT_EQ(lexicographic_compare(mine.head(2), theirs.head(2)), 0);
+  EXPECT_EQ(lexicographic_compare(mine, theirs), 1);  // judged on all levels, it looks worse
+}
+
 #if defined(__SANITIZE_ADDRESS__)
 constexpr int kTrials = 6;
 #else
@@ -331,7 +360,8 @@ TEST(SolverExactness, ControllerRealisticFamilyAgainstTheReference) {
       }
       ASSERT_EQ(status, Status::kOptimal) << "trial " << trial;
       const Eigen::VectorXd mine = io::level_violations(problem, solver.solution().x);
-      const int order = lexicographic_compare(mine, theirs);
+      const int levels = comparable_levels(theirs, ref.level_violation);
+      const int order = lexicographic_compare(mine.head(levels), theirs.head(levels));
       ASSERT_LE(order, 0) << "trial " << trial << (warm ? " warm" : " cold") << ": solver "
                           << mine.transpose() << ", reference " << theirs.transpose();
       reference_worse += order < 0;
