@@ -119,9 +119,11 @@ inline double sum_lanes(Lanes v) {  // pairwise: a shorter chain of dependent ad
 
 // B := B (I - tau v v^T) for a column-major block B (rows x len, leading dimension ld) and v =
 // (1, essential): the Householder reflections of Q's and F's columns (reflect_segment), whose
-// blocks (88 x 40, 20 x 30) are too small for Eigen's kernels to pay their cost per call. Rows
-// go in vectors of W lanes, `group` vectors at a time so that their dot products run in
-// parallel; each group's rows are read twice (dot, then update) while they are in L1.
+// blocks (Q's 88 rows; F's 561 entries on average) are too small for Eigen's kernels to pay
+// their cost per call. Rows go in vectors of W lanes, `group` vectors at a time so that their
+// dot products run in parallel; each group's rows are read twice (dot, then update) while they
+// are in L1. The loads are local lambdas: V passed as a template argument (to a shared
+// load_lanes) would lose its vector attribute and load one double.
 template <int W, int group>
 int reflect_row_groups(double* B, Eigen::Index ld, int r, int rows, int len,
                        const double* essential, double tau) {

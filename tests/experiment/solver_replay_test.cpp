@@ -29,7 +29,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using hls::testing::first_difference;
-using hls::testing::lexicographic_compare;
 
 struct Recorded {
   std::vector<hls::io::ProblemFile> ticks;
@@ -124,8 +123,7 @@ TEST(SolverReplay, ColdMatchesTheReferenceOnSampledTicks) {
       continue;  // the reference cycles on rare degenerate ticks
     const Eigen::VectorXd mine = hls::io::level_violations(problem, solver.solution().x);
     const Eigen::VectorXd theirs = hls::io::level_violations(problem, ref.x);
-    const int levels = hls::testing::comparable_levels(theirs, ref.level_violation);
-    EXPECT_LE(lexicographic_compare(mine.head(levels), theirs.head(levels)), 0)
+    EXPECT_LE(hls::testing::compare_with_reference(mine, theirs, ref.level_violation), 0)
         << "tick " << t << ": solver " << mine.transpose() << ", reference " << theirs.transpose();
   }
 }

@@ -59,4 +59,12 @@ inline int comparable_levels(const Eigen::VectorXd& final_violation,
   return static_cast<int>(final_violation.size());
 }
 
+// lexicographic_compare against a reference solution (its final violations `theirs` and its
+// own optimum of each level), on the levels it can judge by (comparable_levels).
+inline int compare_with_reference(const Eigen::VectorXd& mine, const Eigen::VectorXd& theirs,
+                                  const Eigen::VectorXd& reference_optimum) {
+  const int levels = comparable_levels(theirs, reference_optimum);
+  return lexicographic_compare(mine.head(levels), theirs.head(levels));
+}
+
 }  // namespace poise::hls::testing

@@ -17,6 +17,7 @@ namespace poise::hls {
 namespace {
 
 using testing::comparable_levels;
+using testing::compare_with_reference;
 using testing::first_difference;
 using testing::lexicographic_compare;
 using testing::ProblemGenerator;
@@ -360,8 +361,7 @@ TEST(SolverExactness, ControllerRealisticFamilyAgainstTheReference) {
       }
       ASSERT_EQ(status, Status::kOptimal) << "trial " << trial;
       const Eigen::VectorXd mine = io::level_violations(problem, solver.solution().x);
-      const int levels = comparable_levels(theirs, ref.level_violation);
-      const int order = lexicographic_compare(mine.head(levels), theirs.head(levels));
+      const int order = compare_with_reference(mine, theirs, ref.level_violation);
       ASSERT_LE(order, 0) << "trial " << trial << (warm ? " warm" : " cold") << ": solver "
                           << mine.transpose() << ", reference " << theirs.transpose();
       reference_worse += order < 0;
