@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 
@@ -61,6 +62,21 @@ double wrap_angle(double angle) {
 }
 
 }  // namespace
+
+double min_lateral_step(double turn, const Eigen::Vector2d& sole_half_size, double clearance) {
+  const double across =
+      sole_half_size.x() * std::abs(std::sin(turn)) + sole_half_size.y() * std::cos(turn);
+  return sole_half_size.y() + clearance + across;
+}
+
+void Preview::set_heading(const HeadingTarget& heading) {
+  if (!std::isfinite(heading.yaw) || !std::isfinite(heading.yaw_rate)) {
+    throw std::invalid_argument("Preview::set_heading: yaw = " + std::to_string(heading.yaw) +
+                                " rad, yaw_rate = " + std::to_string(heading.yaw_rate) +
+                                " rad/s: expected finite values");
+  }
+  heading_ = heading;
+}
 
 Eigen::Matrix2d Footstep::R_world_foot() const {
   return rotation(yaw);
@@ -130,6 +146,27 @@ Preview::Preview(const PreviewConfig& config, const GaitTimeline& timeline)
   if (!std::isfinite(config.turn_per_step)) {
     bad_config("turn_per_step", config.turn_per_step, "a finite angle in rad");
   }
+  if (!std::isfinite(config.max_step_turn) || config.max_step_turn < 0.0 ||
+      config.max_step_turn >= 0.5 * std::numbers::pi) {
+    bad_config("max_step_turn", config.max_step_turn, "an angle in [0, pi/2) rad");
+  }
+  require_positive(config.sole_half_size.x(), "sole_half_size[0]");
+  require_positive(config.sole_half_size.y(), "sole_half_size[1]");
+  if (!std::isfinite(config.foot_clearance) || config.foot_clearance < 0.0) {
+    bad_config("foot_clearance", config.foot_clearance, "a finite distance >= 0");
+  }
+  for (const auto& [range, field] :
+       {std::pair{config.step_lateral_range, "step_lateral_range[1]"},
+        std::pair{config.recovery_step_lateral_range, "recovery_step_lateral_range[1]"}}) {
+    const double needed =
+        min_lateral_step(config.max_step_turn, config.sole_half_size, config.foot_clearance);
+    if (range[1] < needed) {
+      bad_config(field, range[1],
+                 "at least " + std::to_string(needed) +
+                     " m, the width a step turned by max_step_turn needs to clear the stance "
+                     "sole (lower max_step_turn or foot_clearance)");
+    }
+  }
   require_positive(config.swing_min_time, "swing_min_time");
   require_positive(config.step_height_duration, "step_height_duration");
 
@@ -194,6 +231,7 @@ Preview::Preview(const PreviewConfig& config, const GaitTimeline& timeline)
 void Preview::SupportLayout::resize(int intervals, int max_steps, int nw) {
   supports.assign(intervals, CopSupport{});
   step_yaw.assign(max_steps, 0.0);
+  step_turn.assign(max_steps, 0.0);
   step_foot.assign(max_steps, Foot::kLeft);
   steps_A.assign(max_steps, Eigen::MatrixXd::Zero(2, 2 * max_steps));
   lower.setZero(nw);
@@ -345,7 +383,14 @@ void Preview::compute_supports(const GaitTimeline& plan, const Footholds& feet,
       throw std::logic_error("Preview: footstep chain does not start at the reference foot");
     }
     out.steps_A[j].block<2, 2>(0, 2 * j) = rotation(stance_yaw);
-    out.step_yaw[j] = stance_yaw + config_.turn_per_step;
+    double turn = config_.turn_per_step;
+    if (heading_.active) {
+      const double wanted = heading_.yaw + heading_.yaw_rate * (plan.landing_time(first + j) - t_);
+      turn = std::clamp(wrap_angle(wanted - stance_yaw), -config_.max_step_turn,
+                        config_.max_step_turn);
+    }
+    out.step_turn[j] = turn;
+    out.step_yaw[j] = stance_yaw + turn;
     out.step_foot[j] = landing_foot;
   }
 
@@ -471,10 +516,15 @@ void Preview::compute_supports(const GaitTimeline& plan, const Footholds& feet,
         reach.across ? config_.recovery_step_lateral_range : config_.step_lateral_range;
     const Eigen::Vector2d& along =
         reach.along ? config_.recovery_step_x_range : config_.step_x_range;
+    // A turned step needs more width to clear the stance sole; never more than the range allows
+    // (checked at construction for max_step_turn).
+    const double width = std::min(
+        lateral[1], std::max(lateral[0], min_lateral_step(out.step_turn[j], config_.sole_half_size,
+                                                          config_.foot_clearance)));
     out.lower[step_index(j)] = along[0];
     out.upper[step_index(j)] = along[1];
-    out.lower[step_index(j) + 1] = lands_left ? lateral[0] : -lateral[1];
-    out.upper[step_index(j) + 1] = lands_left ? lateral[1] : -lateral[0];
+    out.lower[step_index(j) + 1] = lands_left ? width : -lateral[1];
+    out.upper[step_index(j) + 1] = lands_left ? lateral[1] : -width;
   }
 }
 

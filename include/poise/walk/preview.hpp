@@ -22,7 +22,10 @@
 //   p_{-1} = the current stance foot or, in double support, the stance foot of the next step). A
 //   slot whose step is not in the horizon is fixed at 0 by its bounds and has zero columns
 //   everywhere, so the layout never changes size.
-// Footstep orientations are fixed in advance (yaw of the stance foot + turn_per_step).
+// Footstep orientations are decided before each update() (set_heading(), docs/walk.md
+// "Turning"): each step turns from its stance foot's yaw towards the heading wanted at its
+// landing, by at most max_step_turn; without a heading, by turn_per_step. The positions are then
+// linear in Δp̂ with those rotations fixed (Herdt et al. 2010 split the problem the same way).
 //
 // The gait plan is the preview's own GaitTimeline (plan()); a re-timable plan may be changed
 // between updates. capture_range() evaluates the capturability of a candidate plan in O(N)
@@ -81,6 +84,12 @@ struct PreviewConfig {
   // time; docs/walk.md), s.
   double step_height_duration = 0.7;
   double turn_per_step = 0.0;  // yaw of each planned step relative to the previous foot, rad
+  // Turning (set_heading()): the largest yaw of a step relative to its stance foot, rad. The
+  // lateral step bound grows with the angle so that the turned sole keeps foot_clearance from
+  // the stance sole (soles of sole_half_size, the model's).
+  double max_step_turn = 0.4;
+  Eigen::Vector2d sole_half_size{0.1086, 0.069};  // m, half length and half width of a sole
+  double foot_clearance = 0.02;                   // m between the soles of a turned step
   // Lower clamp of the remaining time l in the swing cubic: near touchdown (l -> 0) the cubic's
   // gains 6/l², 12/l³ would explode; below it the cubic acts as a fixed-gain tracker
   // (docs/walk.md).
@@ -103,6 +112,21 @@ struct StepReach {
   bool contains(const StepReach& r) const { return (along || !r.along) && (across || !r.across); }
   friend bool operator==(const StepReach&, const StepReach&) = default;
 };
+
+// The heading the footsteps turn towards (Preview::set_heading). Step j aims at the yaw
+// `yaw + yaw_rate (landing_j - now)`; it turns from its stance foot's yaw towards that by at
+// most PreviewConfig::max_step_turn (the nearer way round).
+struct HeadingTarget {
+  bool active = false;    // false: every step turns by turn_per_step (the paper: 0)
+  double yaw = 0.0;       // rad, world: the heading wanted now
+  double yaw_rate = 0.0;  // rad/s
+  friend bool operator==(const HeadingTarget&, const HeadingTarget&) = default;
+};
+
+// The smallest lateral distance (stance-foot frame) at which a sole turned by `turn` relative to
+// the stance sole keeps `clearance` from it, for soles of `sole_half_size` (half length, half
+// width): half width + clearance + the turned sole's half extent across, L |sin θ| + W cos θ.
+double min_lateral_step(double turn, const Eigen::Vector2d& sole_half_size, double clearance);
 
 // value = A w + b.
 struct AffineRows {
@@ -241,6 +265,11 @@ class Preview {
   void set_reach(const StepReach& reach) { reach_ = reach; }
   const StepReach& reach() const { return reach_; }
 
+  // What the footstep yaws turn towards, from the next update() on (and in capture_range()).
+  // Throws std::invalid_argument for a non-finite yaw or yaw rate.
+  void set_heading(const HeadingTarget& heading);
+  const HeadingTarget& heading() const { return heading_; }
+
   // Warm start: how the layout moved since the previous update() (0 on the first one).
   int cop_shift() const { return cop_shift_; }    // intervals the grid advanced
   int step_shift() const { return step_shift_; }  // footsteps that landed
@@ -257,6 +286,7 @@ class Preview {
     Footstep reference_foot;
     std::vector<CopSupport> supports;  // N
     std::vector<double> step_yaw;      // max_steps
+    std::vector<double> step_turn;     // max_steps: yaw relative to the step's stance foot
     std::vector<Foot> step_foot;       // max_steps, the landing foot
     // Variable footstep positions: p_j = reference + steps_A[j] Δp̂ (2 x 2 max_steps).
     std::vector<Eigen::MatrixXd> steps_A;
@@ -281,6 +311,7 @@ class Preview {
   int previous_steps_in_horizon_ = 0;
   bool updated_ = false;
   StepReach reach_;
+  HeadingTarget heading_;
   double first_duration_ = 0.0;
   Footholds feet_;
   // Touching down (PreviewConfig::touchdown_clearance): the swing foot's ground point now.
