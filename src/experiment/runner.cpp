@@ -175,6 +175,8 @@ void apply_overrides(const scenario::ControllerOverrides& o, wbc::ControllerConf
   }
   if (o.gait)
     c.gait.adaptive = *o.gait == scenario::GaitMode::kAdaptive;
+  if (o.turning)
+    c.turning.enabled = *o.turning;
   // The adaptive gait can walk faster than the paper's: the hand's pull saturates at 0.25 m
   // instead of 0.15 m (docs/scenarios.md, `gait`), unless the scenario sets max_error itself.
   if (c.gait.adaptive) {

@@ -58,6 +58,9 @@ const std::vector<ControllerKeySpec>& controller_key_specs() {
        "fixed (the paper's timeline, the default) or adaptive (step timing decided every tick, "
        "stepping on "
        "demand)"},
+      {"turning", &C::turning, Range::kAny,
+       "footsteps turn towards a far reaching target or at a walk_velocity task's yaw rate "
+       "(off: every step parallel to its stance foot, the paper)"},
       {"preview_intervals", &C::preview_intervals, Range::kPositive,
        "number N of preview intervals"},
       {"preview_interval", &C::preview_interval, Range::kPositive,

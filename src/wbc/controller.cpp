@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <initializer_list>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -21,6 +22,18 @@ constexpr double kInf = hls::kInfinity;
 
 double yaw_of(const Eigen::Matrix3d& R) {
   return std::atan2(R(1, 0), R(0, 0));
+}
+
+// The way the feet face: the mean of the two soles' yaws (the bisector, continuous while the
+// swing foot turns).
+double feet_heading(const robot::Data& data) {
+  const double left = yaw_of(data.frame(sole_site(walk::Foot::kLeft)).R_world);
+  const double right = yaw_of(data.frame(sole_site(walk::Foot::kRight)).R_world);
+  return std::atan2(std::sin(left) + std::sin(right), std::cos(left) + std::cos(right));
+}
+
+double wrap_angle(double angle) {
+  return std::atan2(std::sin(angle), std::cos(angle));
 }
 
 bool all_finite(const Eigen::VectorXd& v) {
@@ -119,6 +132,19 @@ void ControllerConfig::validate() const {
                                            {st.reached, "reached"},
                                            {st.stall_speed, "stall_speed"},
                                            {st.stall_time, "stall_time"}});
+  require_finite_non_negative("turning", {{turning.distance, "distance"},
+                                          {turning.hysteresis, "hysteresis"},
+                                          {turning.behind, "behind"}});
+  if (turning.hysteresis > turning.distance) {
+    throw std::invalid_argument(
+        "ControllerConfig.turning.hysteresis = " + std::to_string(turning.hysteresis) +
+        " m: expected at most turning.distance = " + std::to_string(turning.distance) + " m");
+  }
+  if (turning.behind >= 1.0) {
+    throw std::invalid_argument(
+        "ControllerConfig.turning.behind = " + std::to_string(turning.behind) +
+        " rad: expected an angle in [0, 1) rad");
+  }
   if (!(limits.sole_margin >= 0.0)) {
     throw std::invalid_argument("ControllerConfig.limits.sole_margin: expected >= 0, got " +
                                 std::to_string(limits.sole_margin));
@@ -181,6 +207,10 @@ struct Controller::Impl {
   bool has_tau = false;
   std::vector<Reacher> reachers;
   bool walking = false;  // stepping on demand: a reaching task needs the robot to walk
+  // Turning: facing a far reaching target (with hysteresis), and the way round chosen for a
+  // target behind (+1 left, -1 right, 0 none yet).
+  bool facing_target = false;
+  int turn_sign = 0;
   // CoM disturbance observer (ControllerConfig::com_disturbance): v̂, the last measured ċ and
   // its time, the estimate d̂ and the model CoM acceleration the last solve asked for.
   bool observer_ready = false;
@@ -200,6 +230,8 @@ struct Controller::Impl {
 Controller::Controller(const robot::Model& model, const ControllerConfig& config)
     : model_(model), config_(config), impl_(std::make_unique<Impl>()) {
   config_.validate();
+  // A turned step keeps its sole clear of the stance sole: the model's soles.
+  config_.preview.sole_half_size = model_.sole_half_size();
   data_ = std::make_unique<robot::Data>(model_);
   preview_ = std::make_unique<walk::Preview>(config_.preview, walk::GaitTimeline(config_.gait));
   if (config_.gait.adaptive)
@@ -349,6 +381,16 @@ bool Controller::set_target(std::string_view name, const Eigen::Vector3d& p_worl
   return i >= 0 && p_world.allFinite() && task(i).set_target(p_world);
 }
 
+bool Controller::set_velocity_command(std::string_view name, const VelocityCommand& command) {
+  if (!command.velocity.allFinite() || !std::isfinite(command.yaw_rate)) {
+    throw std::invalid_argument("wbc::Controller::set_velocity_command: task '" +
+                                std::string(name) +
+                                "': expected a finite velocity (m/s) and yaw rate (rad/s)");
+  }
+  const int i = find_task(name);
+  return i >= 0 && task(i).set_velocity_command(command);
+}
+
 TaskParams Controller::hierarchy_description() const {
   TaskParams levels = TaskParams::array();
   for (int k = 0; k < problem_.num_levels(); ++k) {
@@ -426,12 +468,15 @@ void Controller::reset(double t, const Eigen::VectorXd& q, const Eigen::VectorXd
   preview_ = std::make_unique<walk::Preview>(pc, walk::GaitTimeline(config_.gait));
   impl_->in.preview = preview_.get();
   impl_->walking = false;
+  impl_->facing_target = false;
+  impl_->turn_sign = 0;
   for (Reacher& r : impl_->reachers) {
     r.last_error = r.last_t = r.stalled_since = -1.0;
     r.latched = false;
     r.waypoint = -1;
   }
   impl_->in.t = t;
+  impl_->in.heading = feet_heading(*data_);
   for (PlacedTask& task : impl_->tasks)
     task.task->reset(impl_->in);
   impl_->have_guess = false;
@@ -651,6 +696,10 @@ const TickReport& Controller::tick(double t, const Eigen::VectorXd& q, const Eig
     swing.velocity_world = sole.velocity.head<3>();
     swing.ground_height = impl_->ground_height;
   }
+  impl_->in.t = t;
+  impl_->in.heading = feet_heading(*data_);
+  rep.heading = impl_->in.heading;
+  decide_heading(t_rel);
   preview_->update(t_rel, com_preview, data_->com_velocity().head<2>(), footholds_,
                    single ? &swing : nullptr);
   rep.timing = walk::StepTimingDecision{};
@@ -892,6 +941,10 @@ bool Controller::walk_demand(double t_rel) {
 void Controller::choose_step_timing(double t_rel, const walk::SwingState* swing) {
   TickReport& rep = report_;
   rep.walk_demand = walk_demand(t_rel);
+  for (const PlacedTask& task : impl_->tasks) {
+    const VelocityCommand* command = task.task->velocity_command(impl_->in);
+    rep.walk_demand = rep.walk_demand || (command != nullptr && command->moving());
+  }
   walk::StepTimingInputs in;
   in.walk = rep.walk_demand;
   const walk::Phase& phase = preview_->phase();
@@ -924,6 +977,70 @@ void Controller::choose_step_timing(double t_rel, const walk::SwingState* swing)
     in.swing_target = rep.planned_footsteps.front().p_world;
   }
   rep.timing = timer_->choose(t_rel, *preview_, in);
+}
+
+void Controller::decide_heading(double t_rel) {
+  TickReport& rep = report_;
+  rep.heading_target = walk::HeadingTarget{};
+  const Turning& turning = config_.turning;
+  if (!turning.enabled) {
+    preview_->set_heading(rep.heading_target);
+    return;
+  }
+  const double heading = impl_->in.heading;
+  // A velocity command: the latest landed foot's yaw carried on at the commanded rate (for at
+  // most one nominal step, so that a command given after standing starts from the feet).
+  for (const PlacedTask& task : impl_->tasks) {
+    const VelocityCommand* command = task.task->velocity_command(impl_->in);
+    if (command == nullptr)
+      continue;
+    const walk::GaitTimeline& plan = preview_->timeline();
+    const int landed = plan.steps_landed(t_rel);
+    double base = heading, since = 0.0;
+    if (landed > 0) {
+      base = footholds_.of(plan.swing_foot(landed - 1)).yaw;
+      since = std::clamp(t_rel - plan.landing_time(landed - 1), 0.0, plan.step_period());
+    }
+    rep.heading_target = {true, base + command->yaw_rate * since, command->yaw_rate};
+    impl_->facing_target = false;
+    impl_->turn_sign = 0;
+    preview_->set_heading(rep.heading_target);
+    return;
+  }
+  // The farthest reaching target beyond `distance` from the top of its chain.
+  double farthest = 0.0, direction = 0.0;
+  for (const Reacher& r : impl_->reachers) {
+    const TaskStatus s = task(r.task).status(impl_->in);
+    if (!s.active || !s.target.allFinite())
+      continue;
+    const Eigen::Vector3d top =
+        Eigen::Map<const Eigen::Vector3d>(data_->mj()->xpos + 3 * r.top_body);
+    const Eigen::Vector2d d = (s.target - top).head<2>();
+    const double threshold =
+        impl_->facing_target ? turning.distance - turning.hysteresis : turning.distance;
+    if (d.norm() > threshold && d.norm() > farthest) {
+      farthest = d.norm();
+      direction = std::atan2(d.y(), d.x());
+    }
+  }
+  impl_->facing_target = farthest > 0.0;
+  if (!impl_->facing_target) {
+    impl_->turn_sign = 0;
+    preview_->set_heading(rep.heading_target);
+    return;
+  }
+  double relative = wrap_angle(direction - heading);
+  const double limit = std::numbers::pi - turning.behind;
+  if (std::abs(relative) > limit) {
+    // Behind: keep turning the way chosen first, never more than `limit` at once.
+    if (impl_->turn_sign == 0)
+      impl_->turn_sign = relative >= 0.0 ? 1 : -1;
+    relative = impl_->turn_sign * limit;
+  } else {
+    impl_->turn_sign = 0;
+  }
+  rep.heading_target = {true, heading + relative, 0.0};
+  preview_->set_heading(rep.heading_target);
 }
 
 void Controller::fallback(std::string_view status) {

@@ -45,6 +45,7 @@ std::map<std::string, Expected> expected_fields() {
       {"capturability",
        {"false", [](const C& c) { return !c.hierarchy.at("capturability").enabled; }}},
       {"gait", {"adaptive", [](const C& c) { return c.gait.adaptive; }}},
+      {"turning", {"true", [](const C& c) { return c.turning.enabled; }}},
       {"preview_intervals", {"12", [](const C& c) { return c.preview.intervals == 12; }}},
       {"preview_interval", {"0.05", [](const C& c) { return c.preview.interval == 0.05; }}},
       {"step_duration",

@@ -90,6 +90,7 @@ struct ControllerOverrides {
   // flags
   std::optional<bool> capturability;  // the terminal capturability constraint on/off
   std::optional<GaitMode> gait;       // fixed (the paper's, the default) | adaptive
+  std::optional<bool> turning;        // footsteps turn towards far targets / commanded yaw rates
   // horizon and step timing
   std::optional<int> preview_intervals;          // N
   std::optional<double> preview_interval;        // T, s

@@ -51,6 +51,20 @@ struct Stepping {
   double stall_time = 0.5;            // s
 };
 
+// Turning (docs/wbc.md "Turning"): every tick, before the preview is updated, the controller
+// decides the heading the footsteps turn towards (walk::Preview::set_heading). A task's velocity
+// command (walk_velocity) gives a yaw rate; otherwise a reaching task (site_position) whose
+// target lies further than `distance` horizontally from the top of its chain (the shoulder)
+// turns the robot to face it, until it is within distance - hysteresis. With neither, each step
+// lands parallel to its stance foot. A target within `behind` rad of straight behind is turned
+// towards the same way round as long as it stays there, so that noise never flips the direction.
+struct Turning {
+  bool enabled = false;
+  double distance = 0.5;    // m
+  double hysteresis = 0.1;  // m
+  double behind = 0.3;      // rad
+};
+
 // Estimate of a constant horizontal disturbance of the CoM dynamics (docs/wbc.md, "CoM
 // disturbance estimate"): a CoM that is not where the model puts it, a constant external force,
 // a mass error. A first-order momentum observer on the measured CoM velocity,
@@ -97,6 +111,7 @@ struct ControllerConfig {
   walk::GaitConfig gait;
   walk::StepTimingConfig timing;
   Stepping stepping;
+  Turning turning;
   walk::PreviewConfig preview;
   ComDisturbance com_disturbance;
   VelocityFilter velocity_filter;
@@ -146,6 +161,10 @@ struct TickReport {
   Eigen::Vector2d com_offset = Eigen::Vector2d::Zero();
   // Largest |d̂_j| of the joint disturbance estimate this tick, rad/s².
   double joint_disturbance_max = 0.0;
+  // The heading the footsteps turn towards this tick (inactive: each step parallel to its stance
+  // foot) and the gait's heading now (TickInputs::heading).
+  walk::HeadingTarget heading_target;
+  double heading = 0.0;
 };
 
 // One task of the solved hierarchy.
@@ -201,6 +220,9 @@ class Controller {
   // Replaces the point reference of a task (site_position target, site_orientation look_at) from
   // now on; false if there is no such enabled task or it has no point reference.
   bool set_target(std::string_view task, const Eigen::Vector3d& p_world);
+  // Replaces the velocity command of a walk_velocity task from now on; false if there is no such
+  // enabled task. Throws std::invalid_argument for a non-finite command.
+  bool set_velocity_command(std::string_view task, const VelocityCommand& command);
   // The hierarchy as solved: levels with their tasks (name, type, rows, kind, weight, parameters)
   // and the disabled tasks (summary.json, `poise run --print-hierarchy`).
   TaskParams hierarchy_description() const;
@@ -225,6 +247,7 @@ class Controller {
   void update_contacts_and_footholds(double t);
   bool walk_demand(double t_rel);
   void choose_step_timing(double t_rel, const walk::SwingState* swing);
+  void decide_heading(double t_rel);
   void estimate_com_disturbance(double t);
   const Eigen::VectorXd& filter_velocity(double t, const Eigen::VectorXd& v);
   void estimate_joint_disturbance(double t, const Eigen::VectorXd& v);

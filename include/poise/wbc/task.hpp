@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <cmath>
 #include <limits>
 #include <string>
 #include <string_view>
@@ -57,6 +58,9 @@ struct TickInputs {
   ContactState contacts;                       // soles held this tick
   const walk::Footholds* footholds = nullptr;  // the feet on the ground (the preview input)
   double com_height_ref = 0.0;                 // world z of the CoM to hold (set at reset)
+  // The way the feet face now (rad, world): the mean of the two soles' measured yaws, continuous
+  // through a swing (the torso's `heading` reference, velocity commands' frame).
+  double heading = 0.0;
   // Estimated constant disturbance of the horizontal CoM acceleration (m/s², world; zero unless
   // ControllerConfig::com_disturbance is on): com_coupling asks the model for c̈₀ − this.
   Eigen::Vector2d com_disturbance = Eigen::Vector2d::Zero();
@@ -77,6 +81,14 @@ struct TickInputs {
   const Eigen::MatrixXd& map(walk::Foot foot) const {
     return contact_map[foot == walk::Foot::kLeft ? 0 : 1];
   }
+};
+
+// What a task asks of the gait this tick (Task::velocity_command): walk at this horizontal
+// velocity (m/s, in the heading frame: x forward, y to the left) turning at this yaw rate.
+struct VelocityCommand {
+  Eigen::Vector2d velocity = Eigen::Vector2d::Zero();
+  double yaw_rate = 0.0;  // rad/s
+  bool moving() const { return velocity.norm() > 1e-3 || std::abs(yaw_rate) > 1e-3; }
 };
 
 // A task's `recovery_scale` as the factor on its rows this tick: the scale while the step timer
@@ -177,6 +189,17 @@ class Task {
   }
   // The point reference, for per-waypoint metrics (nullptr: none).
   virtual const PointReference* reference() const { return nullptr; }
+  // A walking command in force this tick (walk_velocity): the gait turns at its yaw rate and,
+  // with the adaptive gait, steps while it is moving. nullptr: the task commands no walking.
+  virtual const VelocityCommand* velocity_command(const TickInputs& in) const {
+    (void)in;
+    return nullptr;
+  }
+  // Replaces a velocity command at run time; false if the task takes none.
+  virtual bool set_velocity_command(const VelocityCommand& command) {
+    (void)command;
+    return false;
+  }
 };
 
 // Rows value = A w + b of the preview (walk::AffineRows over the preview block w) as the

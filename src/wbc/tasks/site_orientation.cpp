@@ -18,7 +18,7 @@ namespace poise::wbc::tasks {
 namespace {
 
 struct OrientationReference {
-  enum class Kind { kUnset, kInitial, kInitialYaw, kFixed };
+  enum class Kind { kUnset, kInitial, kInitialYaw, kHeading, kFixed };
   Kind kind = Kind::kUnset;
   Eigen::Vector3d rpy = Eigen::Vector3d::Zero();  // rad: R = Rz(yaw) Ry(pitch) Rx(roll), world
 };
@@ -42,13 +42,15 @@ void read_reference(const TaskParams& v, Params& p, const std::string& field) {
     p.reference.kind = K::kInitial;
   } else if (v == "initial_yaw") {
     p.reference.kind = K::kInitialYaw;
+  } else if (v == "heading") {
+    p.reference.kind = K::kHeading;
   } else if (v.is_array()) {
     p.reference.kind = K::kFixed;
     p.reference.rpy = read_vector3(v, field);
   } else {
     throw TaskError(
         "", field,
-        "expected initial, initial_yaw or [roll, pitch, yaw] in rad, got " + describe(v));
+        "expected initial, initial_yaw, heading or [roll, pitch, yaw] in rad, got " + describe(v));
   }
 }
 
@@ -58,6 +60,8 @@ TaskParams write_reference(const Params& p) {
       return "initial";
     case OrientationReference::Kind::kInitialYaw:
       return "initial_yaw";
+    case OrientationReference::Kind::kHeading:
+      return "heading";
     case OrientationReference::Kind::kFixed:
       return write_vector3(p.reference.rpy);
     case OrientationReference::Kind::kUnset:
@@ -115,10 +119,21 @@ class SiteOrientation final : public Task {
 
   void reset(const TickInputs& in) override {
     const Eigen::Matrix3d& R = in.robot->frame(frame_).R_world;
-    if (reference_.kind == OrientationReference::Kind::kInitialYaw)
+    if (reference_.kind == OrientationReference::Kind::kInitialYaw) {
       R_ref_ = yaw_rotation(yaw_of(R));
-    else if (reference_.kind != OrientationReference::Kind::kFixed)
+    } else if (reference_.kind == OrientationReference::Kind::kHeading) {
+      heading_offset_ = yaw_of(R) - in.heading;
+      R_ref_ = yaw_rotation(yaw_of(R));
+    } else if (reference_.kind != OrientationReference::Kind::kFixed) {
       R_ref_ = R;
+    }
+  }
+
+  // The heading reference turns with the feet, keeping the yaw the site had relative to them at
+  // reset.
+  void advance(const TickInputs& in) override {
+    if (reference_.kind == OrientationReference::Kind::kHeading)
+      R_ref_ = yaw_rotation(in.heading + heading_offset_);
   }
 
   void fill(const TickInputs& in, Rows rows) const override {
@@ -253,6 +268,7 @@ class SiteOrientation final : public Task {
   std::array<int, 3> axes_{0, 1, 2};
   int num_rows_ = 0;
   Eigen::Matrix3d R_ref_ = Eigen::Matrix3d::Identity();
+  double heading_offset_ = 0.0;  // kHeading: the site's yaw minus the feet's at reset
 };
 
 }  // namespace
@@ -263,10 +279,11 @@ void register_site_orientation(TaskRegistry& registry) {
       "eq. 18: a site keeps an orientation (axis mask) or looks at a point (gaze)", 3.0, 1.0,
       ParamSet<Params>()
           .site("site", &Params::site, "the model site that turns")
-          .custom("reference", "initial | initial_yaw | [roll, pitch, yaw]", read_reference,
-                  write_reference,
+          .custom("reference", "initial | initial_yaw | heading | [roll, pitch, yaw]",
+                  read_reference, write_reference,
                   "the orientation to keep: the one at reset (default), its heading only "
-                  "(level), or fixed angles in rad (world, R = Rz Ry Rx)")
+                  "(level), level and turning with the feet (heading: their mean yaw, with "
+                  "the offset at reset), or fixed angles in rad (world, R = Rz Ry Rx)")
           .point("look_at", &Params::look_at,
                  "a point to look at instead (a gaze; fixed, waypoints or moving)")
           .vector3("axis", &Params::axis, "look_at: the site's axis that points at it")

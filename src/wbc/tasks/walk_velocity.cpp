@@ -1,0 +1,180 @@
+// walk_velocity: walking by command, without a target. The preview's CoM velocity at the end of
+// every interval k follows the commanded velocity turned with the heading,
+//   ċ_k = R(ψ + ω (t_k − t)) v,
+// with v in the heading frame (x forward, y to the left), ψ the feet's heading now and ω the
+// commanded yaw rate (2N rows on the preview block). The command also turns the footsteps at ω
+// (ControllerConfig::turning) and, with the adaptive gait, makes the robot step while it is
+// non-zero; a zero command asks the CoM to stop, so the robot comes to stand. The command is a
+// constant, a timeline of commands, or set at run time (Controller::set_velocity_command).
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <vector>
+
+#include "poise/wbc/registry.hpp"
+
+namespace poise::wbc::tasks {
+namespace {
+
+struct TimedCommand {
+  double t = 0.0;  // s, from this time of the controller's clock on
+  VelocityCommand command;
+};
+
+struct Params {
+  Eigen::Vector2d velocity = Eigen::Vector2d::Zero();  // m/s, heading frame
+  double yaw_rate = 0.0;                               // rad/s
+  std::vector<TimedCommand> timeline;                  // replaces the constant from its first t
+};
+
+Eigen::Vector2d read_vector2(const TaskParams& v, const std::string& field) {
+  if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number()) {
+    throw TaskError("", field, "expected [forward, left] in m/s, got " + describe(v));
+  }
+  const Eigen::Vector2d out(v[0].get<double>(), v[1].get<double>());
+  if (!out.allFinite())
+    throw TaskError("", field, "expected finite velocities in m/s, got " + describe(v));
+  return out;
+}
+
+void read_timeline(const TaskParams& v, Params& p, const std::string& field) {
+  p.timeline.clear();
+  if (v.is_null())
+    return;
+  if (!v.is_array()) {
+    throw TaskError(
+        "", field,
+        "expected a list of {t, velocity: [forward, left], yaw_rate}, got " + describe(v));
+  }
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const std::string item = field + "[" + std::to_string(i) + "]";
+    const TaskParams& e = v[i];
+    if (!e.is_object() || !e.contains("t")) {
+      throw TaskError("", item,
+                      "expected {t, velocity: [forward, left], yaw_rate}, got " + describe(e));
+    }
+    for (auto it = e.begin(); it != e.end(); ++it) {
+      if (it.key() != "t" && it.key() != "velocity" && it.key() != "yaw_rate") {
+        throw TaskError("", item + "." + it.key(),
+                        "unknown key; expected t, velocity and yaw_rate");
+      }
+    }
+    TimedCommand c;
+    c.t = read_number(e["t"], item + ".t", Range::kNonNegative);
+    if (e.contains("velocity"))
+      c.command.velocity = read_vector2(e["velocity"], item + ".velocity");
+    if (e.contains("yaw_rate"))
+      c.command.yaw_rate = read_number(e["yaw_rate"], item + ".yaw_rate", Range::kAny);
+    if (!p.timeline.empty() && !(c.t > p.timeline.back().t)) {
+      throw TaskError("", item + ".t",
+                      "expected times in increasing order, got " + std::to_string(c.t) +
+                          " s after " + std::to_string(p.timeline.back().t) + " s");
+    }
+    p.timeline.push_back(c);
+  }
+}
+
+TaskParams write_timeline(const Params& p) {
+  if (p.timeline.empty())
+    return nullptr;
+  TaskParams out = TaskParams::array();
+  for (const TimedCommand& c : p.timeline) {
+    out.push_back({{"t", c.t},
+                   {"velocity", {c.command.velocity.x(), c.command.velocity.y()}},
+                   {"yaw_rate", c.command.yaw_rate}});
+  }
+  return out;
+}
+
+class WalkVelocity final : public Task {
+ public:
+  WalkVelocity(const Params& p, const TaskContext&) : timeline_(p.timeline) {
+    constant_.velocity = p.velocity;
+    constant_.yaw_rate = p.yaw_rate;
+  }
+
+  int rows(const VariableLayout&, const walk::Preview& p) const override {
+    return 2 * p.intervals();
+  }
+
+  void reset(const TickInputs&) override { override_.reset(); }
+
+  const VelocityCommand* velocity_command(const TickInputs& in) const override {
+    if (override_)
+      return &*override_;
+    const VelocityCommand* command = &constant_;
+    for (const TimedCommand& c : timeline_) {
+      if (in.t + walk::kTimeEpsilon >= c.t)
+        command = &c.command;
+    }
+    return command;
+  }
+
+  bool set_velocity_command(const VelocityCommand& command) override {
+    override_ = command;
+    return true;
+  }
+
+  void fill(const TickInputs& in, Rows rows) const override {
+    const walk::Preview& p = *in.preview;
+    const VelocityCommand& command = *velocity_command(in);
+    const walk::AffineRows& states = p.com_states();
+    const Block& pb = in.layout->preview;
+    for (int k = 0; k < p.intervals(); ++k) {
+      const double yaw = in.heading + command.yaw_rate * (p.interval_end_time(k) - p.time());
+      const double c = std::cos(yaw), s = std::sin(yaw);
+      const Eigen::Vector2d v(c * command.velocity.x() - s * command.velocity.y(),
+                              s * command.velocity.x() + c * command.velocity.y());
+      for (int axis = 0; axis < 2; ++axis) {
+        const int row = walk::Preview::state_row(k, axis, 1);
+        const int i = 2 * k + axis;
+        rows.A.row(i).segment(pb.offset, pb.size) = states.A.row(row);
+        rows.equal(i, v[axis] - states.b[row]);
+      }
+    }
+  }
+
+  bool has_status() const override { return true; }
+  TaskStatus status(const TickInputs& in) const override {
+    TaskStatus s;
+    const VelocityCommand& command = *velocity_command(in);
+    s.active = command.moving();
+    // The CoM velocity now against the command, in the heading frame.
+    const Eigen::Vector2d v = in.robot->com_velocity().head<2>();
+    const double c = std::cos(in.heading), sn = std::sin(in.heading);
+    const Eigen::Vector2d local(c * v.x() + sn * v.y(), -sn * v.x() + c * v.y());
+    s.error = (local - command.velocity).norm();
+    return s;
+  }
+
+ private:
+  VelocityCommand constant_;
+  std::vector<TimedCommand> timeline_;
+  std::optional<VelocityCommand> override_;
+};
+
+}  // namespace
+
+void register_walk_velocity(TaskRegistry& registry) {
+  registry.add(task_type<WalkVelocity>(
+      "walk_velocity",
+      "walking by command: the preview's CoM velocity follows a velocity in the heading frame "
+      "turning at a yaw rate",
+      4.0, 10.0,
+      ParamSet<Params>()
+          .custom(
+              "velocity", "[forward, left]",
+              [](const TaskParams& v, Params& p, const std::string& f) {
+                p.velocity = read_vector2(v, f);
+              },
+              [](const Params& p) -> TaskParams {
+                return {p.velocity.x(), p.velocity.y()};
+              },
+              "commanded CoM velocity in the heading frame, m/s")
+          .number("yaw_rate", &Params::yaw_rate, Range::kAny, "commanded yaw rate, rad/s")
+          .custom("timeline", "[{t, velocity, yaw_rate}, ...]", read_timeline, write_timeline,
+                  "commands in force from their time t (s) on, replacing velocity and yaw_rate; "
+                  "set_velocity_command replaces either at run time")));
+}
+
+}  // namespace poise::wbc::tasks
