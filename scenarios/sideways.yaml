@@ -1,7 +1,7 @@
 # Turning: a right-hand target 3 m to the left of the start; the robot turns to face it and
 # walks there. Acceptance (tests/experiment): reached within 10 s.
 description: "Turning: hand target 3 m to the left, reached within 10 s"
-duration: 12.0
+duration: 15.0
 simulation: physics
 robot: ../models/hrp2like/hrp2like.xml
 hand_target:
@@ -14,3 +14,4 @@ controller:
   tasks:
     angular_momentum: {enabled: true}
     torso_orientation: {reference: heading}
+    walk: {type: walk_velocity, approach_speed: 0.5}

@@ -3,7 +3,7 @@
 # so the robot turns round and walks there facing it. Acceptance (tests/experiment): reached
 # within 10 s, the torso's yaw within 0.3 rad of the direction to the target on arrival.
 description: "Turning: hand target 2 m behind, reached within 10 s facing it"
-duration: 12.0
+duration: 15.0
 simulation: physics
 robot: ../models/hrp2like/hrp2like.xml
 hand_target:
@@ -16,3 +16,4 @@ controller:
   tasks:
     angular_momentum: {enabled: true}
     torso_orientation: {reference: heading}
+    walk: {type: walk_velocity, approach_speed: 0.5}

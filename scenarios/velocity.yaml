@@ -9,11 +9,13 @@ robot: ../models/hrp2like/hrp2like.xml
 controller:
   gait: adaptive
   turning: true
+  step_length: 0.3   # 0.3 m/s at the nominal 0.8 s step needs 0.24 m steps (the default reach: 0.2)
   tasks:
     angular_momentum: {enabled: true}
     torso_orientation: {reference: heading}
     walk:
       type: walk_velocity
+      weight: 30
       timeline:
         - {t: 0.0, velocity: [0.3, 0.0], yaw_rate: 0.3}
         - {t: 20.0, velocity: [0.0, 0.0], yaw_rate: 0.0}

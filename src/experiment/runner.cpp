@@ -4,6 +4,7 @@
 #include "poise/wbc/registry.hpp"
 
 #include <unistd.h>
+#include <algorithm>
 
 #include <cstdio>
 #include <fstream>
@@ -202,6 +203,12 @@ void apply_overrides(const scenario::ControllerOverrides& o, wbc::ControllerConf
   }
   assign_if(o.initial_double_support, c.gait.initial_double_support);
   assign_if(o.step_height, c.preview.step_height);
+  if (o.step_length) {
+    c.preview.step_x_range[1] = *o.step_length;
+    c.preview.recovery_step_x_range[1] =
+        std::max(c.preview.recovery_step_x_range[1], *o.step_length);
+  }
+  assign_if(o.max_step_turn, c.preview.max_step_turn);
   if (o.com_height) {
     c.preview.com_height = *o.com_height;
     c.com_height_from_state = false;

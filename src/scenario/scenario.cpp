@@ -72,6 +72,11 @@ const std::vector<ControllerKeySpec>& controller_key_specs() {
       {"initial_double_support", &C::initial_double_support, Range::kNonNegative,
        "double support before the first step, s"},
       {"step_height", &C::step_height, Range::kPositive, "swing foot apex height, m"},
+      {"step_length", &C::step_length, Range::kPositive,
+       "longest forward step in the stance foot's frame, m (the recovery reach grows to "
+       "contain it)"},
+      {"max_step_turn", &C::max_step_turn, Range::kNonNegative,
+       "largest yaw of a step relative to its stance foot when turning, rad"},
       {"com_height", &C::com_height, Range::kPositive,
        "CoM height of the point-mass model and of the CoM height task, m"},
       {"hand_kp", &C::hand_kp, Range::kNonNegative,

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <initializer_list>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -979,15 +980,58 @@ void Controller::choose_step_timing(double t_rel, const walk::SwingState* swing)
   rep.timing = timer_->choose(t_rel, *preview_, in);
 }
 
+void Controller::find_walk_target() {
+  // The reaching target farthest beyond `distance` from the top of its chain (hysteresis).
+  const Turning& turning = config_.turning;
+  double farthest = 0.0;
+  Eigen::Vector2d offset = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  for (const Reacher& r : impl_->reachers) {
+    const TaskStatus s = task(r.task).status(impl_->in);
+    if (!s.active || !s.target.allFinite())
+      continue;
+    const Eigen::Vector3d top =
+        Eigen::Map<const Eigen::Vector3d>(data_->mj()->xpos + 3 * r.top_body);
+    const Eigen::Vector2d d = (s.target - top).head<2>();
+    const double threshold =
+        impl_->facing_target ? turning.distance - turning.hysteresis : turning.distance;
+    if (d.norm() > threshold && d.norm() > farthest) {
+      farthest = d.norm();
+      // Faced from the CoM: the reaching arm comes forward to a target the body faces.
+      offset = (s.target - data_->com()).head<2>();
+    }
+  }
+  impl_->facing_target = farthest > 0.0;
+  impl_->in.walk_target = offset;
+}
+
 void Controller::decide_heading(double t_rel) {
   TickReport& rep = report_;
   rep.heading_target = walk::HeadingTarget{};
   const Turning& turning = config_.turning;
+  impl_->in.walk_target.setConstant(std::numeric_limits<double>::quiet_NaN());
   if (!turning.enabled) {
     preview_->set_heading(rep.heading_target);
     return;
   }
   const double heading = impl_->in.heading;
+  find_walk_target();
+  if (impl_->facing_target) {
+    const Eigen::Vector2d& d = impl_->in.walk_target;
+    double relative = wrap_angle(std::atan2(d.y(), d.x()) - heading);
+    const double limit = std::numbers::pi - turning.behind;
+    if (std::abs(relative) > limit) {
+      // Behind: keep turning the way chosen first, never more than `limit` at once.
+      if (impl_->turn_sign == 0)
+        impl_->turn_sign = relative >= 0.0 ? 1 : -1;
+      relative = impl_->turn_sign * limit;
+    } else {
+      impl_->turn_sign = 0;
+    }
+    rep.heading_target = {true, heading + relative, 0.0};
+    preview_->set_heading(rep.heading_target);
+    return;
+  }
+  impl_->turn_sign = 0;
   // A velocity command: the latest landed foot's yaw carried on at the commanded rate (for at
   // most one nominal step, so that a command given after standing starts from the feet).
   for (const PlacedTask& task : impl_->tasks) {
@@ -1002,44 +1046,8 @@ void Controller::decide_heading(double t_rel) {
       since = std::clamp(t_rel - plan.landing_time(landed - 1), 0.0, plan.step_period());
     }
     rep.heading_target = {true, base + command->yaw_rate * since, command->yaw_rate};
-    impl_->facing_target = false;
-    impl_->turn_sign = 0;
-    preview_->set_heading(rep.heading_target);
-    return;
+    break;
   }
-  // The farthest reaching target beyond `distance` from the top of its chain.
-  double farthest = 0.0, direction = 0.0;
-  for (const Reacher& r : impl_->reachers) {
-    const TaskStatus s = task(r.task).status(impl_->in);
-    if (!s.active || !s.target.allFinite())
-      continue;
-    const Eigen::Vector3d top =
-        Eigen::Map<const Eigen::Vector3d>(data_->mj()->xpos + 3 * r.top_body);
-    const Eigen::Vector2d d = (s.target - top).head<2>();
-    const double threshold =
-        impl_->facing_target ? turning.distance - turning.hysteresis : turning.distance;
-    if (d.norm() > threshold && d.norm() > farthest) {
-      farthest = d.norm();
-      direction = std::atan2(d.y(), d.x());
-    }
-  }
-  impl_->facing_target = farthest > 0.0;
-  if (!impl_->facing_target) {
-    impl_->turn_sign = 0;
-    preview_->set_heading(rep.heading_target);
-    return;
-  }
-  double relative = wrap_angle(direction - heading);
-  const double limit = std::numbers::pi - turning.behind;
-  if (std::abs(relative) > limit) {
-    // Behind: keep turning the way chosen first, never more than `limit` at once.
-    if (impl_->turn_sign == 0)
-      impl_->turn_sign = relative >= 0.0 ? 1 : -1;
-    relative = impl_->turn_sign * limit;
-  } else {
-    impl_->turn_sign = 0;
-  }
-  rep.heading_target = {true, heading + relative, 0.0};
   preview_->set_heading(rep.heading_target);
 }
 

@@ -89,8 +89,20 @@ if(TARGET poise_sim AND TARGET poise_wbc AND TARGET poise_hls_io)
     set_tests_properties(poise_pushmap_cli PROPERTIES LABELS experiment TIMEOUT 300)
   endif()
 
+  # Walking anywhere: the turning scenarios (label closedloop), one ctest entry per mode.
+  add_executable(poise_experiment_turning_tests turning_test.cpp)
+  target_link_libraries(poise_experiment_turning_tests
+                        PRIVATE poise_experiment poise_warnings GTest::gtest_main)
+  target_compile_options(poise_experiment_turning_tests PRIVATE ${_poise_experiment_no_false_warnings})
+  target_compile_definitions(poise_experiment_turning_tests
+                             PRIVATE POISE_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
+
   foreach(mode IN ITEMS Physics Ideal)
     string(TOLOWER ${mode} mode_lower)
+    add_test(NAME turning_${mode_lower}
+             COMMAND poise_experiment_turning_tests --gtest_filter=${mode}/*)
+    set_tests_properties(turning_${mode_lower} PROPERTIES LABELS "experiment;closedloop"
+                                                          TIMEOUT 600)
     add_test(NAME closedloop_${mode_lower}
              COMMAND poise_experiment_closedloop_tests --gtest_filter=${mode}/*)
     set_tests_properties(closedloop_${mode_lower} PROPERTIES LABELS "experiment;closedloop"

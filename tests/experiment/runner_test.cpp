@@ -58,6 +58,12 @@ std::map<std::string, Expected> expected_fields() {
       {"initial_double_support",
        {"0.5", [](const C& c) { return c.gait.initial_double_support == 0.5; }}},
       {"step_height", {"0.05", [](const C& c) { return c.preview.step_height == 0.05; }}},
+      {"step_length",
+       {"0.5",
+        [](const C& c) {
+          return c.preview.step_x_range[1] == 0.5 && c.preview.recovery_step_x_range[1] == 0.5;
+        }}},
+      {"max_step_turn", {"0.3", [](const C& c) { return c.preview.max_step_turn == 0.3; }}},
       {"com_height",
        {"0.75",
         [](const C& c) { return c.preview.com_height == 0.75 && !c.com_height_from_state; }}},
@@ -535,6 +541,34 @@ TEST(Imperfections, ModelErrorsAndTorqueNoiseNeedPhysics) {
   const scenario::Scenario ok = scenario::parse(
       "duration: 0.1\nsimulation: {mode: ideal, delay: 2, sensor_noise: {q: 1.0e-3}}\n", "ok.yaml");
   EXPECT_FALSE(run(ok).summary.fell);
+}
+
+}  // namespace
+}  // namespace poise::experiment
+
+namespace poise::experiment {
+namespace {
+
+// walk_velocity's command parameters: a bad entry names its field and what was expected.
+TEST(ControllerTasks, WalkVelocityErrorsNameTheField) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"{type: walk_velocity, timeline: [{t: 1, velocity: [0.2, 0]}, {t: 0.5}]}", "timeline[1].t"},
+      {"{type: walk_velocity, velocity: [0.2, 0, 0]}", "velocity"},
+      {"{type: walk_velocity, timeline: [{t: 0, speed: 1}]}", "timeline[0].speed"},
+      {"{type: walk_velocity, approach_speed: -1}", "approach_speed"},
+  };
+  for (const auto& [task, field] : cases) {
+    const auto s =
+        scenario::parse(std::string("controller:\n  tasks:\n    walk: ") + task + "\n", "w.yaml");
+    try {
+      const wbc::ControllerConfig c = controller_config(s);
+      c.validate();
+      ADD_FAILURE() << task << ": no error";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("walk"), std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace

@@ -98,6 +98,8 @@ struct ControllerOverrides {
   std::optional<double> tds_duration;            // s, transitional double support
   std::optional<double> initial_double_support;  // s, before the first step
   std::optional<double> step_height;             // m
+  std::optional<double> step_length;             // m, longest forward step (stance-foot frame)
+  std::optional<double> max_step_turn;           // rad, largest yaw of a step from its stance foot
   std::optional<double> com_height;              // m, reference height of the point-mass model
   // gains
   std::optional<double> hand_kp;        // 1/s^2, hand position PD (kd critically damped)

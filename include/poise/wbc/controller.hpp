@@ -55,9 +55,11 @@ struct Stepping {
 // decides the heading the footsteps turn towards (walk::Preview::set_heading). A task's velocity
 // command (walk_velocity) gives a yaw rate; otherwise a reaching task (site_position) whose
 // target lies further than `distance` horizontally from the top of its chain (the shoulder)
-// turns the robot to face it, until it is within distance - hysteresis. With neither, each step
-// lands parallel to its stance foot. A target within `behind` rad of straight behind is turned
-// towards the same way round as long as it stays there, so that noise never flips the direction.
+// turns the robot to face it from the CoM, until it is within distance - hysteresis (a far target
+// comes first; it is also TickInputs::walk_target, which walk_velocity may walk towards). With
+// neither, each step lands parallel to its stance foot. A target within `behind` rad of straight
+// behind is turned towards the same way round as long as it stays there, so that noise never flips
+// the direction.
 struct Turning {
   bool enabled = false;
   double distance = 0.5;    // m
@@ -247,6 +249,7 @@ class Controller {
   void update_contacts_and_footholds(double t);
   bool walk_demand(double t_rel);
   void choose_step_timing(double t_rel, const walk::SwingState* swing);
+  void find_walk_target();
   void decide_heading(double t_rel);
   void estimate_com_disturbance(double t);
   const Eigen::VectorXd& filter_velocity(double t, const Eigen::VectorXd& v);

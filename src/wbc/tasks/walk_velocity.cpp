@@ -5,7 +5,9 @@
 // commanded yaw rate (2N rows on the preview block). The command also turns the footsteps at ω
 // (ControllerConfig::turning) and, with the adaptive gait, makes the robot step while it is
 // non-zero; a zero command asks the CoM to stop, so the robot comes to stand. The command is a
-// constant, a timeline of commands, or set at run time (Controller::set_velocity_command).
+// constant, a timeline of commands, or set at run time (Controller::set_velocity_command). With
+// approach_speed, a reaching target too far to reach (TickInputs::walk_target) replaces the
+// command: the robot walks towards it, facing it, and the reaching task does the rest.
 #include <algorithm>
 #include <cmath>
 #include <optional>
@@ -25,6 +27,8 @@ struct Params {
   Eigen::Vector2d velocity = Eigen::Vector2d::Zero();  // m/s, heading frame
   double yaw_rate = 0.0;                               // rad/s
   std::vector<TimedCommand> timeline;                  // replaces the constant from its first t
+  double approach_speed = 0.0;                         // m/s towards TickInputs::walk_target
+  double slow_down = 1.0;                              // m: full speed beyond this distance
 };
 
 Eigen::Vector2d read_vector2(const TaskParams& v, const std::string& field) {
@@ -88,7 +92,8 @@ TaskParams write_timeline(const Params& p) {
 
 class WalkVelocity final : public Task {
  public:
-  WalkVelocity(const Params& p, const TaskContext&) : timeline_(p.timeline) {
+  WalkVelocity(const Params& p, const TaskContext&)
+      : timeline_(p.timeline), approach_speed_(p.approach_speed), slow_down_(p.slow_down) {
     constant_.velocity = p.velocity;
     constant_.yaw_rate = p.yaw_rate;
   }
@@ -100,6 +105,19 @@ class WalkVelocity final : public Task {
   void reset(const TickInputs&) override { override_.reset(); }
 
   const VelocityCommand* velocity_command(const TickInputs& in) const override {
+    if (approach_speed_ > 0.0 && in.walk_target.allFinite()) {
+      // Towards the far target at approach_speed, slower within slow_down and while the robot
+      // does not face it yet (none beyond 90 degrees: it turns first), in the heading frame.
+      const Eigen::Vector2d& d = in.walk_target;
+      const Eigen::Vector2d u = d.normalized();
+      const double c = std::cos(in.heading), s = std::sin(in.heading);
+      const double facing = std::max(0.0, c * u.x() + s * u.y());
+      const double speed = approach_speed_ * facing * std::min(1.0, d.norm() / slow_down_);
+      const Eigen::Vector2d v = speed * u;
+      approach_.velocity = Eigen::Vector2d(c * v.x() + s * v.y(), -s * v.x() + c * v.y());
+      approach_.yaw_rate = 0.0;
+      return &approach_;
+    }
     if (override_)
       return &*override_;
     const VelocityCommand* command = &constant_;
@@ -151,6 +169,8 @@ class WalkVelocity final : public Task {
   VelocityCommand constant_;
   std::vector<TimedCommand> timeline_;
   std::optional<VelocityCommand> override_;
+  double approach_speed_, slow_down_;
+  mutable VelocityCommand approach_;  // this tick's command towards the walk target
 };
 
 }  // namespace
@@ -174,7 +194,13 @@ void register_walk_velocity(TaskRegistry& registry) {
           .number("yaw_rate", &Params::yaw_rate, Range::kAny, "commanded yaw rate, rad/s")
           .custom("timeline", "[{t, velocity, yaw_rate}, ...]", read_timeline, write_timeline,
                   "commands in force from their time t (s) on, replacing velocity and yaw_rate; "
-                  "set_velocity_command replaces either at run time")));
+                  "set_velocity_command replaces either at run time")
+          .number("approach_speed", &Params::approach_speed, Range::kNonNegative,
+                  "speed towards a reaching target too far to reach (ControllerConfig::turning "
+                  "on), in place of the command while there is one, m/s (0: off)")
+          .number("slow_down", &Params::slow_down, Range::kPositive,
+                  "distance from the target's chain within which the approach slows down "
+                  "linearly, m")));
 }
 
 }  // namespace poise::wbc::tasks

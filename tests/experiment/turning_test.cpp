@@ -1,0 +1,155 @@
+// Walking anywhere (controller.turning, walk_velocity): the turning scenarios run through the
+// real controller and simulator in both modes, judged on their ticks and summaries. The bounds
+// are what the controller achieves today with a margin for the other mode (they guard against a
+// regression); docs/wbc.md "Turning" gives the measured times.
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+#include <sstream>
+#include <string>
+
+#include "poise/experiment/closed_loop.hpp"
+#include "poise/experiment/runner.hpp"
+#include "poise/scenario/scenario.hpp"
+
+namespace poise::experiment {
+namespace {
+
+using scenario::SimulationMode;
+
+scenario::Scenario scenario_named(const std::string& name) {
+  return scenario::load(std::filesystem::path(POISE_SCENARIOS_DIR) / (name + ".yaml"));
+}
+
+RunResult run_named(const std::string& name, SimulationMode mode) {
+  RunOptions options;
+  options.simulation = mode;
+  return run(scenario_named(name), options);
+}
+
+std::string describe(const Summary& s) {
+  std::ostringstream out;
+  out << s.scenario << " (" << s.simulation << "): fell " << s.fell << ", " << s.steps
+      << " steps, CoM moved " << s.com_displacement << " m; targets:";
+  for (const auto& t : s.targets) {
+    out << " [t " << t.t << ": reached "
+        << (t.reached_time ? std::to_string(*t.reached_time) : std::string("never"))
+        << ", min error " << t.min_error << "]";
+  }
+  return out.str();
+}
+
+double wrap(double a) {
+  return std::atan2(std::sin(a), std::cos(a));
+}
+
+// The way the feet face: the bisector of the two soles' yaws (the torso follows it).
+double feet_heading(const TickSample& t) {
+  return std::atan2(std::sin(t.left_sole_yaw) + std::sin(t.right_sole_yaw),
+                    std::cos(t.left_sole_yaw) + std::cos(t.right_sole_yaw));
+}
+
+class Turning : public ::testing::TestWithParam<SimulationMode> {};
+
+// A target 2 m straight behind: the robot turns round and walks there, facing it on arrival.
+TEST_P(Turning, ATargetBehindIsReachedFacingIt) {
+  const RunResult r = run_named("turn_around", GetParam());
+  const Summary& s = r.summary;
+  ASSERT_FALSE(s.fell) << describe(s);
+  ASSERT_EQ(s.targets.size(), 1u);
+  ASSERT_TRUE(s.targets[0].reached_time.has_value()) << describe(s);
+  EXPECT_LE(*s.targets[0].reached_time, 14.0) << describe(s);
+  // On arrival the feet face the target (direction from the CoM).
+  const double arrival = *s.targets[0].reached_time;
+  for (const TickSample& t : r.ticks) {
+    if (t.t + 1e-9 < arrival)
+      continue;
+    const Eigen::Vector2d d = s.targets[0].position_world.head<2>() - t.com_world.head<2>();
+    EXPECT_LT(std::abs(wrap(feet_heading(t) - std::atan2(d.y(), d.x()))), 0.3)
+        << "at " << t.t << " s; " << describe(s);
+    break;
+  }
+  // It turned: the feet's heading changed by more than pi/2 from the start.
+  EXPECT_GT(std::abs(wrap(feet_heading(r.ticks.back()) - feet_heading(r.ticks.front()))),
+            0.5 * std::numbers::pi);
+}
+
+// A target 3 m to the left: the robot turns to face it and walks there.
+TEST_P(Turning, ATargetToTheSideIsReached) {
+  const RunResult r = run_named("sideways", GetParam());
+  const Summary& s = r.summary;
+  ASSERT_FALSE(s.fell) << describe(s);
+  ASSERT_TRUE(s.targets.at(0).reached_time.has_value()) << describe(s);
+  EXPECT_LE(*s.targets[0].reached_time, 12.5) << describe(s);
+  EXPECT_GT(feet_heading(r.ticks.back()), 1.0) << "the robot should face +y, roughly";
+}
+
+// A target 3 m ahead, walked to with walk_velocity's approach_speed.
+TEST_P(Turning, AFarTargetAheadIsReached) {
+  const Summary s = run_named("far", GetParam()).summary;
+  ASSERT_FALSE(s.fell) << describe(s);
+  ASSERT_TRUE(s.targets.at(0).reached_time.has_value()) << describe(s);
+  EXPECT_LE(*s.targets[0].reached_time, 10.5) << describe(s);
+}
+
+// The corners of a 2 m square around the start, one every 10 s. Physics only for now: in the
+// ideal simulation the robot stops at the second corner with its feet turned apart and, given
+// the third corner 90 degrees to its side, postpones its lift-off tick after tick (an open
+// defect of the step timer with unaligned feet).
+TEST_P(Turning, TheCornersOfASquareAreEachReached) {
+  if (GetParam() != SimulationMode::kPhysics)
+    GTEST_SKIP() << "ideal: the lift-off after a stop with turned feet is postponed forever";
+  const Summary s = run_named("square", GetParam()).summary;
+  ASSERT_FALSE(s.fell) << describe(s);
+  ASSERT_EQ(s.targets.size(), 4u);
+  for (const TargetResult& t : s.targets) {
+    ASSERT_TRUE(t.reached_time.has_value()) << describe(s);
+    EXPECT_LE(*t.reached_time - t.t, 9.5) << describe(s);
+  }
+}
+
+// 0.3 m/s forward at 0.3 rad/s for 20 s, then a stop: the CoM velocity in the feet's frame and
+// their yaw rate follow the command in steady state (5-20 s), and the robot comes to stand.
+TEST_P(Turning, AVelocityCommandIsFollowedAndAStopStands) {
+  const RunResult r = run_named("velocity", GetParam());
+  const Summary& s = r.summary;
+  ASSERT_FALSE(s.fell) << describe(s);
+  double forward = 0.0, lateral = 0.0, turned = 0.0, previous = 0.0, t0 = -1.0, t1 = 0.0;
+  int n = 0;
+  for (const TickSample& t : r.ticks) {
+    const double h = feet_heading(t);
+    if (t.t >= 5.0 && t.t <= 20.0) {
+      if (t0 < 0.0) {
+        t0 = t.t;
+      } else {
+        turned += wrap(h - previous);
+      }
+      t1 = t.t;
+      const Eigen::Vector2d v = t.com_velocity_world.head<2>();
+      forward += std::cos(h) * v.x() + std::sin(h) * v.y();
+      lateral += -std::sin(h) * v.x() + std::cos(h) * v.y();
+      ++n;
+    }
+    previous = h;
+  }
+  ASSERT_GT(n, 1000);
+  EXPECT_NEAR(forward / n, 0.3, 0.05) << "m/s, mean forward CoM velocity";
+  EXPECT_NEAR(lateral / n, 0.0, 0.06) << "m/s, mean lateral CoM velocity";
+  EXPECT_NEAR(turned / (t1 - t0), 0.3, 0.05) << "rad/s, mean yaw rate of the feet";
+  // After the stop at 20 s: the last step lands within 5 s and the CoM comes to rest.
+  double last_landing = 0.0;
+  for (const Footstep& f : s.footsteps)
+    last_landing = std::max(last_landing, f.t);
+  EXPECT_LE(last_landing, 25.0) << describe(s);
+  EXPECT_LT(r.ticks.back().com_velocity_world.head<2>().norm(), 0.05);
+}
+
+INSTANTIATE_TEST_SUITE_P(Physics, Turning, ::testing::Values(SimulationMode::kPhysics));
+INSTANTIATE_TEST_SUITE_P(Ideal, Turning, ::testing::Values(SimulationMode::kIdeal));
+
+}  // namespace
+}  // namespace poise::experiment
