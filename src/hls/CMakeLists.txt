@@ -1,6 +1,9 @@
 # The hierarchical least-squares active-set solver (Eigen only).
-add_library(poise_hls problem.cpp solver.cpp)
-target_include_directories(poise_hls PUBLIC ${CMAKE_SOURCE_DIR}/include)
+# The solver's parts (docs/hls.md, "Implementation") share the private headers in detail/.
+add_library(poise_hls problem.cpp solver.cpp active_set.cpp blocks.cpp frame.cpp damped_qr.cpp
+                      rows.cpp)
+target_include_directories(poise_hls PUBLIC ${CMAKE_SOURCE_DIR}/include
+                                     PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(poise_hls PUBLIC Eigen3::Eigen PRIVATE poise_warnings)
 # GCC 12 reports false "maybe-uninitialized" inside its own AVX-512 intrinsics when Eigen
 # vectorises with -march=native; keep it a warning, not an error.
