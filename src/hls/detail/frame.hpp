@@ -18,7 +18,8 @@
 //     [pivots_end(), work_end())  the other ("dependent") working rows: their part in the free
 //                               columns [pivots_end(), n) is below the rank tolerance;
 //     [work_end(), stored())    frozen rows of the levels above implied by the hard rows.
-//   The block counts are set by the block updates (blocks.cpp), which keep the shapes above.
+//   The block counts are public: the solver's block updates (blocks.cpp), a level's freeze and
+//   the step's re-triangularization (solver.cpp, active_set.cpp) set them with the rows.
 // - With unreduced_work (the damped last level) no working row is a pivot and the dependent
 //   block's order is free: its QR (DampedQR) keys rows by id.
 #pragma once
