@@ -1,9 +1,10 @@
 // One control tick (robot update + fill + warm-started solve + torques) over the ticks of a
-// walking run towards the paper's hand target, in ideal integration. The loop advances the state
-// between ticks outside the timed region, so every tick sees a new state as in closed loop.
-// Counters: mean_ms / median_ms / p90_ms / max_ms of one tick, max_warm_ms (the slowest tick
-// that is not the first of a run), max_first_ms (the slowest first tick, a cold start),
-// max_cpu_ms (the slowest tick in thread CPU time), solve_ms (solver only, mean), iterations.
+// walking run towards the paper's hand target, in the simulator's ideal integration
+// (sim::Simulator, as `poise run --simulation ideal`). The simulator advances the state between
+// ticks outside the timed region, so every tick sees a new state as in closed loop. Counters:
+// mean_ms / median_ms / p90_ms / max_ms of one tick, max_warm_ms (the slowest tick that is not the
+// first of a run), max_first_ms (the slowest first tick, a cold start), max_cpu_ms (the slowest
+// tick in thread CPU time), solve_ms (solver only, mean), iterations.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -11,7 +12,7 @@
 #include <ctime>
 #include <vector>
 
-#include "closed_loop.hpp"
+#include "poise/sim/simulator.hpp"
 #include "poise/wbc/controller.hpp"
 
 namespace {
@@ -40,9 +41,12 @@ void run_ticks(benchmark::State& state, bool with_target, bool adaptive = false)
     config.hierarchy.at("torso_orientation").weight = 3;
   }
   wbc::Controller controller(model, config);
-  const double dt = 0.005;
-  wbc::testing::IdealLoop loop(model, dt);
-  controller.reset(0.0, loop.q(), loop.v());
+  sim::SimConfig ideal;
+  ideal.mode = sim::Mode::kIdeal;
+  sim::Simulator plant(model, ideal);
+  const Eigen::VectorXd q_start = plant.q(), v_start = plant.v();
+  const double dt = ideal.control_period;
+  controller.reset(0.0, plant.q(), plant.v());
   int tick = 0;
   std::vector<double> tick_ms;
   tick_ms.reserve(1 << 16);
@@ -55,7 +59,7 @@ void run_ticks(benchmark::State& state, bool with_target, bool adaptive = false)
   for (auto _ : state) {
     const double cpu_start = thread_cpu_ms();
     const auto start = std::chrono::steady_clock::now();
-    const wbc::TickReport& r = controller.tick(tick * dt, loop.q(), loop.v());
+    const wbc::TickReport& r = controller.tick(tick * dt, plant.q(), plant.v());
     benchmark::DoNotOptimize(controller.tau().data());
     const double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -68,10 +72,11 @@ void run_ticks(benchmark::State& state, bool with_target, bool adaptive = false)
       later_max_ms = std::max(later_max_ms, ms);
     solve_ms += r.solve_ms;
     iterations += r.iterations;
-    loop.step(controller.qdd(), controller.contacts());
+    const wbc::ContactState& held = controller.contacts();
+    plant.step({}, controller.qdd(), sim::ContactSet{held.left, held.right});
     if (++tick * dt > 8.0) {  // restart: keep the state within a realistic walk
-      loop.reset();
-      controller.reset(0.0, loop.q(), loop.v());
+      plant.reset(q_start, v_start);
+      controller.reset(0.0, plant.q(), plant.v());
       tick = 0;
     }
   }

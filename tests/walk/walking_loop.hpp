@@ -1,6 +1,11 @@
 // A closed walking loop on the point-mass model alone: the preview, the hls solver and an exact
 // integration of the model with the first interval's CoP. Shared by the walking test and the
 // `poise_walk_demo` program behind `make walk-plot`.
+//
+// This is the walk module's own test harness, not a second copy of the simulator's ideal
+// integration (sim::Simulator, which the whole-body tests use): the plant here is the very
+// point-mass model the preview plans with, and there is no whole body and no wbc::Controller, so
+// a failure in it is the preview's or the step timer's and nothing else's.
 #pragma once
 
 #include <Eigen/Core>

@@ -6,8 +6,9 @@ add_executable(wbc_probe probe.cpp)
 target_link_libraries(wbc_probe PRIVATE poise_experiment poise_warnings)
 target_compile_options(wbc_probe PRIVATE ${POISE_WBC_TEST_OPTIONS})
 
+# The closed loops of these tests run on the simulator's ideal integration (poise_sim).
 add_executable(poise_wbc_tests test_tasks.cpp test_registry.cpp test_controller.cpp)
-target_link_libraries(poise_wbc_tests PRIVATE poise_wbc poise_warnings GTest::gtest_main)
+target_link_libraries(poise_wbc_tests PRIVATE poise_wbc poise_sim poise_warnings GTest::gtest_main)
 target_compile_options(poise_wbc_tests PRIVATE ${POISE_WBC_TEST_OPTIONS})
 target_compile_definitions(poise_wbc_tests PRIVATE POISE_WBC_TASKS_DIR="${CMAKE_SOURCE_DIR}/src/wbc/tasks"
                                                    POISE_DOCS_DIR="${CMAKE_SOURCE_DIR}/docs")
@@ -15,7 +16,8 @@ gtest_discover_tests(poise_wbc_tests PROPERTIES LABELS wbc DISCOVERY_TIMEOUT 60)
 
 # Counts heap allocations (replaces the global operator new): its own executable.
 add_executable(poise_wbc_alloc_tests test_alloc.cpp)
-target_link_libraries(poise_wbc_alloc_tests PRIVATE poise_wbc poise_warnings GTest::gtest_main)
+target_link_libraries(poise_wbc_alloc_tests PRIVATE poise_wbc poise_sim poise_warnings
+                                                    GTest::gtest_main)
 target_compile_options(poise_wbc_alloc_tests PRIVATE ${POISE_WBC_TEST_OPTIONS})
 # Symbol names in backtraces: attribute each allocation to its caller.
 target_link_options(poise_wbc_alloc_tests PRIVATE -rdynamic)

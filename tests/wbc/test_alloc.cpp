@@ -8,7 +8,7 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "closed_loop.hpp"
+#include "poise/sim/simulator.hpp"
 #include "poise/wbc/controller.hpp"
 
 // Every heap allocation goes through malloc (operator new and Eigen's aligned_malloc both do);
@@ -106,11 +106,15 @@ ControllerConfig config_with_every_task_type() {
 TEST(Allocation, TickIsAllocationFreeAfterTheFirst) {
   const robot::Model model = robot::Model::load(POISE_HRP2LIKE_MODEL);
   Controller c(model, config_with_every_task_type());
-  const double dt = 0.005;
-  testing::IdealLoop loop(model, dt);
-  c.reset(0.0, loop.q(), loop.v());
-  c.tick(0.0, loop.q(), loop.v());
-  loop.step(c.qdd(), c.contacts());
+  // The simulator's ideal integration of the controller's q̈ (outside the counted region).
+  sim::SimConfig ideal;
+  ideal.mode = sim::Mode::kIdeal;
+  sim::Simulator plant(model, ideal);
+  const double dt = plant.config().control_period;
+  const auto held = [&c] { return sim::ContactSet{c.contacts().left, c.contacts().right}; };
+  c.reset(0.0, plant.q(), plant.v());
+  c.tick(0.0, plant.q(), plant.v());
+  plant.step({}, c.qdd(), held());
   // 0.005 .. 1.2 s: initial DS, lift-off, single support, a landing, the next lift-off.
   {  // warm backtrace() (its first call loads libgcc)
     void* frames[4];
@@ -121,11 +125,11 @@ TEST(Allocation, TickIsAllocationFreeAfterTheFirst) {
     g_other_allocations = 0;
     g_solver_allocations = 0;
     g_counting = true;
-    c.tick(i * dt, loop.q(), loop.v());
+    c.tick(i * dt, plant.q(), plant.v());
     g_counting = false;
     EXPECT_EQ(g_other_allocations.load(), 0) << "tick " << i << " at t = " << i * dt;
     solver_total += g_solver_allocations.load();
-    loop.step(c.qdd(), c.contacts());
+    plant.step({}, c.qdd(), held());
   }
   // The solver is another module's; its allocations are reported, not asserted here.
   std::printf("[ info ] hls::Solver allocations during 239 ticks: %ld\n", solver_total);

@@ -1,5 +1,6 @@
 // Controller-level tests: the level map from configuration, torques against MuJoCo's inverse
-// dynamics at a solved tick, fallbacks, and short closed loops in ideal integration.
+// dynamics at a solved tick, fallbacks, and short closed loops in the simulator's ideal
+// integration (sim::Simulator, the one `poise run --simulation ideal` uses).
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
 
@@ -11,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "closed_loop.hpp"
+#include "poise/sim/simulator.hpp"
 #include "poise/wbc/controller.hpp"
 
 namespace poise::wbc {
@@ -179,8 +180,19 @@ TEST(Config, DisturbanceAndFilterSettingsAreChecked) {
 }
 
 // The closed loop used by the smoke tests below.
+struct LoopStats {
+  double t_end = 0.0;
+  bool fell = false;
+  bool all_ok = true;
+  double max_violation_l01 = 0.0;  // max over ticks of level 0 and 1 violations
+  Eigen::Vector3d com_start = Eigen::Vector3d::Zero();
+  Eigen::Vector3d com_end = Eigen::Vector3d::Zero();
+  double max_com_deviation_xy = 0.0;
+  bool finite = true;
+};
+
 struct RunResult {
-  testing::LoopStats stats;
+  LoopStats stats;
   std::vector<walk::Footstep> landed;
   Eigen::Vector3d hand = Eigen::Vector3d::Zero();
   double last_capture_violation = 0.0;
@@ -191,20 +203,30 @@ struct Push {
   Eigen::Vector3d impulse_world = Eigen::Vector3d::Zero();
 };
 
+sim::SimConfig ideal_integration() {
+  sim::SimConfig config;
+  config.mode = sim::Mode::kIdeal;
+  return config;
+}
+
+sim::ContactSet held(const Controller& c) {
+  return {c.contacts().left, c.contacts().right};
+}
+
 RunResult run_ideal(const ControllerConfig& config, double duration, const Push& push = {}) {
   const robot::Model& model = hrp2();
-  const double dt = 0.005;
   Controller c(model, config);
-  testing::IdealLoop loop(model, dt);
-  c.reset(0.0, loop.q(), loop.v());
+  sim::Simulator plant(model, ideal_integration());
+  const double dt = plant.config().control_period;
+  c.reset(0.0, plant.q(), plant.v());
   RunResult out;
   out.stats.com_start = c.robot_data().com();
   const int ticks = static_cast<int>(duration / dt + 0.5);
   for (int i = 0; i < ticks; ++i) {
     if (push.t >= 0.0 && std::abs(i * dt - push.t) < 0.5 * dt) {
-      loop.push(robot::Site::kTorso, push.impulse_world, c.contacts());
+      plant.apply_impulse(robot::Site::kTorso, push.impulse_world, held(c));
     }
-    const TickReport& r = c.tick(i * dt, loop.q(), loop.v());
+    const TickReport& r = c.tick(i * dt, plant.q(), plant.v());
     if (r.level_violation.size() >= 3)
       out.last_capture_violation = r.level_violation[2];
     out.stats.all_ok = out.stats.all_ok && r.ok;
@@ -216,11 +238,11 @@ RunResult run_ideal(const ControllerConfig& config, double duration, const Push&
     const Eigen::Vector3d com = c.robot_data().com();
     out.stats.max_com_deviation_xy =
         std::max(out.stats.max_com_deviation_xy, (com - out.stats.com_start).head<2>().norm());
-    if (loop.q()[2] < 0.4 || !loop.q().allFinite()) {
+    if (plant.q()[2] < 0.4 || !plant.q().allFinite()) {
       out.stats.fell = true;
       break;
     }
-    loop.step(c.qdd(), c.contacts());
+    plant.step({}, c.qdd(), held(c));
     out.stats.t_end = (i + 1) * dt;
   }
   out.stats.com_end = c.robot_data().com();

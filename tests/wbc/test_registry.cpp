@@ -13,7 +13,7 @@
 
 #include <cstdio>
 
-#include "closed_loop.hpp"
+#include "poise/sim/simulator.hpp"
 #include "poise/wbc/controller.hpp"
 #include "poise/wbc/registry.hpp"
 
@@ -23,6 +23,17 @@ namespace {
 const robot::Model& hrp2() {
   static const robot::Model model = robot::Model::load(POISE_HRP2LIKE_MODEL);
   return model;
+}
+
+// The simulator's ideal integration of the controller's q̈ (`poise run --simulation ideal`).
+sim::SimConfig ideal_integration() {
+  sim::SimConfig config;
+  config.mode = sim::Mode::kIdeal;
+  return config;
+}
+
+sim::ContactSet held(const Controller& c) {
+  return {c.contacts().left, c.contacts().right};
 }
 
 TEST(Registry, EveryTaskFileIsRegistered) {
@@ -241,13 +252,13 @@ TEST(Hierarchy, TwoInstancesOfOneTypeOnTheirOwnLevel) {
   EXPECT_EQ(c.task_info(c.find_task("head_level")).rows, 2);
   EXPECT_EQ(c.row_owner(4, 0), "head_level");
   // Both hands get closer to their own targets in a short ideal loop.
-  testing::IdealLoop loop(hrp2(), 0.005);
-  c.reset(0.0, loop.q(), loop.v());
-  c.tick(0.0, loop.q(), loop.v());
+  sim::Simulator plant(hrp2(), ideal_integration());
+  c.reset(0.0, plant.q(), plant.v());
+  c.tick(0.0, plant.q(), plant.v());
   const double left0 = c.task_status(left).error, right0 = c.task_status(right).error;
   for (int i = 1; i < 200; ++i) {
-    loop.step(c.qdd(), c.contacts());
-    ASSERT_TRUE(c.tick(i * 0.005, loop.q(), loop.v()).ok);
+    plant.step({}, c.qdd(), held(c));
+    ASSERT_TRUE(c.tick(i * 0.005, plant.q(), plant.v()).ok);
   }
   EXPECT_LT(c.task_status(left).error, 0.4 * left0);
   EXPECT_LT(c.task_status(right).error, 0.4 * right0);
@@ -324,14 +335,14 @@ TEST(Hierarchy, TheCallersOwnTaskObjectsAndTypes) {
   EXPECT_THROW(c.add_task("hand_height", std::make_unique<HandHeight>(1.0), 3.0),
                std::invalid_argument);
   EXPECT_THROW(c.add_task("x", std::make_unique<HandHeight>(1.0), -1.0), TaskError);
-  testing::IdealLoop loop(hrp2(), 0.005);
-  c.reset(0.0, loop.q(), loop.v());
+  sim::Simulator plant(hrp2(), ideal_integration());
+  c.reset(0.0, plant.q(), plant.v());
   const int i = c.find_task("hand_height");
-  c.tick(0.0, loop.q(), loop.v());
+  c.tick(0.0, plant.q(), plant.v());
   const double e0 = c.task_status(i).error;
   for (int k = 1; k < 200; ++k) {
-    loop.step(c.qdd(), c.contacts());
-    ASSERT_TRUE(c.tick(k * 0.005, loop.q(), loop.v()).ok);
+    plant.step({}, c.qdd(), held(c));
+    ASSERT_TRUE(c.tick(k * 0.005, plant.q(), plant.v()).ok);
   }
   EXPECT_LT(c.task_status(i).error, 0.2 * e0);
 
