@@ -282,7 +282,7 @@ void ClosedLoop::push(const Eigen::Vector3d& impulse_world, robot::Site site) {
 }
 
 void ClosedLoop::set_hand_target(const Eigen::Vector3d& target_world) {
-  if (scenario_.hand_target && controller_->set_target("hand", target_world))
+  if (scenario_.hand_target && controller_->set_target(scenario_.hand_target->task, target_world))
     target_override_ = target_world;
 }
 
@@ -307,7 +307,7 @@ void ClosedLoop::step() {
   const Eigen::VectorXd& v = disturbances_->v();
 
   // Control: the whole tick, the controller's robot-model update and its hierarchy solve. The
-  // hand target is the controller's own `hand` task reference (controller_config()).
+  // hand target is the reference of the controller's task it names (controller_config()).
   const auto start = std::chrono::steady_clock::now();
   const wbc::TickReport& report = controller_->tick(t, q, v);
   const auto stop = std::chrono::steady_clock::now();

@@ -7,7 +7,6 @@
 
 #include <cstdio>
 #include <fstream>
-#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -63,47 +62,8 @@ void assign_if(const std::optional<T>& value, U& field) {
     field = *value;
 }
 
-}  // namespace
-
-namespace {
-
-// The task a controller key sets something of; the hierarchy must hold it.
-wbc::TaskSpec& task_of_key(wbc::ControllerConfig& c, const char* key, const char* task) {
-  wbc::TaskSpec* spec = c.hierarchy.find(task);
-  if (spec == nullptr) {
-    throw std::invalid_argument(std::string("controller.") + key + ": the hierarchy has no task '" +
-                                task + "' to set");
-  }
-  return *spec;
-}
-
-// Task settings made by the controller keys, "task.field", so that controller.tasks cannot set
-// them a second time.
-using SetFields = std::set<std::string>;
-
-void set_param(wbc::ControllerConfig& c, const std::optional<double>& value, const char* key,
-               const char* task, const char* param, SetFields& set) {
-  if (!value)
-    return;
-  task_of_key(c, key, task).params[param] = *value;
-  set.insert(std::string(task) + "." + param);
-}
-
-void set_weight(wbc::ControllerConfig& c, const std::optional<double>& value, const char* key,
-                const char* task, SetFields& set) {
-  if (!value)
-    return;
-  task_of_key(c, key, task).weight = *value;
-  set.insert(std::string(task) + ".weight");
-}
-
-[[noreturn]] void set_twice(const std::string& task, const std::string& field) {
-  throw wbc::TaskError(task, field,
-                       "set twice: also by a controller key of the same scenario (give one)");
-}
-
 // A task of the hierarchy changed by an entry, or a new one from it.
-void apply_entry(const scenario::TaskEntry& e, wbc::ControllerConfig& c, const SetFields& set) {
+void apply_entry(const scenario::TaskEntry& e, wbc::ControllerConfig& c) {
   const wbc::TaskRegistry& registry = wbc::TaskRegistry::global();
   wbc::TaskSpec* spec = c.hierarchy.find(e.name);
   if (spec == nullptr) {
@@ -125,16 +85,10 @@ void apply_entry(const scenario::TaskEntry& e, wbc::ControllerConfig& c, const S
   spec->enabled = e.enabled.value_or(true);
   if (e.level)
     spec->level = *e.level;
-  if (e.weight) {
-    if (set.count(e.name + ".weight"))
-      set_twice(e.name, "weight");
+  if (e.weight)
     spec->weight = *e.weight;
-  }
-  for (auto it = e.params.begin(); it != e.params.end(); ++it) {
-    if (set.count(e.name + "." + it.key()))
-      set_twice(e.name, it.key());
+  for (auto it = e.params.begin(); it != e.params.end(); ++it)
     spec->params[it.key()] = it.value();
-  }
 }
 
 }  // namespace
@@ -152,38 +106,19 @@ void apply_hierarchy(const scenario::ControllerOverrides& o, wbc::ControllerConf
         spec.level = e.level.value_or(0.0);
         c.hierarchy.add(spec);
       }
-      apply_entry(e, c, {});
+      apply_entry(e, c);
       c.hierarchy.at(e.name).level = e.level.value_or(0.0);
     }
   }
 }
 
-// The hand task's max_error (m): the paper's, and the adaptive gait's default. Saturated, the
-// hand's PD (critical damping kd = 2 sqrt(kp)) pulls at kp max_error / kd = sqrt(kp) max_error / 2:
-// 0.24 m/s at kp 10 and 0.15 m, about the fixed gait's fastest walk (0.2 m per 0.8 s step);
-// 0.40 m/s at 0.25 m, within the adaptive gait's (0.2 m per 0.4 s step at its fastest cadence).
-// Not more: at 0.3 m the harder pull back after a push made the mirror of Test 2 (pushes -y at
-// 2.5 s, +x at 7 s) fall at 3.9 s (docs/notes/push-recovery.md).
-constexpr double kPaperHandMaxError = 0.15;
-constexpr double kAdaptiveHandMaxError = 0.25;
-
 void apply_overrides(const scenario::ControllerOverrides& o, wbc::ControllerConfig& c) {
-  SetFields set;
-  if (o.capturability) {
-    task_of_key(c, "capturability", "capturability").enabled = *o.capturability;
-    set.insert("capturability.enabled");
-  }
   if (o.gait)
     c.gait.adaptive = *o.gait == scenario::GaitMode::kAdaptive;
-  // The adaptive gait can walk faster than the paper's: the hand's pull saturates at 0.25 m
-  // instead of 0.15 m (docs/scenarios.md, `gait`), unless the scenario sets max_error itself.
-  if (c.gait.adaptive) {
-    wbc::TaskSpec* hand = c.hierarchy.find("hand");
-    if (hand != nullptr && hand->type == "site_position" &&
-        (!hand->params.contains("max_error") || hand->params["max_error"] == kPaperHandMaxError)) {
-      hand->params["max_error"] = kAdaptiveHandMaxError;
-    }
-  }
+  // The adaptive gait walks faster and has defaults of its own in the default table
+  // (wbc::Hierarchy::paper); what the scenario sets in its tasks below still wins.
+  if (c.gait.adaptive)
+    c.hierarchy.adopt_adaptive_gait_defaults();
   assign_if(o.preview_intervals, c.preview.intervals);
   assign_if(o.preview_interval, c.preview.interval);
   assign_if(o.tds_duration, c.gait.transitional_double_support);
@@ -204,27 +139,13 @@ void apply_overrides(const scenario::ControllerOverrides& o, wbc::ControllerConf
     c.preview.com_height = *o.com_height;
     c.com_height_from_state = false;
   }
-  set_param(c, o.hand_kp, "hand_kp", "hand", "kp", set);
-  set_param(c, o.posture_kp, "posture_kp", "posture", "kp", set);
-  set_param(c, o.torso_kp, "torso_kp", "torso_orientation", "kp", set);
-  set_param(c, o.swing_kp, "swing_kp", "swing_orientation", "kp", set);
-  set_param(c, o.com_height_kp, "com_height_kp", "com_height", "kp", set);
-  set_weight(c, o.hand_weight, "hand_weight", "hand", set);
-  set_weight(c, o.posture_weight, "posture_weight", "posture", set);
-  set_weight(c, o.swing_jerk_weight, "swing_jerk_weight", "swing_jerk", set);
-  set_weight(c, o.cop_centering_weight, "cop_centering_weight", "cop_centering", set);
-  set_weight(c, o.cop_velocity_weight, "cop_velocity_weight", "cop_velocity", set);
   assign_if(o.max_iterations, c.solver.max_iterations);
   assign_if(o.com_disturbance_gain, c.com_disturbance.gain);
   assign_if(o.com_disturbance_max_offset, c.com_disturbance.max_offset);
   assign_if(o.velocity_filter, c.velocity_filter.gain);
   assign_if(o.joint_disturbance_gain, c.joint_disturbance.gain);
-  for (const scenario::TaskEntry& e : o.tasks) {
-    if (e.enabled == std::optional<bool>(false) || !set.count(e.name + ".enabled"))
-      apply_entry(e, c, set);
-    else
-      set_twice(e.name, "enabled");
-  }
+  for (const scenario::TaskEntry& e : o.tasks)
+    apply_entry(e, c);
 }
 
 sim::ModelErrors model_errors(const scenario::ModelErrors& e) {
@@ -321,26 +242,32 @@ wbc::ControllerConfig controller_config(const scenario::Scenario& scenario) {
   wbc::ControllerConfig config;
   try {
     apply_hierarchy(scenario.controller, config);
-    // The scenario's hand target is the `hand` task's reference; without one (and without the
-    // file naming the task) there is no hand objective at all.
-    wbc::TaskSpec* hand = config.hierarchy.find("hand");
-    if (scenario.hand_target) {
-      if (hand == nullptr) {
-        throw std::invalid_argument(
-            scenario.source.string() +
-            ": hand_target: the controller's hierarchy has no task named 'hand' to take it");
+    apply_overrides(scenario.controller, config);
+    // The scenario's hand target is the reference of the task it names (hand_target.task; a task
+    // of the default table or one the file adds).
+    if (const auto& target = scenario.hand_target) {
+      wbc::TaskSpec* task = config.hierarchy.find(target->task);
+      if (task == nullptr) {
+        throw std::invalid_argument(scenario.source.string() +
+                                    ": hand_target.task: the controller's hierarchy has no task "
+                                    "named '" +
+                                    target->task + "' to take the hand target");
       }
       for (const scenario::TaskEntry& e : scenario.controller.tasks) {
-        if (e.name == "hand" && (e.params.contains("target") || e.params.contains("site")))
-          throw wbc::TaskError("hand", e.params.contains("target") ? "target" : "site",
+        if (e.name == target->task && (e.params.contains("target") || e.params.contains("site")))
+          throw wbc::TaskError(e.name, e.params.contains("target") ? "target" : "site",
                                "set twice: also by hand_target (give one)");
       }
-      hand->params["site"] = scenario::to_string(scenario.hand_target->site);
-      hand->params["target"] = hand_target_reference(*scenario.hand_target);
-    } else if (hand != nullptr && !names_task(scenario.controller, "hand")) {
-      hand->enabled = false;
+      task->params["site"] = scenario::to_string(target->site);
+      task->params["target"] = hand_target_reference(*target);
     }
-    apply_overrides(scenario.controller, config);
+    // The default table's hand task has no reference of its own: without a hand target driving
+    // it (and without the file naming it) there is no hand objective at all.
+    const std::string hand = scenario::kDefaultTargetTask;
+    wbc::TaskSpec* default_hand = config.hierarchy.find(hand);
+    const bool driven = scenario.hand_target && scenario.hand_target->task == hand;
+    if (default_hand != nullptr && !driven && !names_task(scenario.controller, hand))
+      default_hand->enabled = false;
     config.validate();
   } catch (const wbc::TaskError& e) {
     throw std::invalid_argument(scenario_error(scenario, e));

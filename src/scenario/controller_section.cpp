@@ -15,11 +15,10 @@ namespace poise::scenario {
 
 namespace detail {
 
+// The controller's settings that belong to no task (a task's are its entry in `tasks`).
 const std::vector<ControllerKeySpec>& controller_key_specs() {
   using C = ControllerOverrides;
   static const std::vector<ControllerKeySpec> specs = {
-      {"capturability", &C::capturability, Range::kAny,
-       "terminal capturability constraint (eq. 14, level 2) on/off"},
       {"gait", &C::gait, Range::kAny,
        "fixed (the paper's timeline, the default) or adaptive (step timing decided every tick, "
        "stepping on "
@@ -37,22 +36,6 @@ const std::vector<ControllerKeySpec>& controller_key_specs() {
       {"step_height", &C::step_height, Range::kPositive, "swing foot apex height, m"},
       {"com_height", &C::com_height, Range::kPositive,
        "CoM height of the point-mass model and of the CoM height task, m"},
-      {"hand_kp", &C::hand_kp, Range::kNonNegative,
-       "hand position stiffness, 1/s^2 (damping critical)"},
-      {"posture_kp", &C::posture_kp, Range::kNonNegative,
-       "joint posture stiffness, 1/s^2 (damping critical)"},
-      {"torso_kp", &C::torso_kp, Range::kNonNegative, "torso orientation stiffness, 1/s^2"},
-      {"swing_kp", &C::swing_kp, Range::kNonNegative, "swing foot orientation stiffness, 1/s^2"},
-      {"com_height_kp", &C::com_height_kp, Range::kNonNegative, "CoM height stiffness, 1/s^2"},
-      {"hand_weight", &C::hand_weight, Range::kNonNegative, "weight of the hand objective"},
-      {"posture_weight", &C::posture_weight, Range::kNonNegative,
-       "weight of the joint posture objective"},
-      {"swing_jerk_weight", &C::swing_jerk_weight, Range::kNonNegative,
-       "weight of the swing foot jerk objective"},
-      {"cop_centering_weight", &C::cop_centering_weight, Range::kNonNegative,
-       "weight of the CoP centring objective"},
-      {"cop_velocity_weight", &C::cop_velocity_weight, Range::kNonNegative,
-       "weight of the CoP velocity objective"},
       {"max_iterations", &C::max_iterations, Range::kPositive,
        "solver cap on active-set changes per solve"},
       {"com_disturbance_gain", &C::com_disturbance_gain, Range::kNonNegative,
@@ -254,7 +237,17 @@ ControllerOverrides read_controller(const Reader& r, const YAML::Node& node) {
     valid.emplace_back(spec.name);
   valid.emplace_back("hierarchy");
   valid.emplace_back("tasks");
-  r.check_keys(node, "controller", valid);
+  if (!node.IsMap())
+    r.expected(node, "controller", "a map with keys " + Reader::join(valid));
+  for (const auto& entry : node) {
+    const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : "?";
+    if (std::find(valid.begin(), valid.end(), key) == valid.end()) {
+      r.fail(entry.first, Reader::join_field("controller", key),
+             "unknown key '" + key + "'; valid keys: " + Reader::join(valid) +
+                 "; a task's settings (enabled, level, weight, its parameters such as kp) go in "
+                 "its entry, controller.tasks.<task name>");
+    }
+  }
   ControllerOverrides overrides;
   if (node["hierarchy"])
     overrides.hierarchy = read_hierarchy(r, node["hierarchy"]);
@@ -268,9 +261,7 @@ ControllerOverrides read_controller(const Reader& r, const YAML::Node& node) {
     std::visit(
         [&](auto member) {
           using Member = decltype(member);
-          if constexpr (std::is_same_v<Member, BoolField>) {
-            overrides.*member = r.boolean(value, field);
-          } else if constexpr (std::is_same_v<Member, IntField>) {
+          if constexpr (std::is_same_v<Member, IntField>) {
             overrides.*member = r.integer(value, field, spec.range);
           } else if constexpr (std::is_same_v<Member, GaitField>) {
             overrides.*member = r.enumerated(value, field, parse_gait_mode);
@@ -285,7 +276,6 @@ ControllerOverrides read_controller(const Reader& r, const YAML::Node& node) {
 
 }  // namespace detail
 
-using detail::BoolField;
 using detail::controller_key_specs;
 using detail::GaitField;
 using detail::IntField;
@@ -320,8 +310,7 @@ const std::vector<ControllerKey>& controller_keys() {
   static const std::vector<ControllerKey> keys = [] {
     std::vector<ControllerKey> out;
     for (const auto& spec : controller_key_specs()) {
-      const char* type = std::holds_alternative<BoolField>(spec.field)   ? "bool"
-                         : std::holds_alternative<IntField>(spec.field)  ? "int"
+      const char* type = std::holds_alternative<IntField>(spec.field)    ? "int"
                          : std::holds_alternative<GaitField>(spec.field) ? "gait"
                                                                          : "number";
       out.push_back({spec.name, type, spec.meaning});

@@ -215,14 +215,13 @@ void check_task_name(const Reader& r, const YAML::Node& at, const std::string& f
 
 // Controller keys: the one table of valid `controller:` keys, their types, ranges and meanings.
 
-using BoolField = std::optional<bool> ControllerOverrides::*;
 using IntField = std::optional<int> ControllerOverrides::*;
 using NumberField = std::optional<double> ControllerOverrides::*;
 using GaitField = std::optional<GaitMode> ControllerOverrides::*;
 
 struct ControllerKeySpec {
   const char* name;
-  std::variant<BoolField, IntField, NumberField, GaitField> field;
+  std::variant<IntField, NumberField, GaitField> field;
   Range range;
   const char* meaning;
 };

@@ -45,8 +45,12 @@ constexpr SiteSpelling kSiteSpellings[] = {
 
 HandTarget read_hand_target(const Reader& r, const YAML::Node& node) {
   const std::string field = "hand_target";
-  r.check_keys(node, field, {"site", "waypoints"});
+  r.check_keys(node, field, {"site", "waypoints", "task"});
   HandTarget target;
+  if (node["task"]) {
+    target.task = r.text(node["task"], field + ".task");
+    check_task_name(r, node["task"], field + ".task", target.task);
+  }
   if (node["site"]) {
     target.site = r.enumerated(node["site"], field + ".site", parse_site_name);
     if (target.site != SiteName::kRightHand && target.site != SiteName::kLeftHand) {

@@ -11,7 +11,6 @@
 
 namespace poise::scenario {
 
-using detail::BoolField;
 using detail::controller_key_specs;
 using detail::GaitField;
 using detail::IntField;
@@ -150,7 +149,10 @@ std::string to_yaml(const Scenario& s) {
   if (!s.robot.empty())
     out << "robot: " << yaml_text(s.robot.string()) << "\n";
   if (s.hand_target) {
-    out << "hand_target:\n  site: " << to_string(s.hand_target->site) << "\n  waypoints:\n";
+    out << "hand_target:\n  site: " << to_string(s.hand_target->site) << "\n";
+    if (s.hand_target->task != kDefaultTargetTask)
+      out << "  task: " << yaml_text(s.hand_target->task) << "\n";
+    out << "  waypoints:\n";
     for (const Waypoint& w : s.hand_target->waypoints) {
       out << "    - {t: " << yaml_number(w.t) << ", position: " << yaml_vector(w.position_world)
           << "}\n";
@@ -171,9 +173,7 @@ std::string to_yaml(const Scenario& s) {
           if (!value)
             return;
           std::string text;
-          if constexpr (std::is_same_v<decltype(member), BoolField>) {
-            text = *value ? "true" : "false";
-          } else if constexpr (std::is_same_v<decltype(member), IntField>) {
+          if constexpr (std::is_same_v<decltype(member), IntField>) {
             text = std::to_string(*value);
           } else if constexpr (std::is_same_v<decltype(member), GaitField>) {
             text = to_string(*value);

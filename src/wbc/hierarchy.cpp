@@ -6,7 +6,19 @@
 
 namespace poise::wbc {
 
-Hierarchy Hierarchy::paper() {
+namespace {
+
+// The hand task's max_error (m), by gait. Saturated, the hand's PD (critical damping
+// kd = 2 sqrt(kp)) pulls at kp max_error / kd = sqrt(kp) max_error / 2: 0.24 m/s at kp 10 and
+// 0.15 m, about the fixed gait's fastest walk (0.2 m per 0.8 s step); 0.40 m/s at 0.25 m, within
+// the adaptive gait's (0.2 m per 0.4 s step at its fastest cadence). Not more: at 0.3 m the harder
+// pull back after a push made the mirror of Test 2 (pushes -y at 2.5 s, +x at 7 s) fall at 3.9 s.
+constexpr double kFixedGaitHandMaxError = 0.15;
+constexpr double kAdaptiveGaitHandMaxError = 0.25;
+
+}  // namespace
+
+Hierarchy Hierarchy::paper(bool adaptive_gait) {
   // Levels of the thesis' split of the paper's hierarchy (docs/wbc.md): 0 simple bounds,
   // 1 whole-body constraints, 2 capturability, 3 orientations, 4 weighted objectives. The order
   // within a level is the order of the rows in the problem.
@@ -39,7 +51,7 @@ Hierarchy Hierarchy::paper() {
     // swinging the arms; with the adaptive gait it helps hard pushes (docs/wbc.md).
     {"angular_momentum",     "angular_momentum",   false, 4,    0.1},
     {"hand",                 "site_position",      true,  4,    1.0,    // eq. 17
-     {{"site", "right_hand"}, {"kp", 10.0}, {"max_error", 0.15},
+     {{"site", "right_hand"}, {"kp", 10.0}, {"max_error", kFixedGaitHandMaxError},
       {"ki", 10.0}, {"integral_zone", 0.15}, {"integral_limit", 0.03}}},
     {"posture",              "posture",            true,  4,    0.05,   // eq. 19
      {{"keyframe", "half_sitting"}, {"kp", 10.0}, {"released_kd", 4.0}}},
@@ -52,7 +64,28 @@ Hierarchy Hierarchy::paper() {
   Hierarchy h;
   for (const TaskSpec& spec : table)
     h.add(spec);
+  if (adaptive_gait)
+    h.at("hand").params["max_error"] = kAdaptiveGaitHandMaxError;
   return h;
+}
+
+void Hierarchy::adopt_adaptive_gait_defaults() {
+  static const Hierarchy fixed = paper(false);
+  static const Hierarchy adaptive = paper(true);
+  for (const TaskSpec& to : adaptive.tasks()) {
+    const TaskSpec& from = fixed.at(to.name);
+    TaskSpec* spec = find(to.name);
+    if (spec == nullptr || spec->type != to.type)
+      continue;
+    for (auto it = to.params.begin(); it != to.params.end(); ++it) {
+      const auto old = from.params.find(it.key());
+      if (old != from.params.end() && *old == it.value())
+        continue;  // the same for both gaits
+      const auto current = spec->params.find(it.key());
+      if (current == spec->params.end() || (old != from.params.end() && *current == *old))
+        spec->params[it.key()] = it.value();
+    }
+  }
 }
 
 TaskSpec& Hierarchy::add(std::string name, std::string type, TaskParams params,

@@ -28,22 +28,10 @@ struct Expected {
   Check holds;
 };
 
-// A parameter of a task as the configuration holds it (the task's default when not given).
-double param(const wbc::ControllerConfig& c, const char* task, const char* name) {
-  const wbc::TaskSpec& spec = c.hierarchy.at(task);
-  const wbc::TaskParams complete = wbc::TaskRegistry::global().at(spec.type).complete(spec.params);
-  return complete.at(name).get<double>();
-}
-double weight(const wbc::ControllerConfig& c, const char* task) {
-  return c.hierarchy.at(task).weight;
-}
-
 // An independent table: for each key, a value different from the default and where it must go.
 std::map<std::string, Expected> expected_fields() {
   using C = wbc::ControllerConfig;
   return {
-      {"capturability",
-       {"false", [](const C& c) { return !c.hierarchy.at("capturability").enabled; }}},
       {"gait", {"adaptive", [](const C& c) { return c.gait.adaptive; }}},
       {"preview_intervals", {"12", [](const C& c) { return c.preview.intervals == 12; }}},
       {"preview_interval", {"0.05", [](const C& c) { return c.preview.interval == 0.05; }}},
@@ -60,18 +48,6 @@ std::map<std::string, Expected> expected_fields() {
       {"com_height",
        {"0.75",
         [](const C& c) { return c.preview.com_height == 0.75 && !c.com_height_from_state; }}},
-      {"hand_kp", {"3.5", [](const C& c) { return param(c, "hand", "kp") == 3.5; }}},
-      {"posture_kp", {"3.5", [](const C& c) { return param(c, "posture", "kp") == 3.5; }}},
-      {"torso_kp", {"3.5", [](const C& c) { return param(c, "torso_orientation", "kp") == 3.5; }}},
-      {"swing_kp", {"3.5", [](const C& c) { return param(c, "swing_orientation", "kp") == 3.5; }}},
-      {"com_height_kp", {"3.5", [](const C& c) { return param(c, "com_height", "kp") == 3.5; }}},
-      {"hand_weight", {"0.125", [](const C& c) { return weight(c, "hand") == 0.125; }}},
-      {"posture_weight", {"0.125", [](const C& c) { return weight(c, "posture") == 0.125; }}},
-      {"swing_jerk_weight", {"0.125", [](const C& c) { return weight(c, "swing_jerk") == 0.125; }}},
-      {"cop_centering_weight",
-       {"0.125", [](const C& c) { return weight(c, "cop_centering") == 0.125; }}},
-      {"cop_velocity_weight",
-       {"0.125", [](const C& c) { return weight(c, "cop_velocity") == 0.125; }}},
       {"max_iterations", {"17", [](const C& c) { return c.solver.max_iterations == 17; }}},
       {"com_disturbance_gain", {"0.75", [](const C& c) { return c.com_disturbance.gain == 0.75; }}},
       {"com_disturbance_max_offset",
@@ -108,6 +84,51 @@ TEST(ControllerOverrides, HandObjectiveFollowsTheHandTarget) {
   EXPECT_EQ(config.hierarchy.at("hand").params["target"]["waypoints"][0]["position"][0], 1.0);
   EXPECT_FALSE(
       controller_config(scenario::parse("{}", "without.yaml")).hierarchy.at("hand").enabled);
+}
+
+TEST(ControllerOverrides, HandTargetDrivesTheTaskItNames) {
+  const auto s = scenario::parse(R"(
+hand_target:
+  task: left
+  site: left_hand
+  waypoints: [{t: 0, position: [1, 0.3, 1]}]
+controller:
+  tasks:
+    left: {type: site_position, kp: 10}
+)",
+                                 "left.yaml");
+  ASSERT_EQ(s.hand_target->task, "left");
+  const wbc::ControllerConfig config = controller_config(s);
+  const wbc::TaskSpec& left = config.hierarchy.at("left");
+  EXPECT_TRUE(left.enabled);
+  EXPECT_EQ(left.params["site"], "left_hand");
+  EXPECT_EQ(left.params["target"]["waypoints"][0]["position"][1], 0.3);
+  EXPECT_FALSE(config.hierarchy.at("hand").enabled) << "no hand target drives the default's hand";
+  // The loop's own target changes go to that task as well.
+  ClosedLoop loop(s);
+  loop.set_hand_target(Eigen::Vector3d(0.9, 0.3, 0.9));
+  loop.step();
+  const int i = loop.controller().find_task("left");
+  ASSERT_GE(i, 0);
+  EXPECT_EQ(loop.hand_target(), std::optional<Eigen::Vector3d>(Eigen::Vector3d(0.9, 0.3, 0.9)));
+  EXPECT_TRUE(loop.controller().task_status(i).active);
+}
+
+// The adaptive gait's own defaults come from the default table (wbc::Hierarchy::paper(true)); a
+// value the scenario sets stays.
+TEST(ControllerOverrides, AdaptiveGaitTakesItsTableDefaults) {
+  const auto max_error = [](const std::string& controller) {
+    const auto s = scenario::parse(
+        "hand_target: {waypoints: [{t: 0, position: [1, 0, 1]}]}\n" + controller, "g.yaml");
+    return controller_config(s).hierarchy.at("hand").params["max_error"].get<double>();
+  };
+  const double fixed = wbc::Hierarchy::paper().at("hand").params["max_error"].get<double>();
+  const double adaptive = wbc::Hierarchy::paper(true).at("hand").params["max_error"].get<double>();
+  EXPECT_LT(fixed, adaptive);
+  EXPECT_EQ(max_error(""), fixed);
+  EXPECT_EQ(max_error("controller: {gait: adaptive}\n"), adaptive);
+  EXPECT_EQ(max_error("controller: {gait: adaptive, tasks: {hand: {max_error: 0.2}}}\n"), 0.2);
+  EXPECT_EQ(max_error("controller: {gait: fixed, tasks: {hand: {max_error: 0.2}}}\n"), 0.2);
 }
 
 TEST(ControllerOverrides, StepNotLongerThanItsDoubleSupportIsRejected) {
@@ -192,8 +213,10 @@ TEST(ControllerTasks, ErrorsNameFileLineTaskAndField) {
        "is a site_position"},
       {"controller:\n  tasks:\n    contact_bounds: {enabled: false}\n",
        "e.yaml:3: controller.tasks.contact_bounds.enabled", "expected true"},
-      {"controller:\n  hand_weight: 2\n  tasks:\n    hand: {weight: 3}\n",
-       "e.yaml:4: controller.tasks.hand.weight", "set twice"},
+      {"controller:\n  hand_weight: 2\n", "e.yaml:2: controller.hand_weight",
+       "unknown key 'hand_weight'"},
+      {"hand_target: {task: grip, waypoints: [{t: 0, position: [1, 0, 1]}]}\n", "hand_target.task",
+       "no task named 'grip'"},
       {"hand_target: {waypoints: [{t: 0, position: [1, 0, 1]}]}\ncontroller:\n  tasks:\n    hand:\n"
        "      target: [1, 1, 1]\n",
        "e.yaml:5: controller.tasks.hand.target", "set twice"},

@@ -24,7 +24,9 @@ hand_target:
     - {t: 4.6, position: [1.4, -0.3, 0.8]}
 pushes:
   - {t: 2.5, impulse: [0.0, 15.0, 0.0], site: torso}
-controller: {capturability: true}
+controller:
+  tasks:
+    capturability: {enabled: true}
 )";
 
 const std::filesystem::path kOrigin = "/data/runs/scenarios/example.yaml";
@@ -55,8 +57,10 @@ TEST(Scenario, ExampleShapeParses) {
   EXPECT_DOUBLE_EQ(s.pushes[0].t, 2.5);
   EXPECT_TRUE(s.pushes[0].impulse_world.isApprox(Eigen::Vector3d(0.0, 15.0, 0.0)));
   EXPECT_EQ(s.pushes[0].site, SiteName::kTorso);
-  ASSERT_TRUE(s.controller.capturability.has_value());
-  EXPECT_TRUE(*s.controller.capturability);
+  EXPECT_EQ(s.hand_target->task, "hand") << "the default";
+  ASSERT_EQ(s.controller.tasks.size(), 1u);
+  EXPECT_EQ(s.controller.tasks[0].name, "capturability");
+  EXPECT_EQ(s.controller.tasks[0].enabled, std::optional(true));
   EXPECT_FALSE(s.controller.empty());
 }
 
@@ -95,30 +99,29 @@ TEST(Scenario, UnknownTopLevelKeyListsValidKeys) {
 }
 
 TEST(Scenario, UnknownControllerKeyListsEveryControllerKey) {
-  const std::string message = error_of("controller: {capturabilty: false}\n");
-  EXPECT_NE(message.find("controller.capturabilty"), std::string::npos) << message;
+  const std::string message = error_of("controller: {preview_interval: 0.1, gaitt: fixed}\n");
+  EXPECT_NE(message.find("controller.gaitt"), std::string::npos) << message;
   for (const auto& key : controller_keys()) {
     EXPECT_NE(message.find(key.name), std::string::npos) << key.name << " in: " << message;
   }
+  // A task's settings are not controller keys: the message says where they go.
+  const std::string task = error_of("controller: {hand_kp: 20}\n");
+  EXPECT_NE(task.find("unknown key 'hand_kp'"), std::string::npos) << task;
+  EXPECT_NE(task.find("controller.tasks"), std::string::npos) << task;
 }
 
 TEST(Scenario, EveryControllerKeyParsesWithItsType) {
   for (const auto& key : controller_keys()) {
     const std::string type = key.type;
-    const std::string value = type == "bool"   ? "false"
-                              : type == "int"  ? "3"
-                              : type == "gait" ? "fixed"
-                                               : "0.25";
+    const std::string value = type == "int" ? "3" : type == "gait" ? "fixed" : "0.25";
     const Scenario s =
         parse("controller: {" + std::string(key.name) + ": " + value + "}\n", kOrigin);
     EXPECT_FALSE(s.controller.empty()) << key.name;
-    if (type != "bool") {
-      EXPECT_NE(error_of("controller: {" + std::string(key.name) + ": [1]}\n").find(key.name),
-                std::string::npos);
-    }
+    EXPECT_NE(error_of("controller: {" + std::string(key.name) + ": [1]}\n").find(key.name),
+              std::string::npos);
   }
-  const Scenario s = parse("controller: {capturability: false, preview_intervals: 8}\n", kOrigin);
-  EXPECT_EQ(s.controller.capturability, false);
+  const Scenario s = parse("controller: {gait: adaptive, preview_intervals: 8}\n", kOrigin);
+  EXPECT_EQ(s.controller.gait, GaitMode::kAdaptive);
   EXPECT_EQ(s.controller.preview_intervals, 8);
   EXPECT_FALSE(s.controller.step_duration.has_value());
 }
@@ -149,7 +152,8 @@ TEST(Scenario, WrongTypesAndValuesNameTheField) {
        "0, 1]}\n",
        "hand_target.waypoints[1].t", "later than"},
       {"hand_target: {site: left_hand}\n", "hand_target.waypoints", "missing"},
-      {"controller: {capturability: 3}\n", "controller.capturability", "true or false"},
+      {"hand_target: {task: '', waypoints: [{t: 0, position: [1, 0, 1]}]}\n", "hand_target.task",
+       "task name"},
       {"controller: {preview_intervals: 1.5}\n", "controller.preview_intervals", "integer"},
       {"controller: {step_duration: 0}\n", "controller.step_duration", "positive"},
       {"controller: 3\n", "controller", "map"},
@@ -307,9 +311,10 @@ simulation:
   torque_noise: {relative: 0.125}
 hand_target:
   site: left_hand
+  task: "grip 2"
   waypoints: [{t: 0, position: [1, 2, 3]}, {t: 0.1, position: [-0.1, 0.30000000000000004, 1e-300]}]
 pushes: [{t: 2, impulse: [1, 2, 3], site: head}, {t: 1, impulse: [0, 0, 0]}]
-controller: {capturability: false, gait: adaptive, preview_intervals: 9, hand_kp: 0.1, max_iterations: 3}
+controller: {gait: adaptive, preview_intervals: 9, max_iterations: 3, tasks: {hand: {kp: 0.1}}}
 )",
                            R"(
 controller:
@@ -628,7 +633,10 @@ TEST(ProjectScenarios, AllLoad) {
   EXPECT_NEAR(push.pushes[1].impulse_world.norm(), 15.0, 1e-12);
 
   EXPECT_FALSE(load(dir / "ablation_no_hand.yaml").hand_target.has_value());
-  EXPECT_EQ(load(dir / "ablation_no_capturability.yaml").controller.capturability, false);
+  const Scenario no_capture = load(dir / "ablation_no_capturability.yaml");
+  ASSERT_EQ(no_capture.controller.tasks.size(), 1u);
+  EXPECT_EQ(no_capture.controller.tasks[0].name, "capturability");
+  EXPECT_EQ(no_capture.controller.tasks[0].enabled, std::optional(false));
   const Scenario two = load(dir / "two_hands.yaml");
   ASSERT_EQ(two.controller.tasks.size(), 1u);
   EXPECT_EQ(two.controller.tasks[0].name, "left_hand");

@@ -90,7 +90,8 @@ class ClosedLoop {
 
   // Interventions, for interactive use. A push acts on the simulated robot at once (the held
   // soles are the controller's at the last tick); a hand target replaces the scenario's
-  // waypoints from now on (ignored without a hand objective in the scenario).
+  // waypoints from now on, as the reference of the task hand_target names (ignored without a
+  // hand target in the scenario).
   void push(const Eigen::Vector3d& impulse_world, robot::Site site = robot::Site::kTorso);
   void set_hand_target(const Eigen::Vector3d& target_world);
   // The hand target in force at the current time (none before the first waypoint).

@@ -27,20 +27,22 @@ std::filesystem::path default_robot_model();
 void apply_hierarchy(const scenario::ControllerOverrides& overrides, wbc::ControllerConfig& config);
 
 // The scenario's `controller:` overrides written onto a controller configuration: one line per
-// key of scenario::controller_keys() (each a task's setting or a gait/preview/solver field),
-// then `controller.tasks` by name (changed or added; naming a task switches it on unless it says
-// enabled: false). step_duration sets the single support to step_duration - transitional double
-// support; com_height disables com_height_from_state. Throws std::invalid_argument if
-// step_duration is not longer than the TDS, wbc::TaskError for a bad task entry (or a task
-// setting given twice).
+// key of scenario::controller_keys() (gait, preview, solver and estimator fields; none is a
+// task's), then `controller.tasks` by name (changed or added; naming a task switches it on unless
+// it says enabled: false). The adaptive gait first takes the default table's adaptive-gait values
+// (wbc::Hierarchy::adopt_adaptive_gait_defaults). step_duration sets the single support to
+// step_duration - transitional double support; com_height disables com_height_from_state.
+// Throws std::invalid_argument if step_duration is not longer than the TDS, wbc::TaskError for a
+// bad task entry.
 void apply_overrides(const scenario::ControllerOverrides& overrides, wbc::ControllerConfig& config);
 
-// The `hand` task's reference for a scenario's hand target: its waypoints, each held until the
-// next.
+// The reference a scenario's hand target gives its task (hand_target.task): its waypoints, each
+// held until the next.
 wbc::TaskParams hand_target_reference(const scenario::HandTarget& target);
 
-// The controller configuration a scenario asks for: defaults, the hand target as the `hand`
-// task's reference (no hand task without one), then the overrides.
+// The controller configuration a scenario asks for: defaults, the hand target as the reference
+// of the task it names (`hand` unless hand_target.task says otherwise; the default table's `hand`
+// is off when no hand target drives it and the file does not name it), then the overrides.
 wbc::ControllerConfig controller_config(const scenario::Scenario& scenario);
 
 // The scenario's imperfections as the simulator's model errors and the closed loop's sensing and

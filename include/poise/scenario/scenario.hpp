@@ -46,9 +46,14 @@ struct Waypoint {
   bool operator==(const Waypoint&) const = default;
 };
 
+// The task of the controller's hierarchy that `hand_target` drives unless it names another: the
+// paper's hand task (the `hand` entry of wbc::Hierarchy::paper()).
+inline constexpr const char* kDefaultTargetTask = "hand";
+
 struct HandTarget {
-  SiteName site = SiteName::kRightHand;  // right_hand | left_hand
-  std::vector<Waypoint> waypoints;       // at least one, strictly increasing t
+  SiteName site = SiteName::kRightHand;   // right_hand | left_hand
+  std::vector<Waypoint> waypoints;        // at least one, strictly increasing t
+  std::string task = kDefaultTargetTask;  // the task whose `site` and `target` these become
 
   // Index of the waypoint in force at time t; -1 before the first waypoint's time.
   int active_index(double t) const;
@@ -85,11 +90,11 @@ struct TaskEntry {
 };
 
 // Optional overrides of the controller's configuration. An empty optional keeps the
-// controller's own default (documented in docs/wbc.md and docs/scenarios.md).
+// controller's own default (documented in docs/wbc.md and docs/scenarios.md). Everything about a
+// task (on/off, level, weight, parameters) is a TaskEntry of `tasks` or `hierarchy`; the keys
+// here are the controller's settings that belong to no task.
 struct ControllerOverrides {
-  // flags
-  std::optional<bool> capturability;  // the terminal capturability constraint on/off
-  std::optional<GaitMode> gait;       // fixed (the paper's, the default) | adaptive
+  std::optional<GaitMode> gait;  // fixed (the paper's, the default) | adaptive
   // horizon and step timing
   std::optional<int> preview_intervals;          // N
   std::optional<double> preview_interval;        // T, s
@@ -98,18 +103,6 @@ struct ControllerOverrides {
   std::optional<double> initial_double_support;  // s, before the first step
   std::optional<double> step_height;             // m
   std::optional<double> com_height;              // m, reference height of the point-mass model
-  // gains
-  std::optional<double> hand_kp;        // 1/s^2, hand position PD (kd critically damped)
-  std::optional<double> posture_kp;     // 1/s^2, joint posture PD (kd critically damped)
-  std::optional<double> torso_kp;       // 1/s^2, torso orientation PD
-  std::optional<double> swing_kp;       // 1/s^2, swing foot orientation PD
-  std::optional<double> com_height_kp;  // 1/s^2, CoM height PD
-  // weights of the weighted objectives level
-  std::optional<double> hand_weight;
-  std::optional<double> posture_weight;
-  std::optional<double> swing_jerk_weight;
-  std::optional<double> cop_centering_weight;
-  std::optional<double> cop_velocity_weight;
   // solver
   std::optional<int> max_iterations;  // active-set changes per solve
   // CoM disturbance estimate (wbc::ComDisturbance)
@@ -126,7 +119,7 @@ struct ControllerOverrides {
   bool operator==(const ControllerOverrides&) const = default;
 };
 
-// One documented controller key: its YAML name, value type ("bool", "int", "number", "gait":
+// One documented controller key: its YAML name, value type ("int", "number", "gait":
 // fixed | adaptive) and meaning. With `tasks` and `hierarchy` (task_keys()) these are the valid
 // `controller:` keys.
 struct ControllerKey {

@@ -36,8 +36,14 @@ class Hierarchy {
  public:
   // The paper's hierarchy: 0 simple bounds, 1 whole-body constraints, 2 capturability,
   // 3 orientations, 4 weighted objectives (the table of docs/wbc.md, written once, in
-  // src/wbc/hierarchy.cpp).
-  static Hierarchy paper();
+  // src/wbc/hierarchy.cpp). The adaptive gait (walk::GaitConfig::adaptive) walks faster, and its
+  // table lets the hand pull harder: `hand.max_error` 0.25 m instead of 0.15 m.
+  static Hierarchy paper(bool adaptive_gait = false);
+  // For a hierarchy configured for the fixed gait and then switched to the adaptive one: every
+  // parameter in which the two gaits' tables differ takes the adaptive table's value where this
+  // hierarchy's task (same name and type) still holds the fixed table's value or none; a value
+  // set to something else stays.
+  void adopt_adaptive_gait_defaults();
 
   // Appends a task of a registered type (TSID's addTask(task, weight, level)); an absent level or
   // weight is the type's default placement. Throws std::invalid_argument if the name is taken

@@ -9,4 +9,4 @@ hand_target:
   site: right_hand
   waypoints:
     - {t: 0.0, position: [0.80, -0.30, 0.80]}
-controller: {capturability: false}
+controller: {tasks: {capturability: {enabled: false}}}

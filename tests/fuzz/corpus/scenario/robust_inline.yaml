@@ -21,4 +21,7 @@ hand_target:
 pushes:
   - {t: 1.5, impulse: [5, -5, 0], site: head}
   - {t: 0.5, impulse: [0, 5, 0]}
-controller: {capturability: true, preview_intervals: 8, step_duration: 0.8, hand_kp: 20}
+controller:
+  preview_intervals: 8
+  step_duration: 0.8
+  tasks: {capturability: {enabled: true}, hand: {kp: 20}}
