@@ -37,6 +37,7 @@ ContactGeometry ContactGeometry::make(double friction, double torsional_friction
 
 void TickInputs::resize(int nv) {
   released = JointMask::Constant(nv - robot::kBaseDofs, false);
+  joint_disturbance = Eigen::VectorXd::Zero(nv - robot::kBaseDofs);
   for (auto& m : contact_map)
     m = Eigen::MatrixXd::Zero(nv, kContactVariablesPerFoot);
 }
@@ -122,6 +123,21 @@ JointMask TaskContext::chain_below_head(int frame) const {
     mask[i] = is_ancestor_or_self(m, body, site_body) && !is_ancestor_or_self(m, body, head_body);
   }
   return mask;
+}
+
+ReachChain TaskContext::reach_chain(int frame) const {
+  const mjModel* m = model->mj();
+  const int head_body = m->site_bodyid[model->site_id(robot::Site::kHead)];
+  const int site_id = robot->frame_site_id(frame);
+  ReachChain chain;
+  chain.length = Eigen::Map<const Eigen::Vector3d>(m->site_pos + 3 * site_id).norm();
+  int body = m->site_bodyid[site_id];
+  while (body > 0 && !is_ancestor_or_self(m, m->body_parentid[body], head_body)) {
+    chain.length += Eigen::Map<const Eigen::Vector3d>(m->body_pos + 3 * body).norm();
+    body = m->body_parentid[body];
+  }
+  chain.top_body = body;
+  return chain;
 }
 
 void preview_equality(const TickInputs& in, const walk::AffineRows& affine, Rows& rows) {

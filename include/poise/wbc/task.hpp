@@ -44,10 +44,17 @@ struct ContactGeometry {
   Eigen::Matrix<double, 1, kGeneratorsPerFoot> normal_row() const { return G.row(2); }
 };
 
+// A gap in the controller's clock longer than this (s) is not a tick: what integrates over ticks
+// (the estimators, a task's integral) starts again from the measurement instead of predicting
+// across it (a paused run, a clock set back).
+inline constexpr double kMaxTickGap = 0.1;
+
 // Actuated joints (index i <-> v[kBaseDofs + i]) a task moves on its own this tick.
 using JointMask = Eigen::Array<bool, Eigen::Dynamic, 1>;
 
-// Everything a task may read in one tick. Filled by the controller (or a test).
+// Everything a task may read in one tick, what the problem is built from. Filled by the
+// controller (or a test): the estimation stage (estimators.hpp) fills the disturbance estimates,
+// the gait component (gait_driver.hpp) the preview, footholds, contacts and capture_margin.
 struct TickInputs {
   double t = 0.0;  // s, the controller's clock (Controller::tick's t); moving references read it
   const robot::Data* robot = nullptr;
@@ -60,6 +67,11 @@ struct TickInputs {
   // Estimated constant disturbance of the horizontal CoM acceleration (m/s², world; zero unless
   // ControllerConfig::com_disturbance is on): com_coupling asks the model for c̈₀ − this.
   Eigen::Vector2d com_disturbance = Eigen::Vector2d::Zero();
+  // Its offset d̂/ω² (m): the preview runs on the CoM shifted by it.
+  Eigen::Vector2d com_offset = Eigen::Vector2d::Zero();
+  // Estimated joint accelerations the model does not explain (rad/s², num_actuated; zero unless
+  // ControllerConfig::joint_disturbance is on): the torques are those of q̈ − this.
+  Eigen::VectorXd joint_disturbance;
   // The step timer's DCM margin of the plan chosen this tick (m, the worse axis; negative: no
   // plan is capturable with the CoP now in the support; walk::StepTimingDecision::axis_margin).
   // +inf without a timer (the fixed gait).
@@ -72,7 +84,7 @@ struct TickInputs {
   // contact's generalised force is S_foot [λ; μ]. Call compute_contact_maps() after robot update.
   std::array<Eigen::MatrixXd, 2> contact_map;  // [left, right]
 
-  void resize(int nv);  // sizes the joint mask and the contact maps
+  void resize(int nv);  // sizes the joint mask, the joint disturbance and the contact maps
   void compute_contact_maps();
   const Eigen::MatrixXd& map(walk::Foot foot) const {
     return contact_map[foot == walk::Foot::kLeft ? 0 : 1];
@@ -118,6 +130,24 @@ struct TaskStatus {
   Eigen::Vector3d target = Eigen::Vector3d::Constant(kNaN);  // the point in force, world
 };
 
+// A reaching task's request to walk (stepping on demand, gait_driver.hpp): the point it moves,
+// where that point should go, and how far the task reaches without walking: a chain of length
+// reach_length from reach_origin (a hand's: from the shoulder).
+struct WalkRequest {
+  bool active = false;  // a target in force this tick
+  int waypoint = -1;    // the waypoint in force (a new one restarts the stall rule's latch)
+  Eigen::Vector3d target = Eigen::Vector3d::Constant(TaskStatus::kNaN);  // world
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();                       // world, now
+  Eigen::Vector3d reach_origin = Eigen::Vector3d::Zero();                // world, now
+  double reach_length = 0.0;                                             // m
+};
+
+// The chain that carries a site up to the head's (TaskContext::reach_chain).
+struct ReachChain {
+  int top_body = 0;     // MuJoCo body id of its top (the shoulder of a hand)
+  double length = 0.0;  // m: the site's offset and every body offset up to the top
+};
+
 // What a task may use while it is built: the model, the controller's robot data (to track the
 // sites it reads), the layout and the preview's sizes.
 struct TaskContext {
@@ -134,6 +164,9 @@ struct TaskContext {
   // Actuated joints whose bodies lie on the chain from the site's body up to, not including, the
   // first body that also carries the head (the arm of a hand site, nothing for the head itself).
   JointMask chain_below_head(int frame) const;
+  // The chain from the site's body up to the first body below one that carries the head: its top
+  // body and its length in the model.
+  ReachChain reach_chain(int frame) const;
 };
 
 class Task {
@@ -177,6 +210,12 @@ class Task {
   }
   // The point reference, for per-waypoint metrics (nullptr: none).
   virtual const PointReference* reference() const { return nullptr; }
+  // Reaching tasks say where their point should go and how far they reach (stepping on demand:
+  // the gait component asks for steps while the target is out of reach); inactive: no request.
+  virtual WalkRequest walk_request(const TickInputs& in) const {
+    (void)in;
+    return {};
+  }
 };
 
 // Rows value = A w + b of the preview (walk::AffineRows over the preview block w) as the

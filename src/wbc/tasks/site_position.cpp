@@ -7,7 +7,8 @@
 // (another waypoint, a new run-time target) or there is none. The reference is a fixed point,
 // waypoints or a moving point (params.hpp); before it exists the rows are inert. While the target
 // is in force the posture task leaves the site's chain free (the paper's kp = 0 for the reaching
-// arm).
+// arm). A target in force is also a walk request (stepping on demand): from the top of the site's
+// chain (the shoulder of a hand), as far as the chain is long.
 #include <array>
 
 #include "poise/wbc/registry.hpp"
@@ -43,6 +44,7 @@ class SitePosition final : public Task {
     for (const std::string& a : p.axes)
       axes_[num_axes_++] = a == "x" ? 0 : a == "y" ? 1 : 2;
     chain_ = context.chain_below_head(frame_);
+    reach_ = context.reach_chain(frame_);
   }
 
   int rows(const VariableLayout&, const walk::Preview&) const override { return num_axes_; }
@@ -72,7 +74,7 @@ class SitePosition final : public Task {
     const double dt = in.t - last_t_;
     if (!same_target) {
       integral_.setZero();
-    } else if (dt > 0.0 && dt < 0.1) {
+    } else if (dt > 0.0 && dt < kMaxTickGap) {
       const Eigen::Vector3d error = masked(ref.p - in.robot->frame(frame_).p_world);
       if (error.norm() < integral_zone_) {
         integral_ += dt * error;
@@ -115,6 +117,19 @@ class SitePosition final : public Task {
     return true;
   }
   const PointReference* reference() const override { return &reference_; }
+  WalkRequest walk_request(const TickInputs& in) const override {
+    WalkRequest r;
+    PointReference::Value ref;
+    if (!reference_.at(in.t, ref))
+      return r;
+    r.active = true;
+    r.waypoint = ref.waypoint;
+    r.target = ref.p;
+    r.point = in.robot->frame(frame_).p_world;
+    r.reach_origin = Eigen::Map<const Eigen::Vector3d>(in.robot->mj()->xpos + 3 * reach_.top_body);
+    r.reach_length = reach_.length;
+    return r;
+  }
   bool has_status() const override { return true; }
   TaskStatus status(const TickInputs& in) const override {
     TaskStatus s;
@@ -153,6 +168,7 @@ class SitePosition final : public Task {
   std::array<int, 3> axes_{-1, -1, -1};
   int num_axes_ = 0;
   JointMask chain_;
+  ReachChain reach_;
 };
 
 }  // namespace
