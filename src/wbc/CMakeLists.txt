@@ -1,5 +1,5 @@
 # The controller: variable layout, the task registry and the task types, the hierarchy as data,
-# the controller itself.
+# the estimators, the gait component, the controller itself.
 #
 # Task types: every src/wbc/tasks/<name>.cpp defines poise::wbc::tasks::register_<name>(). The
 # list of those functions is generated here from the folder (a new file is picked up at the next
@@ -29,6 +29,8 @@ add_library(poise_wbc
   task.cpp
   registry.cpp
   hierarchy.cpp
+  estimators.cpp
+  gait_driver.cpp
   controller.cpp
   ${POISE_WBC_TASK_SOURCES}
   ${CMAKE_CURRENT_BINARY_DIR}/builtin_tasks.cpp)

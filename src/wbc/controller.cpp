@@ -5,11 +5,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <initializer_list>
 #include <stdexcept>
 #include <string>
 #include <utility>
 
+#include "checks.hpp"
 #include "poise/wbc/feet.hpp"
 #include "poise/wbc/registry.hpp"
 
@@ -18,10 +18,6 @@ namespace poise::wbc {
 namespace {
 
 constexpr double kInf = hls::kInfinity;
-
-double yaw_of(const Eigen::Matrix3d& R) {
-  return std::atan2(R(1, 0), R(0, 0));
-}
 
 bool all_finite(const Eigen::VectorXd& v) {
   return v.allFinite();
@@ -52,17 +48,6 @@ auto for_task(const std::string& task, F&& f) {
     return f();
   } catch (const TaskError& e) {
     throw e.with_task(task);
-  }
-}
-
-// Every (value, field) of ControllerConfig.<group> must be finite and >= 0.
-void require_finite_non_negative(const char* group,
-                                 std::initializer_list<std::pair<double, const char*>> fields) {
-  for (const auto& [value, field] : fields) {
-    if (!(value >= 0.0) || !std::isfinite(value)) {
-      throw std::invalid_argument(std::string("ControllerConfig.") + group + "." + field +
-                                  ": expected a finite value >= 0, got " + std::to_string(value));
-    }
   }
 }
 
@@ -112,13 +97,7 @@ void ControllerConfig::validate() const {
           "the hierarchy needs an enabled task of type " + name + " (" + type.required + ")");
     }
   }
-  const Stepping& st = stepping;
-  require_finite_non_negative("stepping", {{st.reach_fraction, "reach_fraction"},
-                                           {st.min_horizontal_reach, "min_horizontal_reach"},
-                                           {st.hysteresis, "hysteresis"},
-                                           {st.reached, "reached"},
-                                           {st.stall_speed, "stall_speed"},
-                                           {st.stall_time, "stall_time"}});
+  stepping.validate("ControllerConfig.stepping");
   if (!(limits.sole_margin >= 0.0)) {
     throw std::invalid_argument("ControllerConfig.limits.sole_margin: expected >= 0, got " +
                                 std::to_string(limits.sole_margin));
@@ -127,22 +106,23 @@ void ControllerConfig::validate() const {
     throw std::invalid_argument("ControllerConfig.solver.max_iterations: expected >= 1, got " +
                                 std::to_string(solver.max_iterations));
   }
-  require_finite_non_negative("com_disturbance", {{com_disturbance.gain, "gain"},
-                                                  {com_disturbance.max_offset, "max_offset"},
-                                                  {com_disturbance.impulse, "impulse"}});
-  require_finite_non_negative("joint_disturbance",
-                              {{joint_disturbance.gain, "gain"},
-                               {joint_disturbance.max_acceleration, "max_acceleration"},
-                               {joint_disturbance.impulse, "impulse"}});
-  if (!(velocity_filter.gain > 0.0 && velocity_filter.gain <= 1.0)) {
-    throw std::invalid_argument(
-        "ControllerConfig.velocity_filter.gain: expected a value in (0, 1], got " +
-        std::to_string(velocity_filter.gain));
-  }
+  com_disturbance.validate("ControllerConfig.com_disturbance");
+  joint_disturbance.validate("ControllerConfig.joint_disturbance");
+  velocity_filter.validate("ControllerConfig.velocity_filter");
   if (!(last_level_damping >= 0.0)) {
     throw std::invalid_argument("ControllerConfig.last_level_damping: expected >= 0, got " +
                                 std::to_string(last_level_damping));
   }
+}
+
+GaitDriverConfig ControllerConfig::gait_driver() const {
+  GaitDriverConfig g;
+  g.gait = gait;
+  g.timing = timing;
+  g.stepping = stepping;
+  g.preview = preview;
+  g.com_height_from_state = com_height_from_state;
+  return g;
 }
 
 // ---- the controller -----------------------------------------------------------------------
@@ -150,18 +130,6 @@ void ControllerConfig::validate() const {
 struct PlacedTask {
   TaskInfo info;
   std::unique_ptr<Task> task;
-};
-
-// A site_position task that may ask for steps (stepping on demand): the top of its site's chain
-// (the shoulder of a hand) and the chain's length.
-struct Reacher {
-  int task = -1;
-  int frame = -1;
-  int top_body = 0;
-  double length = 0.0;
-  double last_error = -1.0, last_t = -1.0, stalled_since = -1.0;
-  bool latched = false;  // stalled once: walks until the target is reached (or changes)
-  int waypoint = -1;
 };
 
 struct Controller::Impl {
@@ -176,35 +144,20 @@ struct Controller::Impl {
   Eigen::VectorXd w_scratch;
   Eigen::VectorXd cop_scratch;
   double t0 = 0.0;
-  int steps_landed = 0;
-  double ground_height = 0.0;
   bool has_tau = false;
-  std::vector<Reacher> reachers;
-  bool walking = false;  // stepping on demand: a reaching task needs the robot to walk
-  // CoM disturbance observer (ControllerConfig::com_disturbance): v̂, the last measured ċ and
-  // its time, the estimate d̂ and the model CoM acceleration the last solve asked for.
-  bool observer_ready = false;
-  double observer_t = 0.0;
-  Eigen::Vector2d v_hat = Eigen::Vector2d::Zero(), v_last = Eigen::Vector2d::Zero();
-  Eigen::Vector2d d_hat = Eigen::Vector2d::Zero(), model_acc = Eigen::Vector2d::Zero();
-  // Velocity filter (ControllerConfig::velocity_filter): its estimate and time.
-  bool filter_ready = false;
-  double filter_t = 0.0;
-  Eigen::VectorXd v_filtered;
-  // Joint disturbance observer (ControllerConfig::joint_disturbance), actuated joints.
-  bool joint_observer_ready = false;
-  double joint_observer_t = 0.0;
-  Eigen::VectorXd joint_v_hat, joint_v_last, joint_d_hat;
+  // The CoM acceleration the last solve asked the model for, c̈₀ − d̂ (the CoM observer's a_m).
+  Eigen::Vector2d model_acc = Eigen::Vector2d::Zero();
+  std::vector<WalkRequest> walk_requests;  // one per task, this tick's
 };
 
 Controller::Controller(const robot::Model& model, const ControllerConfig& config)
     : model_(model), config_(config), impl_(std::make_unique<Impl>()) {
   config_.validate();
   data_ = std::make_unique<robot::Data>(model_);
-  preview_ = std::make_unique<walk::Preview>(config_.preview, walk::GaitTimeline(config_.gait));
-  if (config_.gait.adaptive)
-    timer_ = std::make_unique<walk::StepTimer>(config_.timing);
-  layout_ = VariableLayout::make(model_.nv(), preview_->num_variables());
+  gait_ = std::make_unique<GaitDriver>(config_.gait_driver());
+  estimator_ = std::make_unique<Estimators>(config_.velocity_filter, config_.joint_disturbance,
+                                            config_.com_disturbance, model_.nv());
+  layout_ = VariableLayout::make(model_.nv(), gait_->preview().num_variables());
 
   const Eigen::Vector2d cop_half =
       model_.sole_half_size() - Eigen::Vector2d::Constant(config_.limits.sole_margin);
@@ -213,25 +166,20 @@ Controller::Controller(const robot::Model& model, const ControllerConfig& config
   impl_->in.resize(model_.nv());
   impl_->in.layout = &layout_;
   impl_->in.robot = data_.get();
-  impl_->in.preview = preview_.get();
-  impl_->in.footholds = &footholds_;
+  impl_->in.preview = &gait_->preview();
+  impl_->in.footholds = &gait_->footholds();
 
   build_tasks();
   layout_problem();
-  find_reachers();
 
+  const walk::Preview& preview = gait_->preview();
   tau_ = Eigen::VectorXd::Zero(model_.num_actuated());
   qdd_ = Eigen::VectorXd::Zero(model_.nv());
   impl_->x_guess = Eigen::VectorXd::Zero(layout_.num_variables);
-  impl_->v_filtered = Eigen::VectorXd::Zero(model_.nv());
-  impl_->joint_v_hat = Eigen::VectorXd::Zero(model_.num_actuated());
-  impl_->joint_v_last = Eigen::VectorXd::Zero(model_.num_actuated());
-  impl_->joint_d_hat = Eigen::VectorXd::Zero(model_.num_actuated());
   impl_->w_scratch = Eigen::VectorXd::Zero(layout_.preview.size);
-  impl_->cop_scratch = Eigen::VectorXd::Zero(2 * preview_->intervals());
-  report_.planned_footsteps.reserve(preview_->max_steps());
-  report_.previewed_cop.assign(preview_->intervals(), Eigen::Vector2d::Zero());
-  footstep_record_.reserve(4096);
+  impl_->cop_scratch = Eigen::VectorXd::Zero(2 * preview.intervals());
+  report_.planned_footsteps.reserve(preview.max_steps());
+  report_.previewed_cop.assign(preview.intervals(), Eigen::Vector2d::Zero());
   impl_->solver.set_options(config_.solver);
 }
 
@@ -241,9 +189,16 @@ const hls::Solution& Controller::solution() const {
   return impl_->solver.solution();
 }
 
+void Controller::set_estimator(std::unique_ptr<StateEstimator> estimator) {
+  if (!estimator)
+    throw std::invalid_argument("wbc::Controller::set_estimator: no estimator given");
+  estimator->reset();
+  estimator_ = std::move(estimator);
+}
+
 void Controller::build_tasks() {
   const TaskRegistry& registry = TaskRegistry::global();
-  TaskContext context{&model_, data_.get(), &layout_, preview_.get()};
+  TaskContext context{&model_, data_.get(), &layout_, &gait_->preview()};
   for (const TaskSpec& spec : config_.hierarchy.tasks()) {
     if (!spec.enabled)
       continue;
@@ -265,7 +220,7 @@ void Controller::layout_problem() {
   // The distinct configured levels, in increasing order; those without rows are dropped.
   std::vector<double> keys;
   for (PlacedTask& t : tasks) {
-    t.info.rows = t.task->rows(layout_, *preview_);
+    t.info.rows = t.task->rows(layout_, gait_->preview());
     if (t.info.rows > 0)
       keys.push_back(t.info.configured_level);
   }
@@ -293,6 +248,8 @@ void Controller::layout_problem() {
   report_.level_violation = Eigen::VectorXd::Zero(problem_.num_levels());
   impl_->solver_reserved = false;
   impl_->have_guess = false;
+  impl_->walk_requests.assign(tasks.size(), WalkRequest{});
+  gait_->track_requests(tasks.size());
 }
 
 void Controller::add_task(std::string name, std::unique_ptr<Task> task, double level, double weight,
@@ -403,161 +360,30 @@ void Controller::reset(double t, const Eigen::VectorXd& q, const Eigen::VectorXd
   }
   data_->update(q, v);
   impl_->t0 = t;
-  impl_->steps_landed = 0;
-  footstep_record_.clear();
-  double ground = 0.0;
-  for (walk::Foot foot : kFeet) {
-    const robot::Frame& sole = data_->frame(sole_site(foot));
-    walk::Footstep& f = footholds_.of(foot);
-    f.p_world = sole.p_world.head<2>();
-    f.yaw = yaw_of(sole.R_world);
-    f.foot = foot;
-    footstep_record_.push_back(f);
-    ground += 0.5 * sole.p_world.z();
-  }
-  impl_->ground_height = ground;
-  const double com_height = data_->com().z() - ground;
-  impl_->in.com_height_ref =
-      config_.com_height_from_state ? data_->com().z() : ground + config_.preview.com_height;
-  // A new preview: the gait plan starts again from the configuration.
-  walk::PreviewConfig pc = config_.preview;
-  if (config_.com_height_from_state)
-    pc.com_height = com_height;
-  preview_ = std::make_unique<walk::Preview>(pc, walk::GaitTimeline(config_.gait));
-  impl_->in.preview = preview_.get();
-  impl_->walking = false;
-  for (Reacher& r : impl_->reachers) {
-    r.last_error = r.last_t = r.stalled_since = -1.0;
-    r.latched = false;
-    r.waypoint = -1;
-  }
-  impl_->in.t = t;
+  TickInputs& in = impl_->in;
+  gait_->reset(*data_, in);
+  in.t = t;
   for (PlacedTask& task : impl_->tasks)
-    task.task->reset(impl_->in);
+    task.task->reset(in);
   impl_->have_guess = false;
   impl_->has_tau = false;
-  impl_->observer_ready = false;
-  impl_->filter_ready = false;
-  impl_->joint_observer_ready = false;
-  impl_->joint_d_hat.setZero();
-  impl_->d_hat.setZero();
+  estimator_->reset();
   impl_->model_acc.setZero();
-  impl_->in.com_disturbance.setZero();
+  in.com_disturbance.setZero();
   tau_.setZero();
   qdd_.setZero();
-  contacts_ = ContactState{};
 }
 
-void Controller::update_contacts_and_footholds(double t_rel) {
-  const walk::GaitTimeline& plan = preview_->timeline();
-  const int landed = plan.steps_landed(t_rel);
-  while (impl_->steps_landed < landed) {
-    // A step just landed: its actual sole pose becomes the foothold (and the next reference).
-    const walk::Foot foot = plan.swing_foot(impl_->steps_landed);
-    const robot::Frame& sole = data_->frame(sole_site(foot));
-    walk::Footstep& f = footholds_.of(foot);
-    f.p_world = sole.p_world.head<2>();
-    f.yaw = yaw_of(sole.R_world);
-    f.foot = foot;
-    if (footstep_record_.size() < footstep_record_.capacity())
-      footstep_record_.push_back(f);
-    ++impl_->steps_landed;
+void Controller::collect_walk_requests() {
+  const TickInputs& in = impl_->in;
+  for (std::size_t i = 0; i < impl_->tasks.size(); ++i) {
+    const PlacedTask& t = impl_->tasks[i];
+    impl_->walk_requests[i] = t.info.level >= 0 ? t.task->walk_request(in) : WalkRequest{};
   }
 }
 
-const Eigen::VectorXd& Controller::filter_velocity(double t, const Eigen::VectorXd& v) {
-  const double gain = config_.velocity_filter.gain;
-  if (gain >= 1.0)
-    return v;
-  Impl& m = *impl_;
-  const double dt = t - m.filter_t;
-  if (!m.filter_ready || !(dt > 0.0) || dt > 0.1) {
-    m.v_filtered = v;  // first tick or a gap in the clock: start from the measurement
-    m.filter_ready = true;
-  } else {
-    m.v_filtered += dt * qdd_;  // predicted with the last solved (or kept) q̈
-    m.v_filtered += gain * (v - m.v_filtered);
-  }
-  m.filter_t = t;
-  return m.v_filtered;
-}
-
-void Controller::estimate_joint_disturbance(double t, const Eigen::VectorXd& v) {
-  const JointDisturbance& cfg = config_.joint_disturbance;
-  Impl& m = *impl_;
-  if (!(cfg.gain > 0.0)) {
-    report_.joint_disturbance_max = 0.0;
-    return;
-  }
-  const int na = model_.num_actuated();
-  const auto vj = v.tail(na);
-  const auto qdd = qdd_.tail(na);  // the last solved (or kept) q̈
-  const double dt = t - m.joint_observer_t;
-  if (!m.joint_observer_ready || !(dt > 0.0) || dt > 0.1) {
-    m.joint_v_hat = vj - m.joint_d_hat / cfg.gain;  // start from the measurement
-    m.joint_observer_ready = true;
-  } else {
-    for (int j = 0; j < na; ++j) {
-      // v̂' = q̈: the torques were those of q̈ − d̂, so q̈ is what the model predicts.
-      m.joint_v_hat[j] += dt * qdd[j];
-      const double jump = vj[j] - (m.joint_v_last[j] + dt * (qdd[j] + m.joint_d_hat[j]));
-      if (std::abs(jump) > cfg.impulse)
-        m.joint_v_hat[j] += jump;  // a velocity jump (push, impact), not a torque
-      double d = cfg.gain * (vj[j] - m.joint_v_hat[j]);
-      if (std::abs(d) > cfg.max_acceleration) {  // anti-windup
-        d = std::copysign(cfg.max_acceleration, d);
-        m.joint_v_hat[j] = vj[j] - d / cfg.gain;
-      }
-      m.joint_d_hat[j] = d;
-    }
-  }
-  m.joint_v_last = vj;
-  m.joint_observer_t = t;
-  report_.joint_disturbance_max = m.joint_d_hat.cwiseAbs().maxCoeff();
-}
-
-void Controller::estimate_com_disturbance(double t) {
-  const ComDisturbance& cfg = config_.com_disturbance;
-  Impl& m = *impl_;
-  const Eigen::Vector2d v = data_->com_velocity().head<2>();
-  if (cfg.gain > 0.0) {
-    const double dt = t - m.observer_t;
-    if (!m.observer_ready || !(dt > 0.0) || dt > 0.1) {
-      // First tick, or a gap in the clock: start from the measurement, keep the estimate.
-      m.v_hat = v - m.d_hat / cfg.gain;
-      m.observer_ready = true;
-    } else {
-      // v̂' = a_m + d̂; a velocity change the model does not explain by more than `impulse` in
-      // one tick (a push, an impact) is not a constant force: v̂ moves with it.
-      const Eigen::Vector2d predicted = m.v_last + dt * (m.model_acc + m.d_hat);
-      m.v_hat += dt * (m.model_acc + m.d_hat);
-      const Eigen::Vector2d jump = v - predicted;
-      if (jump.norm() > cfg.impulse)
-        m.v_hat += jump;
-      m.d_hat = cfg.gain * (v - m.v_hat);
-      const double omega = preview_->omega();
-      const double max_d = omega * omega * cfg.max_offset;
-      const double norm = m.d_hat.norm();
-      if (norm > max_d) {  // anti-windup: the observer's state follows the clipped estimate
-        m.d_hat *= max_d / norm;
-        m.v_hat = v - m.d_hat / cfg.gain;
-      }
-    }
-    m.v_last = v;
-    m.observer_t = t;
-  } else {
-    m.d_hat.setZero();
-  }
-  m.in.com_disturbance = m.d_hat;
-  const double omega = preview_->omega();
-  report_.com_disturbance = m.d_hat;
-  report_.com_offset = m.d_hat / (omega * omega);
-}
-
-void Controller::fill_problem(double t) {
+void Controller::fill_problem() {
   TickInputs& in = impl_->in;
-  in.t = t;
-  in.contacts = contacts_;
   in.compute_contact_maps();
   in.released.setConstant(false);
   for (const PlacedTask& task : impl_->tasks) {
@@ -632,39 +458,28 @@ const TickReport& Controller::tick(double t, const Eigen::VectorXd& q, const Eig
     return rep;
   }
   const double t_rel = std::max(0.0, t - impl_->t0);
-  const Eigen::VectorXd& v_used = filter_velocity(t, v);
-  data_->update(q, v_used);
-  estimate_joint_disturbance(t, v_used);
-  estimate_com_disturbance(t);
-  // The preview runs on the CoM shifted by the estimated offset d̂/ω² (zero when off).
-  const Eigen::Vector2d com_preview = data_->com().head<2>() + report_.com_offset;
-  update_contacts_and_footholds(t_rel);
-  const walk::Phase phase = preview_->timeline().at(t_rel);
-  contacts_.left = phase.double_support || phase.support == walk::Foot::kLeft;
-  contacts_.right = phase.double_support || phase.support == walk::Foot::kRight;
-
-  walk::SwingState swing;
-  const bool single = phase.kind == walk::Phase::Kind::kSingle;
-  if (single) {
-    const robot::Frame& sole = data_->frame(sole_site(phase.swing));
-    swing.position_world = sole.p_world;
-    swing.velocity_world = sole.velocity.head<3>();
-    swing.ground_height = impl_->ground_height;
-  }
-  preview_->update(t_rel, com_preview, data_->com_velocity().head<2>(), footholds_,
-                   single ? &swing : nullptr);
-  rep.timing = walk::StepTimingDecision{};
-  rep.walk_demand = false;
-  if (timer_) {
-    impl_->in.t = t;
-    choose_step_timing(t_rel, single ? &swing : nullptr);
-    if (rep.timing.changed) {
-      preview_->update(t_rel, com_preview, data_->com_velocity().head<2>(), footholds_,
-                       single ? &swing : nullptr);
-    }
-  }
-  impl_->in.capture_margin = timer_ ? rep.timing.axis_margin.minCoeff() : kInf;
-  fill_problem(t);
+  TickInputs& in = impl_->in;
+  in.t = t;
+  // The state the model is evaluated at, and the disturbance estimates at that state.
+  EstimatorInputs measured;
+  measured.t = t;
+  measured.q = &q;
+  measured.v = &v;
+  measured.qdd = &qdd_;
+  measured.com_acceleration = impl_->model_acc;
+  measured.omega = gait_->preview().omega();
+  data_->update(q, estimator_->velocity(measured));
+  estimator_->estimate(measured, *data_, in);
+  rep.com_disturbance = in.com_disturbance;
+  rep.com_offset = in.com_offset;
+  rep.joint_disturbance_max = in.joint_disturbance.cwiseAbs().maxCoeff();
+  // The gait: footholds, contacts, the preview and (adaptive) the step timing.
+  collect_walk_requests();
+  gait_->update(t_rel, impl_->walk_requests, rep.planned_footsteps, in);
+  rep.walk_demand = gait_->walk_demand();
+  rep.timing = gait_->timing();
+  const walk::Phase phase = gait_->phase();
+  fill_problem();
 
   hls::Solver& solver = impl_->solver;
   if (!impl_->solver_reserved) {
@@ -674,14 +489,14 @@ const TickReport& Controller::tick(double t, const Eigen::VectorXd& q, const Eig
   // Warm start: last solution, its preview block and bound states shifted with the horizon.
   if (impl_->have_guess) {
     impl_->w_scratch = impl_->x_guess.segment(layout_.preview.offset, layout_.preview.size);
-    preview_->shift_guess(impl_->w_scratch);
+    gait_->preview().shift_guess(impl_->w_scratch);
     impl_->x_guess.segment(layout_.preview.offset, layout_.preview.size) = impl_->w_scratch;
     for (const PlacedTask& task : impl_->tasks) {
       const int k = task.info.level;
       if (k < 0 || !task.task->is_bounds() || k >= static_cast<int>(impl_->active_guess.size()))
         continue;
       shift_states(impl_->active_guess[k].bounds, task.info.first_row, task.info.rows,
-                   task.task->warm_start_shift(*preview_));
+                   task.task->warm_start_shift(gait_->preview()));
     }
   }
   const auto start = std::chrono::steady_clock::now();
@@ -733,8 +548,8 @@ void Controller::extract_solution() {
   tau_.noalias() = data_->M().bottomRows(na) * qdd_;
   tau_ += data_->h().tail(na);
   // The joint disturbance estimate: the torques of q̈ − d̂ on the actuated joints.
-  if (config_.joint_disturbance.gain > 0.0)
-    tau_.noalias() -= data_->M().bottomRightCorner(na, na) * impl_->joint_d_hat;
+  if (!impl_->in.joint_disturbance.isZero(0.0))
+    tau_.noalias() -= data_->M().bottomRightCorner(na, na) * impl_->in.joint_disturbance;
   const ContactGeometry& geo = impl_->in.contact;
   Eigen::Vector3d F = Eigen::Vector3d::Zero(), M_origin = Eigen::Vector3d::Zero();
   for (int f = 0; f < 2; ++f) {
@@ -744,7 +559,7 @@ void Controller::extract_solution() {
     tau_.noalias() -= impl_->in.map(foot).bottomRows(na) * c;
     const robot::Frame& sole = data_->frame(sole_site(foot));
     ContactWrench& w = rep.wrenches[f];
-    w.in_contact = contacts_.of(foot);
+    w.in_contact = gait_->contacts().of(foot);
     w.force_world = sole.R_world * (geo.G * c.head<kGeneratorsPerFoot>());
     w.moment_world = sole.R_world * c.tail<kMomentsPerFoot>();
     const Eigen::Vector3d f_sole = geo.G * c.head<kGeneratorsPerFoot>();
@@ -759,26 +574,27 @@ void Controller::extract_solution() {
     M_origin += sole.p_world.cross(w.force_world) + w.moment_world;
   }
   if (F.z() > 1e-9) {
-    const double h = impl_->ground_height;
+    const double h = gait_->ground_height();
     rep.cop_world =
         Eigen::Vector2d((h * F.x() - M_origin.y()) / F.z(), (M_origin.x() + h * F.y()) / F.z());
   }
-  const double omega = preview_->omega();
+  const walk::Preview& preview = gait_->preview();
+  const double omega = preview.omega();
   rep.capture_point = data_->com().head<2>() + data_->com_velocity().head<2>() / omega;
 
   const auto w = x.segment(layout_.preview.offset, layout_.preview.size);
   impl_->w_scratch = w;
   // What com_coupling asked the model for: c̈₀ − d̂ (the observer's a_m).
-  impl_->model_acc = w.segment<2>(preview_->com_acc_index()) - impl_->in.com_disturbance;
-  const walk::AffineRows& cop = preview_->cop_positions();
+  impl_->model_acc = w.segment<2>(preview.com_acc_index()) - impl_->in.com_disturbance;
+  const walk::AffineRows& cop = preview.cop_positions();
   impl_->cop_scratch.noalias() = cop.A * impl_->w_scratch;
   impl_->cop_scratch += cop.b;
-  for (int k = 0; k < preview_->intervals(); ++k) {
+  for (int k = 0; k < preview.intervals(); ++k) {
     rep.previewed_cop[k] = impl_->cop_scratch.segment<2>(2 * k);
   }
   rep.planned_footsteps.clear();
-  for (int j = 0; j < preview_->steps_in_horizon(); ++j) {
-    rep.planned_footsteps.push_back(preview_->footstep(j, impl_->w_scratch));
+  for (int j = 0; j < preview.steps_in_horizon(); ++j) {
+    rep.planned_footsteps.push_back(preview.footstep(j, impl_->w_scratch));
   }
   if (rep.level_violation.size() != sol.level_violation.size()) {
     rep.level_violation.resize(sol.level_violation.size());
@@ -809,121 +625,6 @@ void Controller::extract_solution() {
   rep.equalities = equalities;
   rep.inequalities = inequalities;
   impl_->has_tau = true;
-}
-
-void Controller::find_reachers() {
-  const mjModel* m = model_.mj();
-  const int head_body = m->site_bodyid[model_.site_id(robot::Site::kHead)];
-  const auto is_ancestor_or_self = [m](int ancestor, int body) {
-    for (int b = body; b > 0; b = m->body_parentid[b]) {
-      if (b == ancestor)
-        return true;
-    }
-    return ancestor == 0;
-  };
-  TaskContext context{&model_, data_.get(), &layout_, preview_.get()};
-  impl_->reachers.clear();
-  for (int i = 0; i < num_tasks(); ++i) {
-    const TaskInfo& info = task_info(i);
-    if (info.type != "site_position" || info.level < 0 || !info.params.contains("site"))
-      continue;
-    Reacher r;
-    r.task = i;
-    r.frame = context.site(info.params["site"].get<std::string>(), "site");
-    const int site_id = data_->frame_site_id(r.frame);
-    // Up from the site's body to the first body below one that carries the head: the shoulder.
-    r.length = Eigen::Map<const Eigen::Vector3d>(m->site_pos + 3 * site_id).norm();
-    int body = m->site_bodyid[site_id];
-    while (body > 0 && !is_ancestor_or_self(m->body_parentid[body], head_body)) {
-      r.length += Eigen::Map<const Eigen::Vector3d>(m->body_pos + 3 * body).norm();
-      body = m->body_parentid[body];
-    }
-    r.top_body = body;
-    impl_->reachers.push_back(r);
-  }
-}
-
-bool Controller::walk_demand(double t_rel) {
-  const Stepping& st = config_.stepping;
-  bool any = false;
-  for (Reacher& r : impl_->reachers) {
-    const TaskStatus s = task(r.task).status(impl_->in);
-    if (!s.active || !s.target.allFinite()) {
-      r.last_error = r.last_t = r.stalled_since = -1.0;
-      r.latched = false;
-      continue;
-    }
-    if (s.waypoint != r.waypoint) {
-      r.waypoint = s.waypoint;
-      r.latched = false;
-    }
-    const Eigen::Vector3d top =
-        Eigen::Map<const Eigen::Vector3d>(data_->mj()->xpos + 3 * r.top_body);
-    const Eigen::Vector3d d = s.target - top;
-    const double reach = st.reach_fraction * r.length;
-    const double horizontal_reach =
-        std::max(st.min_horizontal_reach, std::sqrt(std::max(0.0, reach * reach - d.z() * d.z())));
-    const double hysteresis = impl_->walking ? -st.hysteresis : st.hysteresis;
-    const bool out_of_reach = d.head<2>().norm() > horizontal_reach + hysteresis;
-    const double error = (s.target - data_->frame(r.frame).p_world).norm();
-    // Stall: the error shrinks slower than stall_speed.
-    if (r.last_error >= 0.0 && t_rel > r.last_t) {
-      const double closing = (r.last_error - error) / (t_rel - r.last_t);
-      if (closing < st.stall_speed && error > st.reached) {
-        if (r.stalled_since < 0.0)
-          r.stalled_since = t_rel;
-      } else {
-        r.stalled_since = -1.0;
-      }
-    }
-    r.last_error = error;
-    r.last_t = t_rel;
-    // A stall starts the walk; once walking, getting closer does not stop it, only reaching.
-    const bool stalled = r.stalled_since >= 0.0 && t_rel - r.stalled_since >= st.stall_time;
-    // Stops once the site is within `reached`; starts again only twice as far.
-    const bool far = error > (impl_->walking ? st.reached : 2.0 * st.reached);
-    r.latched = far && (r.latched || stalled);
-    any = any || (far && (out_of_reach || r.latched));
-  }
-  impl_->walking = any;
-  return any;
-}
-
-void Controller::choose_step_timing(double t_rel, const walk::SwingState* swing) {
-  TickReport& rep = report_;
-  rep.walk_demand = walk_demand(t_rel);
-  walk::StepTimingInputs in;
-  in.walk = rep.walk_demand;
-  const walk::Phase& phase = preview_->phase();
-  in.heading = footholds_.of(phase.support).yaw;
-  // c̈₀ such that the point-mass CoP now, c − c̈₀/ω², is in the current support: the sole boxes
-  // of the whole-body CoP constraint (eq. 7), their bounding box in the world.
-  const Eigen::Vector2d half = impl_->in.contact.cop_half_size;
-  Eigen::Vector2d z_lo = Eigen::Vector2d::Constant(kInf), z_hi = Eigen::Vector2d::Constant(-kInf);
-  for (const walk::Foot foot : kFeet) {
-    if (!phase.double_support && foot != phase.support)
-      continue;
-    const walk::Footstep& f = footholds_.of(foot);
-    for (const double sx : {-1.0, 1.0}) {
-      for (const double sy : {-1.0, 1.0}) {
-        const Eigen::Vector2d corner =
-            f.p_world + f.R_world_foot() * Eigen::Vector2d(sx * half.x(), sy * half.y());
-        z_lo = z_lo.cwiseMin(corner);
-        z_hi = z_hi.cwiseMax(corner);
-      }
-    }
-  }
-  const double w2 = preview_->omega() * preview_->omega();
-  const Eigen::Vector2d c = data_->com().head<2>() + rep.com_offset;  // as the preview's
-  in.acc_lower = w2 * (c - z_hi);
-  in.acc_upper = w2 * (c - z_lo);
-  // The swing foot and where the last solve planned it to land.
-  if (swing != nullptr && !rep.planned_footsteps.empty() &&
-      rep.planned_footsteps.front().foot == phase.swing) {
-    in.swing = swing;
-    in.swing_target = rep.planned_footsteps.front().p_world;
-  }
-  rep.timing = timer_->choose(t_rel, *preview_, in);
 }
 
 void Controller::fallback(std::string_view status) {

@@ -6,7 +6,8 @@ add_executable(wbc_probe probe.cpp)
 target_link_libraries(wbc_probe PRIVATE poise_experiment poise_warnings)
 target_compile_options(wbc_probe PRIVATE ${POISE_WBC_TEST_OPTIONS})
 
-add_executable(poise_wbc_tests test_tasks.cpp test_registry.cpp test_controller.cpp)
+add_executable(poise_wbc_tests test_tasks.cpp test_registry.cpp test_controller.cpp test_estimators.cpp
+                               test_gait_driver.cpp)
 target_link_libraries(poise_wbc_tests PRIVATE poise_wbc poise_warnings GTest::gtest_main)
 target_compile_options(poise_wbc_tests PRIVATE ${POISE_WBC_TEST_OPTIONS})
 target_compile_definitions(poise_wbc_tests PRIVATE POISE_WBC_TASKS_DIR="${CMAKE_SOURCE_DIR}/src/wbc/tasks"

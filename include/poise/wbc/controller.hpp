@@ -5,6 +5,11 @@
 // torques τ = M₁q̈ + h₁ − J_{c,1}ᵀ f (eq. 1), the contact wrenches and the planned footsteps.
 // The hierarchy is data (hierarchy.hpp): task instances of registered types (registry.hpp,
 // task.hpp), each on a level with a weight. docs/wbc.md.
+//
+// The controller builds and solves; what the problem is built from comes from two parts it runs
+// first, each filling TickInputs: the estimation stage (estimators.hpp, StateEstimator: the
+// velocity filter and the disturbance observers) and the gait component (gait_driver.hpp:
+// footholds, contacts, the preview, stepping on demand and the step timer).
 #pragma once
 
 #include <Eigen/Core>
@@ -22,6 +27,8 @@
 #include "poise/walk/gait.hpp"
 #include "poise/walk/preview.hpp"
 #include "poise/walk/step_timing.hpp"
+#include "poise/wbc/estimators.hpp"
+#include "poise/wbc/gait_driver.hpp"
 #include "poise/wbc/hierarchy.hpp"
 #include "poise/wbc/layout.hpp"
 #include "poise/wbc/task.hpp"
@@ -35,62 +42,6 @@ struct Limits {
   double sole_margin = 0.01;         // m, the CoP stays this far inside the sole box (eq. 7)
 };
 
-// When a reaching task needs the robot to walk (stepping on demand, docs/wbc.md). Every enabled
-// site_position task with a target in force asks for steps while its site is further than
-// `reached` from the target and either the target is out of reach — its horizontal distance from
-// the top of the site's chain (the shoulder, for a hand) exceeds the horizontal reach its height
-// leaves, sqrt((reach_fraction L)² − dz²) with L the chain's length in the model, at least
-// min_horizontal_reach (± hysteresis) — or the site has stopped getting closer (less than
-// stall_speed for stall_time).
-struct Stepping {
-  double reach_fraction = 0.85;
-  double min_horizontal_reach = 0.3;  // m
-  double hysteresis = 0.02;           // m
-  double reached = 0.02;              // m
-  double stall_speed = 0.02;          // m/s
-  double stall_time = 0.5;            // s
-};
-
-// Estimate of a constant horizontal disturbance of the CoM dynamics (docs/wbc.md, "CoM
-// disturbance estimate"): a CoM that is not where the model puts it, a constant external force,
-// a mass error. A first-order momentum observer on the measured CoM velocity,
-//   v̂' = a_m + d̂,   d̂ = gain (ċ − v̂),
-// with a_m the CoM acceleration the model was asked for (com_coupling), so d̂ → d with the time
-// constant 1/gain for a constant d. The preview then runs on the CoM shifted by d̂/ω² (the offset
-// that explains d at equal CoP) and com_coupling asks the model for c̈₀ − d̂, so the preview's
-// c̈₀ and CoPs are the real robot's. A one-tick velocity change that the model does not explain by
-// more than `impulse` (a push, an impact) moves v̂ with it instead of entering d̂; |d̂|/ω² is
-// clipped to max_offset (anti-windup: v̂ follows). gain 0 (the default) disables it (d̂ = 0).
-struct ComDisturbance {
-  double gain = 0.0;         // 1/s (0: off, the default)
-  double max_offset = 0.03;  // m, |d̂|/ω² at most this
-  double impulse = 0.03;     // m/s per tick
-};
-
-// Estimate of the joint accelerations the model does not explain (docs/wbc.md, "Joint
-// disturbance estimate"): a torque the model misses (a mass or CoM error, friction) makes the
-// actuated joints accelerate by q̈ + d instead of the solved q̈. Per actuated joint a first-order
-// momentum observer on the measured velocity,
-//   v̂' = q̈ (solved),   d̂ = gain (v − v̂),
-// and the torques are those of q̈ − d̂ (τ −= M_aa d̂), so the real joints follow the solved q̈
-// and the PD tasks lose their steady-state errors. A one-tick velocity change that the model does
-// not explain by more than `impulse` (a push, an impact) moves v̂ instead of entering d̂; |d̂_j| is
-// clipped to max_acceleration (anti-windup: v̂ follows). gain 0 disables it (the paper).
-struct JointDisturbance {
-  double gain = 0.5;               // 1/s
-  double max_acceleration = 10.0;  // rad/s², per joint
-  double impulse = 0.05;           // rad/s per tick
-};
-
-// Filter of the measured velocity v the controller uses (docs/wbc.md, "Velocity filter"): a
-// predictor-corrector on the previous tick's solved q̈,
-//   v̂ ← v̂ + dt q̈;   v̂ ← v̂ + gain (v − v̂),
-// so a velocity that follows the model is not delayed and white measurement noise is reduced to
-// sqrt(gain / (2 − gain)) of its σ (0.58 for the default 0.5). gain 1: v unfiltered (the paper).
-struct VelocityFilter {
-  double gain = 0.5;  // in (0, 1]
-};
-
 struct ControllerConfig {
   // gait.adaptive: the step timing is decided every tick by `timing` (walk::StepTimer) and the
   // robot steps on demand (`stepping`); false (the default): the paper's fixed timeline.
@@ -98,9 +49,9 @@ struct ControllerConfig {
   walk::StepTimingConfig timing;
   Stepping stepping;
   walk::PreviewConfig preview;
-  ComDisturbance com_disturbance;
-  VelocityFilter velocity_filter;
-  JointDisturbance joint_disturbance;
+  ComDisturbanceConfig com_disturbance;
+  VelocityFilterConfig velocity_filter;
+  JointDisturbanceConfig joint_disturbance;
   // Take the preview's CoM height from the state at reset() (CoM above the soles) instead of
   // preview.com_height; the com_height task holds the same value.
   bool com_height_from_state = true;
@@ -113,6 +64,8 @@ struct ControllerConfig {
   // Throws TaskError (task and field named) for a bad task of the hierarchy, std::invalid_argument
   // naming the field for the rest.
   void validate() const;
+  // The gait component's part of this configuration.
+  GaitDriverConfig gait_driver() const;
 };
 
 struct ContactWrench {
@@ -187,7 +140,7 @@ class Controller {
   const Eigen::VectorXd& tau() const { return tau_; }  // num_actuated
   const Eigen::VectorXd& qdd() const { return qdd_; }  // nv (for the ideal simulation)
   // Soles held in contact during this tick (the simulator's ideal mode and pushes need it).
-  const ContactState& contacts() const { return contacts_; }
+  const ContactState& contacts() const { return gait_->contacts(); }
   const TickReport& report() const { return report_; }
 
   // The tasks being solved, in hierarchy order (enabled ones only).
@@ -209,11 +162,19 @@ class Controller {
   const hls::Solution& solution() const;
   const VariableLayout& layout() const { return layout_; }
   const ControllerConfig& config() const { return config_; }
-  const walk::Preview& preview() const { return *preview_; }
+  const walk::Preview& preview() const { return gait_->preview(); }
   const robot::Data& robot_data() const { return *data_; }
-  const walk::Footholds& footholds() const { return footholds_; }
-  // Where each foot actually landed, in order (the first two: the initial feet).
-  const std::vector<walk::Footstep>& footstep_record() const { return footstep_record_; }
+  const walk::Footholds& footholds() const { return gait_->footholds(); }
+  // Where each foot actually landed, in order (the first two: the initial feet); the latest
+  // kFootstepRecordCapacity landings (GaitDriver::footstep_record).
+  const std::vector<walk::Footstep>& footstep_record() const { return gait_->footstep_record(); }
+  const GaitDriver& gait() const { return *gait_; }
+
+  // The estimation stage (estimators.hpp): by default Estimators with ControllerConfig's
+  // velocity_filter, joint_disturbance and com_disturbance. A replacement is reset() at once and
+  // at every reset(), and estimates from the next tick on; nullptr throws std::invalid_argument.
+  void set_estimator(std::unique_ptr<StateEstimator> estimator);
+  const StateEstimator& estimator() const { return *estimator_; }
   // Name of the task owning general row `row` of level `level` ("" if none); for diagnostics.
   std::string_view row_owner(int level, int row) const;
 
@@ -221,14 +182,8 @@ class Controller {
   struct Impl;
   void build_tasks();
   void layout_problem();
-  void find_reachers();
-  void update_contacts_and_footholds(double t);
-  bool walk_demand(double t_rel);
-  void choose_step_timing(double t_rel, const walk::SwingState* swing);
-  void estimate_com_disturbance(double t);
-  const Eigen::VectorXd& filter_velocity(double t, const Eigen::VectorXd& v);
-  void estimate_joint_disturbance(double t, const Eigen::VectorXd& v);
-  void fill_problem(double t);
+  void collect_walk_requests();
+  void fill_problem();
   void extract_solution();
   void fallback(std::string_view status);
 
@@ -236,14 +191,11 @@ class Controller {
   ControllerConfig config_;
   VariableLayout layout_;
   std::unique_ptr<robot::Data> data_;
-  std::unique_ptr<walk::Preview> preview_;  // owns the gait plan (Preview::timeline())
-  std::unique_ptr<walk::StepTimer> timer_;  // adaptive gait only
+  std::unique_ptr<GaitDriver> gait_;  // owns the preview and its gait plan
+  std::unique_ptr<StateEstimator> estimator_;
   std::unique_ptr<Impl> impl_;
   hls::Problem problem_;
   Eigen::VectorXd tau_, qdd_;
-  ContactState contacts_;
-  walk::Footholds footholds_;
-  std::vector<walk::Footstep> footstep_record_;
   TickReport report_;
 };
 

@@ -1,0 +1,227 @@
+#include "poise/wbc/gait_driver.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "checks.hpp"
+#include "poise/wbc/feet.hpp"
+
+namespace poise::wbc {
+
+namespace {
+
+double yaw_of(const Eigen::Matrix3d& R) {
+  return std::atan2(R(1, 0), R(0, 0));
+}
+
+// The sole's pose on the ground as a foothold of `foot`.
+walk::Footstep foothold_of(const robot::Data& robot, walk::Foot foot) {
+  const robot::Frame& sole = robot.frame(sole_site(foot));
+  walk::Footstep f;
+  f.p_world = sole.p_world.head<2>();
+  f.yaw = yaw_of(sole.R_world);
+  f.foot = foot;
+  return f;
+}
+
+}  // namespace
+
+void Stepping::validate(const std::string& where) const {
+  detail::require_finite_non_negative(where, {{reach_fraction, "reach_fraction"},
+                                              {min_horizontal_reach, "min_horizontal_reach"},
+                                              {hysteresis, "hysteresis"},
+                                              {reached, "reached"},
+                                              {stall_speed, "stall_speed"},
+                                              {stall_time, "stall_time"}});
+}
+
+// ---- SteppingOnDemand ---------------------------------------------------------------------
+
+void SteppingOnDemand::resize(std::size_t n) {
+  slots_.assign(n, Slot{});
+}
+
+void SteppingOnDemand::reset() {
+  std::fill(slots_.begin(), slots_.end(), Slot{});
+  walking_ = false;
+}
+
+bool SteppingOnDemand::update(double t, std::span<const WalkRequest> requests) {
+  if (slots_.size() != requests.size())
+    resize(requests.size());
+  const Stepping& st = config_;
+  bool any = false;
+  for (std::size_t i = 0; i < requests.size(); ++i) {
+    const WalkRequest& q = requests[i];
+    Slot& r = slots_[i];
+    if (!q.active || !q.target.allFinite()) {
+      r.last_error = r.last_t = r.stalled_since = -1.0;
+      r.latched = false;
+      continue;
+    }
+    if (q.waypoint != r.waypoint) {
+      r.waypoint = q.waypoint;
+      r.latched = false;
+    }
+    const Eigen::Vector3d d = q.target - q.reach_origin;
+    const double reach = st.reach_fraction * q.reach_length;
+    const double horizontal_reach =
+        std::max(st.min_horizontal_reach, std::sqrt(std::max(0.0, reach * reach - d.z() * d.z())));
+    const double hysteresis = walking_ ? -st.hysteresis : st.hysteresis;
+    const bool out_of_reach = d.head<2>().norm() > horizontal_reach + hysteresis;
+    const double error = (q.target - q.point).norm();
+    // Stall: the error shrinks slower than stall_speed.
+    if (r.last_error >= 0.0 && t > r.last_t) {
+      const double closing = (r.last_error - error) / (t - r.last_t);
+      if (closing < st.stall_speed && error > st.reached) {
+        if (r.stalled_since < 0.0)
+          r.stalled_since = t;
+      } else {
+        r.stalled_since = -1.0;
+      }
+    }
+    r.last_error = error;
+    r.last_t = t;
+    // A stall starts the walk; once walking, getting closer does not stop it, only reaching.
+    const bool stalled = r.stalled_since >= 0.0 && t - r.stalled_since >= st.stall_time;
+    // Stops once the point is within `reached`; starts again only twice as far.
+    const bool far = error > (walking_ ? st.reached : 2.0 * st.reached);
+    r.latched = far && (r.latched || stalled);
+    any = any || (far && (out_of_reach || r.latched));
+  }
+  walking_ = any;
+  return any;
+}
+
+// ---- GaitDriver ---------------------------------------------------------------------------
+
+GaitDriver::GaitDriver(const GaitDriverConfig& config)
+    : config_(config),
+      preview_(std::make_unique<walk::Preview>(config_.preview, walk::GaitTimeline(config_.gait))),
+      demand_(config_.stepping) {
+  if (config_.gait.adaptive)
+    timer_ = std::make_unique<walk::StepTimer>(config_.timing);
+  record_.reserve(kFootstepRecordCapacity);
+}
+
+GaitDriver::~GaitDriver() = default;
+
+void GaitDriver::record(const walk::Footstep& f) {
+  if (record_.size() >= kFootstepRecordCapacity) {
+    record_.erase(record_.begin());  // moves the rest down: no allocation
+    ++dropped_;
+  }
+  record_.push_back(f);
+}
+
+void GaitDriver::reset(const robot::Data& robot, TickInputs& in) {
+  steps_landed_ = 0;
+  record_.clear();
+  dropped_ = 0;
+  double ground = 0.0;
+  for (walk::Foot foot : kFeet) {
+    walk::Footstep& f = footholds_.of(foot);
+    f = foothold_of(robot, foot);
+    record(f);
+    ground += 0.5 * robot.frame(sole_site(foot)).p_world.z();
+  }
+  ground_height_ = ground;
+  const double com_height = robot.com().z() - ground;
+  in.com_height_ref =
+      config_.com_height_from_state ? robot.com().z() : ground + config_.preview.com_height;
+  // A new preview: the gait plan starts again from the configuration.
+  walk::PreviewConfig pc = config_.preview;
+  if (config_.com_height_from_state)
+    pc.com_height = com_height;
+  preview_ = std::make_unique<walk::Preview>(pc, walk::GaitTimeline(config_.gait));
+  in.preview = preview_.get();
+  in.footholds = &footholds_;
+  demand_.reset();
+  contacts_ = ContactState{};
+}
+
+void GaitDriver::record_landings(double t_rel, const robot::Data& robot) {
+  const walk::GaitTimeline& plan = preview_->timeline();
+  const int landed = plan.steps_landed(t_rel);
+  while (steps_landed_ < landed) {
+    // A step just landed: its actual sole pose becomes the foothold (and the next reference).
+    const walk::Foot foot = plan.swing_foot(steps_landed_);
+    walk::Footstep& f = footholds_.of(foot);
+    f = foothold_of(robot, foot);
+    record(f);
+    ++steps_landed_;
+  }
+}
+
+void GaitDriver::update(double t_rel, std::span<const WalkRequest> requests,
+                        std::span<const walk::Footstep> last_plan, TickInputs& in) {
+  const robot::Data& robot = *in.robot;
+  record_landings(t_rel, robot);
+  phase_ = preview_->timeline().at(t_rel);
+  contacts_.left = phase_.double_support || phase_.support == walk::Foot::kLeft;
+  contacts_.right = phase_.double_support || phase_.support == walk::Foot::kRight;
+  in.contacts = contacts_;
+
+  const bool single = phase_.kind == walk::Phase::Kind::kSingle;
+  if (single) {
+    const robot::Frame& sole = robot.frame(sole_site(phase_.swing));
+    swing_.position_world = sole.p_world;
+    swing_.velocity_world = sole.velocity.head<3>();
+    swing_.ground_height = ground_height_;
+  }
+  timing_ = walk::StepTimingDecision{};
+  walk_demand_ = timer_ && demand_.update(t_rel, requests);
+
+  // The preview runs on the CoM shifted by the estimated offset d̂/ω² (zero when off).
+  const Eigen::Vector2d com = robot.com().head<2>() + in.com_offset;
+  preview_->update(t_rel, com, robot.com_velocity().head<2>(), footholds_,
+                   single ? &swing_ : nullptr);
+  if (timer_) {
+    choose_step_timing(t_rel, in, single, last_plan);
+    if (timing_.changed) {
+      preview_->update(t_rel, com, robot.com_velocity().head<2>(), footholds_,
+                       single ? &swing_ : nullptr);
+    }
+  }
+  in.capture_margin =
+      timer_ ? timing_.axis_margin.minCoeff() : std::numeric_limits<double>::infinity();
+}
+
+void GaitDriver::choose_step_timing(double t_rel, const TickInputs& in, bool single,
+                                    std::span<const walk::Footstep> last_plan) {
+  walk::StepTimingInputs timer_in;
+  timer_in.walk = walk_demand_;
+  const walk::Phase& phase = preview_->phase();
+  timer_in.heading = footholds_.of(phase.support).yaw;
+  // c̈₀ such that the point-mass CoP now, c − c̈₀/ω², is in the current support: the sole boxes
+  // of the whole-body CoP constraint (eq. 7), their bounding box in the world.
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const Eigen::Vector2d half = in.contact.cop_half_size;
+  Eigen::Vector2d z_lo = Eigen::Vector2d::Constant(kInf), z_hi = Eigen::Vector2d::Constant(-kInf);
+  for (const walk::Foot foot : kFeet) {
+    if (!phase.double_support && foot != phase.support)
+      continue;
+    const walk::Footstep& f = footholds_.of(foot);
+    for (const double sx : {-1.0, 1.0}) {
+      for (const double sy : {-1.0, 1.0}) {
+        const Eigen::Vector2d corner =
+            f.p_world + f.R_world_foot() * Eigen::Vector2d(sx * half.x(), sy * half.y());
+        z_lo = z_lo.cwiseMin(corner);
+        z_hi = z_hi.cwiseMax(corner);
+      }
+    }
+  }
+  const double w2 = preview_->omega() * preview_->omega();
+  const Eigen::Vector2d c = in.robot->com().head<2>() + in.com_offset;  // as the preview's
+  timer_in.acc_lower = w2 * (c - z_hi);
+  timer_in.acc_upper = w2 * (c - z_lo);
+  // The swing foot and where the last solve planned it to land.
+  if (single && !last_plan.empty() && last_plan.front().foot == phase.swing) {
+    timer_in.swing = &swing_;
+    timer_in.swing_target = last_plan.front().p_world;
+  }
+  timing_ = timer_->choose(t_rel, *preview_, timer_in);
+}
+
+}  // namespace poise::wbc
