@@ -11,6 +11,7 @@
 
 #include "poise/robot/data.hpp"
 #include "poise/robot/model.hpp"
+#include "poise/wbc/controller.hpp"
 #include "poise/wbc/estimators.hpp"
 
 namespace poise::wbc {
@@ -215,6 +216,40 @@ TEST(Estimators, FillTheTickInputsFromTheModelAtTheFilteredState) {
   EXPECT_EQ(out.com_offset, out.com_disturbance / 9.0);
   estimators.reset();
   EXPECT_EQ(estimators.joint_observer().estimate(), Eigen::VectorXd::Zero(na));
+}
+
+// A user's estimation stage: the default one, plus a known joint disturbance on every joint.
+class WithKnownJointDisturbance : public Estimators {
+ public:
+  using Estimators::Estimators;
+  void estimate(const EstimatorInputs& in, const robot::Data& robot, TickInputs& out) override {
+    Estimators::estimate(in, robot, out);
+    out.joint_disturbance.array() += 0.25;
+  }
+};
+
+TEST(Estimators, AControllerRunsTheEstimatorItIsGiven) {
+  const robot::Model model = robot::Model::load(POISE_HRP2LIKE_MODEL);
+  ControllerConfig config;
+  config.joint_disturbance.gain = 0.0;
+  Controller c(model, config);
+  EXPECT_THROW(c.set_estimator(nullptr), std::invalid_argument);
+  const Eigen::VectorXd q = model.keyframe("half_sitting");
+  const Eigen::VectorXd v = Eigen::VectorXd::Zero(model.nv());
+  c.reset(0.0, q, v);
+  ASSERT_TRUE(c.tick(0.0, q, v).ok);
+  EXPECT_EQ(c.report().joint_disturbance_max, 0.0);
+  const Eigen::VectorXd tau_default = c.tau();
+  c.set_estimator(std::make_unique<WithKnownJointDisturbance>(
+      config.velocity_filter, config.joint_disturbance, config.com_disturbance, model.nv()));
+  c.reset(0.0, q, v);
+  ASSERT_TRUE(c.tick(0.0, q, v).ok);
+  EXPECT_EQ(c.report().joint_disturbance_max, 0.25);
+  // The torques are those of q̈ − d̂: M_aa d̂ less than without it (same state, same solve).
+  const int na = model.num_actuated();
+  const Eigen::VectorXd expected = tau_default - c.robot_data().M().bottomRightCorner(na, na) *
+                                                     Eigen::VectorXd::Constant(na, 0.25);
+  EXPECT_LT((c.tau() - expected).norm(), 1e-9 * (1.0 + tau_default.norm()));
 }
 
 }  // namespace
