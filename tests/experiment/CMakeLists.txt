@@ -3,7 +3,7 @@
 set(_poise_experiment_no_false_warnings -Wno-error=maybe-uninitialized -Wno-maybe-uninitialized)
 
 # Summary metrics on synthetic logs (fast, label experiment).
-add_executable(poise_experiment_tests metrics_test.cpp pushmap_test.cpp)
+add_executable(poise_experiment_tests test_metrics.cpp test_pushmap.cpp)
 target_link_libraries(poise_experiment_tests PRIVATE poise_experiment poise_warnings GTest::gtest_main)
 target_compile_options(poise_experiment_tests PRIVATE ${_poise_experiment_no_false_warnings})
 gtest_discover_tests(poise_experiment_tests PROPERTIES LABELS experiment)
@@ -11,7 +11,7 @@ gtest_discover_tests(poise_experiment_tests PROPERTIES LABELS experiment)
 # Closed-loop acceptance tests on the real scenarios (label closedloop). One ctest entry per
 # simulation mode, so each scenario runs once per mode and its result is shared by the tests.
 if(TARGET poise_sim AND TARGET poise_wbc AND TARGET poise_hls_io)
-  add_executable(poise_experiment_closedloop_tests closedloop_test.cpp)
+  add_executable(poise_experiment_closedloop_tests test_closedloop.cpp)
   target_link_libraries(poise_experiment_closedloop_tests
                         PRIVATE poise_experiment poise_warnings GTest::gtest_main)
   target_compile_options(poise_experiment_closedloop_tests
@@ -19,14 +19,14 @@ if(TARGET poise_sim AND TARGET poise_wbc AND TARGET poise_hls_io)
   target_compile_definitions(poise_experiment_closedloop_tests
                              PRIVATE POISE_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
   # Fast: controller keys onto the configuration; a 0.1 s run writing its folder and problems.
-  add_executable(poise_experiment_runner_tests runner_test.cpp soak_test.cpp)
+  add_executable(poise_experiment_runner_tests test_runner.cpp test_soak.cpp)
   target_link_libraries(poise_experiment_runner_tests
                         PRIVATE poise_experiment poise_hls_io poise_warnings GTest::gtest_main)
   target_compile_options(poise_experiment_runner_tests PRIVATE ${_poise_experiment_no_false_warnings})
   gtest_discover_tests(poise_experiment_runner_tests PROPERTIES LABELS experiment)
 
   # Cold = warm = reference on a short recorded run of Test 2 with a push (label hls).
-  add_executable(poise_experiment_solver_replay_tests solver_replay_test.cpp)
+  add_executable(poise_experiment_solver_replay_tests test_solver_replay.cpp)
   target_link_libraries(poise_experiment_solver_replay_tests
                         PRIVATE poise_experiment poise_hls_io poise_warnings GTest::gtest_main)
   target_compile_options(poise_experiment_solver_replay_tests
@@ -39,7 +39,7 @@ if(TARGET poise_sim AND TARGET poise_wbc AND TARGET poise_hls_io)
   set_tests_properties(hls_solver_replay PROPERTIES LABELS "hls;experiment" TIMEOUT 600)
 
   # Test 2 off the nominal model (scenarios/robust/), physics; label robust.
-  add_executable(poise_experiment_robust_tests robust_test.cpp)
+  add_executable(poise_experiment_robust_tests test_robust.cpp)
   target_link_libraries(poise_experiment_robust_tests
                         PRIVATE poise_experiment poise_warnings GTest::gtest_main)
   target_compile_options(poise_experiment_robust_tests PRIVATE ${_poise_experiment_no_false_warnings})
@@ -50,7 +50,7 @@ if(TARGET poise_sim AND TARGET poise_wbc AND TARGET poise_hls_io)
 
   # Controller faults: NaN state, unreachable or infinite targets, a 500 N*s push, a model
   # without sole sites (label experiment).
-  add_executable(poise_experiment_fault_tests faults_test.cpp)
+  add_executable(poise_experiment_fault_tests test_faults.cpp)
   target_link_libraries(poise_experiment_fault_tests
                         PRIVATE poise_experiment poise_warnings GTest::gtest_main)
   target_compile_options(poise_experiment_fault_tests PRIVATE ${_poise_experiment_no_false_warnings})

@@ -1,4 +1,4 @@
-add_executable(poise_robot_tests robot_test.cpp)
+add_executable(poise_robot_tests test_robot.cpp)
 target_link_libraries(poise_robot_tests PRIVATE poise_robot poise_warnings GTest::gtest_main)
 # GCC 12 + Eigen's AVX-512 reductions (-march=native): false "may be used uninitialized" inside
 # Eigen's packet code; not our code.
@@ -14,7 +14,7 @@ endif()
 
 # Hot paths allocate nothing: robot and sim sources rebuilt with Eigen's runtime malloc guard.
 if(TARGET poise_sim)
-  add_executable(poise_robot_nomalloc_tests no_malloc_test.cpp
+  add_executable(poise_robot_nomalloc_tests test_no_malloc.cpp
                  ${CMAKE_SOURCE_DIR}/src/robot/model.cpp ${CMAKE_SOURCE_DIR}/src/robot/data.cpp
                  ${CMAKE_SOURCE_DIR}/src/sim/simulator.cpp
                  ${CMAKE_SOURCE_DIR}/src/sim/model_errors.cpp

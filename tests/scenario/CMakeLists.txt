@@ -1,4 +1,4 @@
-add_executable(poise_scenario_tests scenario_test.cpp)
+add_executable(poise_scenario_tests test_scenario.cpp)
 target_link_libraries(poise_scenario_tests PRIVATE poise_scenario poise_warnings GTest::gtest_main)
 target_compile_definitions(poise_scenario_tests
                            PRIVATE POISE_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")

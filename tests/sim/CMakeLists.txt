@@ -1,4 +1,4 @@
-add_executable(poise_sim_tests sim_test.cpp model_errors_test.cpp disturbances_test.cpp)
+add_executable(poise_sim_tests test_sim.cpp test_model_errors.cpp test_disturbances.cpp)
 target_link_libraries(poise_sim_tests PRIVATE poise_sim poise_robot poise_warnings GTest::gtest_main)
 # GCC 12 + Eigen's AVX-512 reductions (-march=native): false "may be used uninitialized" inside
 # Eigen's packet code; not our code.

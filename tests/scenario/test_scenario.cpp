@@ -610,7 +610,7 @@ TEST(Scenario, BadTaskEntriesNameTheField) {
 }
 
 // The project's own scenarios all load and say what the acceptance tests expect of them (each
-// also runs in tests/experiment/closedloop_test.cpp).
+// also runs in tests/experiment/test_closedloop.cpp).
 TEST(ProjectScenarios, AllLoad) {
   const std::filesystem::path dir = POISE_SCENARIOS_DIR;
   const Scenario reach = load(dir / "reach.yaml");

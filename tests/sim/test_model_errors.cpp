@@ -119,7 +119,7 @@ TEST(ModelErrors, ComShiftMovesTheRobotCom) {
   EXPECT_GT(expected.x(), 0.005);  // ~6 mm forward: the chest is 17 of 58 kg
 }
 
-// Joint PD around half-sitting (as in sim_test.cpp), no gravity compensation.
+// Joint PD around half-sitting (as in test_sim.cpp), no gravity compensation.
 Eigen::VectorXd hold_pose(const robot::Model& model, const Eigen::VectorXd& q,
                           const Eigen::VectorXd& v) {
   const Eigen::VectorXd q_ref = model.keyframe("half_sitting");

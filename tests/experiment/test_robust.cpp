@@ -121,7 +121,7 @@ INSTANTIATE_TEST_SUITE_P(Test2, RobustReach,
                          test_name);
 
 // The imperfections really reach the simulated robot: the masses differ, the noise and delay
-// change the run (same seed, same run is checked in runner_test.cpp).
+// change the run (same seed, same run is checked in test_runner.cpp).
 TEST(RobustScenarios, ImperfectionsAreApplied) {
   const Summary& mass = summary_of(kTorsoMass);
   EXPECT_NEAR(mass.simulated_mass - mass.nominal_mass, 0.1 * 17.0, 1e-9);
