@@ -89,6 +89,8 @@ if(POISE_BUILD_TESTS)
   add_subdirectory(tests/python)
   add_subdirectory(tests/install)
   add_subdirectory(tests/repo)
+  # Development programs that are not tests (some use the tests' fixtures): tools/CMakeLists.txt.
+  add_subdirectory(tools)
 endif()
 
 # The fuzz targets (replay drivers in the regular build, libFuzzer executables with POISE_FUZZ).

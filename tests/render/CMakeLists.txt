@@ -13,11 +13,8 @@ target_compile_definitions(poise_render_tests PRIVATE
   POISE_RENDER_TEST_MODEL="${POISE_RENDER_TEST_MODEL}")
 gtest_discover_tests(poise_render_tests PROPERTIES LABELS render)
 
-# Small tool for the scripted checks: writes a PNG of a known pattern, or renders a video of a
-# model standing still (no controller).
-add_executable(poise_render_tool render_tool.cpp)
-target_link_libraries(poise_render_tool PRIVATE poise_render poise_warnings)
-
+# The scripted checks run poise_render_tool (tools/render/render_tool.cpp): it writes a PNG of a
+# known pattern, or renders a video of a model standing still (no controller).
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME render.png_decodes_with_python_zlib
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_png.py

@@ -13,7 +13,7 @@ import zlib
 
 
 def pattern(width, height):
-    """Same formula as pattern() in render_tool.cpp."""
+    """Same formula as pattern() in tools/render/render_tool.cpp."""
     out = bytearray(width * height * 3)
     for y in range(height):
         for x in range(width):

@@ -14,25 +14,13 @@ target_link_libraries(poise_walk_allocation_tests PRIVATE poise_walk poise_warni
 target_compile_options(poise_walk_allocation_tests PRIVATE ${POISE_WALK_TEST_OPTIONS})
 gtest_discover_tests(poise_walk_allocation_tests PROPERTIES LABELS walk)
 
-# The closed walking loop needs the hls solver (another module): walking test and demo.
+# The closed walking loop needs the hls solver (another module): the walking and step-timing
+# tests; tools/walk (the demo of `make walk-plot`, the timing probes) link it too.
 if(TARGET poise_hls)
   add_library(poise_walk_loop STATIC walking_loop.cpp)
+  target_include_directories(poise_walk_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(poise_walk_loop PUBLIC poise_walk poise_hls PRIVATE poise_warnings)
   target_compile_options(poise_walk_loop PRIVATE ${POISE_WALK_TEST_OPTIONS})
   target_sources(poise_walk_tests PRIVATE test_walking.cpp test_step_timing.cpp)
   target_link_libraries(poise_walk_tests PRIVATE poise_walk_loop)
-
-  add_executable(poise_walk_demo walk_demo.cpp)
-  target_link_libraries(poise_walk_demo PRIVATE poise_walk_loop poise_warnings)
-  target_compile_options(poise_walk_demo PRIVATE ${POISE_WALK_TEST_OPTIONS})
-endif()
-if(TARGET poise_hls)
-  add_executable(poise_walk_timing_probe timing_probe.cpp)
-  target_link_libraries(poise_walk_timing_probe PRIVATE poise_walk_loop poise_warnings)
-  target_compile_options(poise_walk_timing_probe PRIVATE ${POISE_WALK_TEST_OPTIONS})
-endif()
-if(TARGET poise_hls)
-  add_executable(poise_walk_timing_trace timing_trace.cpp)
-  target_link_libraries(poise_walk_timing_trace PRIVATE poise_walk_loop poise_warnings)
-  target_compile_options(poise_walk_timing_trace PRIVATE ${POISE_WALK_TEST_OPTIONS})
 endif()

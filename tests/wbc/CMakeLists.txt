@@ -1,11 +1,6 @@
 # GCC 12 reports false -Wmaybe-uninitialized inside Eigen's AVX-512 kernels under -march=native.
 set(POISE_WBC_TEST_OPTIONS -Wno-maybe-uninitialized -Wno-array-bounds)
 
-# Tuning probe: the closed loop (experiment::ClosedLoop) with a printed trace (not a test).
-add_executable(wbc_probe probe.cpp)
-target_link_libraries(wbc_probe PRIVATE poise_experiment poise_warnings)
-target_compile_options(wbc_probe PRIVATE ${POISE_WBC_TEST_OPTIONS})
-
 add_executable(poise_wbc_tests test_tasks.cpp test_registry.cpp test_controller.cpp)
 target_link_libraries(poise_wbc_tests PRIVATE poise_wbc poise_warnings GTest::gtest_main)
 target_compile_options(poise_wbc_tests PRIVATE ${POISE_WBC_TEST_OPTIONS})

@@ -1,3 +1,9 @@
+// poise_walk_timing_trace: one push on the point-mass walk with adaptive step timing
+// (tests/walk/walking_loop.hpp), traced: every 0.05 s from 0.3 s before the push the phase, CoM,
+// CoP, timing margin and capture violation; then the footholds and landings. With T_DUMP, the
+// step timer's candidates (plan, margins, cost) at that tick.
+//   poise_walk_timing_trace DIRECTION_DEG T_PUSH [DV=0.26 m/s] [T_DUMP]
+// Environment overrides: COP_X, COP_Y (CoP box half sizes), VREF (walking speed, m/s).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -5,6 +11,10 @@
 using namespace poise::walk;
 using namespace poise::walk::testing;
 int main(int argc, char** argv) {
+  if (argc < 3) {
+    std::fprintf(stderr, "usage: poise_walk_timing_trace DIRECTION_DEG T_PUSH [DV] [T_DUMP]\n");
+    return 2;
+  }
   const double deg = std::atof(argv[1]), t_push = std::atof(argv[2]),
                dv = argc > 3 ? std::atof(argv[3]) : 0.26;
   WalkingOptions o;

@@ -1,4 +1,4 @@
-// Helper for the scripted render checks (check_png.py, check_video.py):
+// Helper for the scripted render checks (tests/render/check_png.py, check_video.py):
 //   poise_render_tool png-pattern OUT.png none|fast|best WIDTH HEIGHT
 //   poise_render_tool video MODEL.xml OUT.mp4 SECONDS      (model standing still, 640x480, 25 fps)
 //   poise_render_tool frame MODEL.xml OUT.png              (one frame with demo overlay markers)

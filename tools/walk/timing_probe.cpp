@@ -1,4 +1,11 @@
-// Scratch: point-mass push map, fixed vs adaptive timing.
+// poise_walk_timing_probe: a push map of the point-mass walk (tests/walk/walking_loop.hpp), fixed
+// against adaptive step timing: 8 directions x 8 instants (1.9, 2.1, ... 3.3 s), "ok" or "--"
+// (fell: the CoM 0.3 m from the last two feet at the end, or capturability violated in the last
+// second). The walk module's counterpart of `poise pushmap`, for trying timing parameters fast.
+//   poise_walk_timing_probe [SPEED=0.2 m/s] [DV=0.26 m/s] [REQUIRED_MARGIN_X] [SWITCH_MARGIN]
+//                           [ADAPTIVE_ONLY]
+// Environment overrides of the preview: COP_X, COP_Y (CoP box half sizes), STEP_X (step range
+// along x, +-), WIDTH, WIDTH_MAX (lateral step range).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
