@@ -1,7 +1,7 @@
 # The same base as pushmap_in_place.yaml with the adaptive gait (step timing decided every tick, stepping
 # on demand), the angular momentum task on, and the trunk's orientation among the weighted
-# objectives (level 4, weight 3: the trunk may pitch against a push, a hip strategy; sixth
-# session): the "after" map of docs/notes/push-recovery.md.
+# objectives (level 4, weight 3: the trunk may pitch against a push, a hip strategy): the
+# adaptive gait's push maps of docs/wbc.md, "Push recovery".
 description: "Push-map base: no hand target (adaptive gait)"
 duration: 15.0
 simulation: physics

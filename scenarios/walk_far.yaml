@@ -1,6 +1,6 @@
-# Walking speed (issue #11): a right-hand target 2.5 m ahead of the start, to be reached
+# Walking speed: a right-hand target 2.5 m ahead of the start, to be reached
 # (within 3 cm) within 10 s. Adaptive gait; the paper's fixed gait walks too slowly for it
-# (docs/notes/push-recovery.md, "Walking speed"). The run ends at 10 s: reached or not.
+# (docs/wbc.md, "Walking speed"). The run ends at 10 s: reached or not.
 description: "Walking speed: hand target 2.5 m ahead, reached within 10 s (adaptive gait)"
 duration: 10.0
 simulation: physics

@@ -38,8 +38,8 @@ std::vector<hls::Problem>& recorded() {
 }
 
 // Each solve's own time, so that the report has the median, the 99th percentile and the
-// maximum next to Google Benchmark's mean (the targets of docs/notes/hls-speed.md are stated
-// in those). Sized before the loop: nothing is allocated while solves are timed.
+// maximum next to Google Benchmark's mean (docs/hls.md, "Speed", states its figures in those).
+// Sized before the loop: nothing is allocated while solves are timed.
 struct SolveTimes {
   std::vector<double> us;
   std::size_t count = 0;

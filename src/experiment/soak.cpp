@@ -62,7 +62,7 @@ scenario::Scenario soak_scenario(const SoakConfig& c, std::uint64_t seed) {
     // The joint disturbance estimate is off: on the nominal model it has nothing to estimate,
     // and it turns the swing foot's contacts with the floor (scuffs, early touchdowns), which
     // the model does not have, into joint torque offsets that decay over 1/gain = 2 s
-    // (docs/notes/robustness.md).
+    // (docs/wbc.md, "The soak's controller").
     s.controller.gait = scenario::GaitMode::kAdaptive;
     s.controller.joint_disturbance_gain = 0.0;
     scenario::TaskEntry momentum;
@@ -73,7 +73,7 @@ scenario::Scenario soak_scenario(const SoakConfig& c, std::uint64_t seed) {
     // The torsion a sole holds bounded by its CoP and tangential force (the rectangular sole's
     // contact wrench cone): without it the controller asks a sole whose CoP is at a corner for
     // the full torsion of eq. 6, and the real foot pivots about that corner
-    // (docs/notes/robustness.md, "Soak: stance feet pivoting on a corner").
+    // (docs/wbc.md, "The soak's controller").
     scenario::TaskEntry torsion;
     torsion.name = "surface_torsion";
     torsion.field = "controller.tasks.surface_torsion";
@@ -83,7 +83,7 @@ scenario::Scenario soak_scenario(const SoakConfig& c, std::uint64_t seed) {
     // without it, after a push or while walking backwards the preview meets capturability with a
     // c̈₀ whose CoP is far outside the stance sole; the contact force then has a yaw moment about
     // the CoM that the sole's torsion cannot cancel, and the pelvis spins
-    // (docs/notes/robustness.md, "Soak: the yaw spins").
+    // (docs/wbc.md, "The soak's controller").
     scenario::TaskEntry current_cop;
     current_cop.name = "current_cop";
     current_cop.field = "controller.tasks.current_cop";

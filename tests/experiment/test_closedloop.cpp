@@ -450,7 +450,7 @@ TEST_P(ClosedLoop, AdaptiveGaitWithoutCapturabilityStillLosesBalance) {
 }
 
 // Pushes of the paper's size (15 N·s, on the torso) that the fixed gait falls under while walking
-// to a far target (the baseline map, docs/notes/push-recovery.md): the mirror of Test 2's push
+// to a far target (the fixed gait's map, docs/wbc.md "Push recovery"): the mirror of Test 2's push
 // and a push back-right, both in the middle of the left swing, and pushes to the left and
 // forward-left just before the next lift-off. The adaptive gait re-times the steps and survives
 // every one; the fixed gait falls under most (a fall is sensitive to the last digit of the push,

@@ -4,7 +4,7 @@
 // kReachTolerance while it is the target) plus: no controller fallback, finite torques.
 //
 // With the paper's controller (no disturbance estimate, no velocity filter, hand PD only) six of
-// the ten cases missed a waypoint (docs/notes/robustness.md has that table). With the joint
+// the ten cases miss a waypoint (docs/wbc.md, "Off the nominal model, measured"). With the joint
 // disturbance estimate, the velocity filter and the hand's integral action (docs/wbc.md, "Off
 // the nominal model"), measured with `poise run scenarios/robust/<case>.yaml [--seed N]`:
 //

@@ -89,7 +89,8 @@ INSTANTIATE_TEST_SUITE_P(Fixtures, RecordedTick,
                                            "reach_push_physics_tick_000519.json",
                                            "reach_push_physics_tick_001797.json"));
 
-// A fixture of a hunt (problem, the reference cascade's solution, for warm starts the guess)
+// A fixture from a random search against the reference (problem, the reference cascade's
+// solution, for warm starts the guess)
 // solved warm from its guess or cold: the level violations of the solver and of the reference.
 struct GuessedSolve {
   bool loaded = false;
@@ -161,7 +162,7 @@ TEST(SolverExactness, NearlyDependentHardRowsDoNotCertifyAWrongPoint) {
             0);
 }
 
-// Another warm start from a random guess (seed 5151, trial 22 of the same hunt) ended its last
+// Another warm start from a random guess (seed 5151, trial 22 of the same search) ended its last
 // level 0.2 % above the optimum at a point whose active set is not optimal; the certificate
 // rightly failed there, twice, and the solve restarted cold (Certificate::cold_restart, tested
 // below in SolverCertificate.AWarmSolveThatFailsItsCertificateRestartsCold). Since the
@@ -197,7 +198,7 @@ TEST(SolverExactness, NearlyDependentFrozenRowsDoNotCertifyAWrongPoint) {
   EXPECT_LE(run.certificate, Options{}.certificate_tolerance);
 }
 
-// A cold solve (controller_realistic, seed 5151, trial 42 of a hunt with other guesses) reached
+// A cold solve (controller_realistic, seed 5151, trial 42 of a search with other guesses) reached
 // level 1's optimum and was refused there: the certificate's gradient dropped the residuals
 // within the feasibility tolerance, 1e-9 (1 + |target|), and rows with targets of 1e3 had
 // residuals of 1e-6 that weighed as much as the others' 1e-4 (stationarity 2e-2). The gradient
@@ -217,7 +218,7 @@ TEST(SolverExactness, AColdSolveIsNotRefusedAtItsOptimum) {
 // but the multipliers' signs, and skipping stationarity there stopped a cold solve's refusal
 // at its optimum (seed 9091, trial 20 of the family test below). But a tiny pivot among those
 // rows blocks a direction that is free in fact: this warm start (controller_realistic, seed
-// 5151, trial 25 of a hunt) was then certified at 5.0082 where the optimum is 4.9292. The check
+// 5151, trial 25 of a search) was then certified at 5.0082 where the optimum is 4.9292. The check
 // stays; the warm start's certificate fails and it restarts cold, which reaches the optimum.
 TEST(SolverExactness, NoLevelIsCertifiedOnItsSignsAlone) {
   const GuessedSolve run =
@@ -229,7 +230,7 @@ TEST(SolverExactness, NoLevelIsCertifiedOnItsSignsAlone) {
   EXPECT_LE(run.certificate, Options{}.certificate_tolerance);
 }
 
-// A cold solve (controller_realistic, seed 11, trial 53 of the same hunt) was refused for a
+// A cold solve (controller_realistic, seed 11, trial 53 of the same search) was refused for a
 // level-0 bound 3.7e-9 below its side: the bound had just left the hard block, and the
 // refinement step that puts the hard rows back on their targets turned residuals of 7e-13,
 // through a hard block with a condition number near 1e4, into a correction that moved it
@@ -241,7 +242,7 @@ TEST(SolverExactness, TheRefinementStepKeepsRowsThatAreNotHeldInsideTheirSides) 
   EXPECT_LE(run.certificate, Options{}.certificate_tolerance);
 }
 
-// A warm start from x ~ 30 N(0, 1) (controller_realistic, seed 314, trial 49 of a hunt) took a
+// A warm start from x ~ 30 N(0, 1) (controller_realistic, seed 314, trial 49 of a search) took a
 // level-0 bound into the hard block that the other hard rows implied to within 2.4e-10 of its
 // norm, just above the dependence tolerance: multipliers of 2e12 times the gradient's scale,
 // whose rounding the certificate's allowance excused, and it said optimal at 6.4769 where the
@@ -265,7 +266,7 @@ TEST(SolverExactness, ATieInTheRatioTestNeverCrossesABound) {
   EXPECT_LE(run.certificate, Options{}.certificate_tolerance);
 }
 
-// controller_realistic, seed 8, trial 58, refused cold and from both guesses of its hunt: level
+// controller_realistic, seed 8, trial 58, refused cold and from both guesses of its search: level
 // 1 ended with one of its inequalities 3.5e-7 beyond a side of 456, inside the feasibility
 // tolerance (4.6e-7) with which its own iterations treat the rows, and level 2's certificate
 // counted that as a primal violation of 2.6e-11 (> 1e-11). A row that is not held is now inside
@@ -284,9 +285,9 @@ TEST(SolverExactness, AnIllConditionedHardBlockIsRebuiltWithoutItsNearlyDependen
   expect_certified_from_both_starts("controller_realistic_seed24_trial5.json");
 }
 
-// Open (docs/notes/hls-speed.md, fifth pass): a controller-realistic problem perturbed by 1e-3
-// (seed 507, trial 35 of a hunt that warm-starts each problem from its unperturbed copy's
-// solution) is refused from every start, on the previous solver too: level 1's certificate
+// Open, so disabled (docs/hls.md, "Exactness"): a controller-realistic problem perturbed by 1e-3
+// (seed 507, trial 35 of a random search that warm-starts each problem from its unperturbed
+// copy's solution) is refused from every start: level 1's certificate
 // finds a gradient of 1.7e-6 in the working rows' free directions (stationarity 3.2e-4), made
 // of six rows' residuals of 3e-9 to 1e-8 that the least-squares step counts and the gradient
 // drops as rounding (below kResidualRounding (|t| + ||a|| ||x||), 5e-8 there). The solver is
@@ -338,7 +339,7 @@ constexpr int kTrials = 30;
 // warm from a random guess, the solver must never be lexicographically worse than the reference
 // while saying optimal; a refusal (certificate_failed) is allowed but must stay rare (there was
 // one cold solve here, trial 20, a square, ill-conditioned hard block with multipliers of 1e15,
-// before the fifth pass's fixes of docs/notes/hls-speed.md; none since). The
+// before the rebuild that treats nearly dependent rows as dependent, docs/hls.md; none since). The
 // reference may be the worse of the two (it is a plain textbook method that trades
 // rounding-level violations of a level above).
 TEST(SolverExactness, ControllerRealisticFamilyAgainstTheReference) {

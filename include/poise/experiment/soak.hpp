@@ -24,9 +24,8 @@ struct SoakConfig {
   double first_push = 2.0;                        // s
   double push_gap_min = 3.0, push_gap_max = 8.0;  // s
   // The controller: the adaptive gait with the angular-momentum, surface-torsion and current-CoP
-  // tasks and without the joint disturbance estimate (true, the default:
-  // docs/notes/robustness.md, "Soak: the adaptive gait's falls", "Soak: stance feet pivoting on
-  // a corner", "Soak: the yaw spins"), or the paper's fixed gait with every default (false).
+  // tasks and without the joint disturbance estimate (true, the default; docs/wbc.md, "The
+  // soak's controller", says why each), or the paper's fixed gait with every default (false).
   bool adaptive_gait = true;
   // Throws std::invalid_argument naming the field (non-positive duration, inverted ranges,
   // push gaps under 3 s ...).

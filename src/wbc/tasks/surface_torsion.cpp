@@ -6,7 +6,7 @@
 //   τ_z ≤  μ(X+Y) f_z − |Y f_x + μ τ_x| − |X f_y + μ τ_y|,
 // each absolute value split into its two signs: 8 rows per support foot. Eq. 6 (|τ_z| ≤ γ f_z)
 // allows the same torsion whatever the CoP; a sole whose CoP sits at a corner can hold none (it
-// pivots about the corner: docs/notes/robustness.md, "Soak: stance feet pivoting on a corner").
+// pivots about the corner: docs/wbc.md, "The soak's controller").
 #include "poise/wbc/feet.hpp"
 #include "poise/wbc/registry.hpp"
 
