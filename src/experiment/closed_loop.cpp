@@ -10,6 +10,7 @@
 #include "poise/experiment/runner.hpp"
 #include "poise/hls/io.hpp"
 #include "poise/sim/logger.hpp"
+#include "poise/walk/gait.hpp"
 
 namespace poise::experiment {
 
@@ -18,7 +19,7 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // A push or waypoint due at t is applied at the first tick whose time is >= t; the simulation
 // clock accumulates rounding, so "at" allows this much.
-constexpr double kTimeSlack = 1e-9;  // s
+constexpr double kTimeSlack = walk::kTimeEpsilon;  // s
 
 double yaw_of(const Eigen::Matrix3d& R_world) {
   return std::atan2(R_world(1, 0), R_world(0, 0));

@@ -6,6 +6,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "poise/walk/gait.hpp"
+
 namespace poise::experiment {
 
 namespace {
@@ -122,7 +124,7 @@ void hand_recovery(const std::vector<TickSample>& ticks, const scenario::HandTar
     if (push.applied_t < 0.0)
       continue;
     std::size_t i = 0;
-    while (i < ticks.size() && ticks[i].t < push.applied_t - 1e-9)
+    while (i < ticks.size() && ticks[i].t < push.applied_t - walk::kTimeEpsilon)
       ++i;
     if (i == ticks.size() || ticks[i].waypoint < 0)
       continue;

@@ -148,7 +148,7 @@ Preview::Preview(const PreviewConfig& config, const GaitTimeline& timeline)
     shortest_period = gait.limits.min_single_support + gait.limits.min_double_support;
   }
   const double horizon = config.intervals * config.interval;
-  if (longest_single > (config.intervals - 1) * config.interval + 1e-9) {
+  if (longest_single > (config.intervals - 1) * config.interval + kTimeEpsilon) {
     throw std::invalid_argument(
         std::string("GaitConfig.") +
         (gait.adaptive ? "limits.max_single_support = " : "single_support = ") +

@@ -10,7 +10,7 @@ namespace {
 
 bool same_plan(const StepPlan& a, const StepPlan& b) {
   const auto same = [](double x, double y) {
-    return (std::isinf(x) && std::isinf(y)) || std::abs(x - y) < 1e-9;
+    return (std::isinf(x) && std::isinf(y)) || std::abs(x - y) < kTimeEpsilon;
   };
   return same(a.next_event, b.next_event) && a.next_swing == b.next_swing &&
          same(a.single_support, b.single_support) && same(a.double_support, b.double_support);
@@ -19,10 +19,19 @@ bool same_plan(const StepPlan& a, const StepPlan& b) {
 // Cost of keeping a landing the swing foot cannot make: more than anything else costs.
 constexpr double kUnreachableLanding = 1e6;
 
+// A time within this fraction of an interval below a grid point is on it (sums of tick periods
+// carry rounding).
+constexpr double kGridTolerance = 1e-6;
+
 // Grid index of the first grid point >= time.
 long first_grid_point(double time, double interval) {
-  return static_cast<long>(std::ceil(time / interval - 1e-6));
+  return static_cast<long>(std::ceil(time / interval - kGridTolerance));
 }
+
+// An event planned "after now" is at least this much later than t, so that when t is on a grid
+// point first_grid_point(t + kAfterNow) is the next one: more than kGridTolerance of an interval
+// for intervals under 1 s (the preview's are 0.1 s).
+constexpr double kAfterNow = 1e-6;  // s
 
 }  // namespace
 
@@ -133,9 +142,9 @@ const StepTimingDecision& StepTimer::choose(double t, Preview& preview,
   // The current plan, as it is (its cadence costs what the same cadence costs below).
   double current_cost = 0.0;
   {
-    if (std::abs(current.single_support - limits.min_single_support) < 1e-9 &&
-        std::abs(current.double_support - limits.min_double_support) < 1e-9 &&
-        std::abs(nominal_single - limits.min_single_support) > 1e-9) {
+    if (std::abs(current.single_support - limits.min_single_support) < kTimeEpsilon &&
+        std::abs(current.double_support - limits.min_double_support) < kTimeEpsilon &&
+        std::abs(nominal_single - limits.min_single_support) > kTimeEpsilon) {
       current_cost += config_.fast_cadence_cost;
     }
     // A landing the swing foot can no longer make (it would touch down late, in the air)
@@ -155,18 +164,18 @@ const StepTimingDecision& StepTimer::choose(double t, Preview& preview,
     if (phase.kind == Phase::Kind::kSingle) {
       const double lift_off = phase.t_start;
       const long first =
-          first_grid_point(std::max(lift_off + limits.min_single_support, t + 1e-6), T);
+          first_grid_point(std::max(lift_off + limits.min_single_support, t + kAfterNow), T);
       const long last = first_grid_point(lift_off + limits.max_single_support, T);
       // A foot coming down and nearly on the ground lands when planned or earlier, never later.
       const bool touching_down = preview.touching_down();
       for (long k = first; k <= last; ++k) {
         const double landing = static_cast<double>(k) * T;
-        if (landing - lift_off > limits.max_single_support + 1e-9)
+        if (landing - lift_off > limits.max_single_support + kTimeEpsilon)
           break;
-        const bool moved = std::abs(landing - current.next_event) > 1e-9;
+        const bool moved = std::abs(landing - current.next_event) > kTimeEpsilon;
         if (moved && !swing_feasible(t, phase, landing, in, preview))
           continue;
-        if (touching_down && landing > current.next_event + 1e-9)
+        if (touching_down && landing > current.next_event + kTimeEpsilon)
           continue;
         for (const Cadence& c : cadences) {
           StepPlan plan;
@@ -184,7 +193,7 @@ const StepTimingDecision& StepTimer::choose(double t, Preview& preview,
       // Double support: stand, or lift off at one of the next grid points.
       const int next = phase.step_index;
       const double last_landing = next > 0 ? timeline.landing_time(next - 1) : -1e9;
-      const double earliest = std::max(t + 1e-6, last_landing + limits.min_double_support);
+      const double earliest = std::max(t + kAfterNow, last_landing + limits.min_double_support);
       const bool standing =
           !std::isfinite(current.next_event) || phase.kind == Phase::Kind::kInitialDouble;
       // Where a lift-off is preferred: the planned one; from standing, start_delay from now when

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "poise/walk/gait.hpp"
+
 namespace poise::wbc {
 
 PointReference PointReference::fixed(const Eigen::Vector3d& p_world) {
@@ -39,7 +41,9 @@ bool PointReference::at(double t, Value& value) const {
     case Kind::kWaypoints: {
       int index = -1;
       for (std::size_t i = 0; i < waypoints.size(); ++i) {
-        if (waypoints[i].t <= t + kTimeSlack)
+        // In force from the first tick whose time is >= t; the clock accumulates rounding, so
+        // "at" allows walk::kTimeEpsilon (as the experiment's waypoints and the gait do).
+        if (waypoints[i].t <= t + walk::kTimeEpsilon)
           index = static_cast<int>(i);
       }
       if (index < 0)

@@ -16,10 +16,6 @@ struct PointReference {
     double t = 0.0;                                     // s, controller clock
     Eigen::Vector3d p_world = Eigen::Vector3d::Zero();  // m
   };
-  // A waypoint due at t is in force from the first tick whose time is >= t; the clock
-  // accumulates rounding, so "at" allows this much (as the experiment's waypoints do).
-  static constexpr double kTimeSlack = 1e-9;  // s
-
   Kind kind = Kind::kNone;
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  // kFixed
   std::vector<Waypoint> waypoints;                  // kWaypoints: strictly increasing t
