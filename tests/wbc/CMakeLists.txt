@@ -15,3 +15,12 @@ target_compile_options(poise_wbc_alloc_tests PRIVATE ${POISE_WBC_TEST_OPTIONS})
 # Symbol names in backtraces: attribute each allocation to its caller.
 target_link_options(poise_wbc_alloc_tests PRIVATE -rdynamic)
 gtest_discover_tests(poise_wbc_alloc_tests PROPERTIES LABELS wbc DISCOVERY_TIMEOUT 60)
+
+# The task-type table of docs/wbc.md is what `poise tasks` lists (tools/task-table regenerates it).
+if(TARGET poise)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  add_test(NAME wbc.task_table
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/task-table $<TARGET_FILE:poise>
+                   ${CMAKE_SOURCE_DIR}/docs/wbc.md --check)
+  set_tests_properties(wbc.task_table PROPERTIES LABELS wbc)
+endif()
