@@ -26,8 +26,8 @@ const robot::Model& hrp2() {
 }
 
 TEST(Registry, EveryTaskFileIsRegistered) {
-  // This test binary links poise_wbc as a static library: a registration the linker dropped
-  // would be missing here.
+  // Every file of src/wbc/tasks/ is a registered type (a registration the build left out, or a
+  // static build's linker dropped, would be missing here).
   std::set<std::string> files;
   for (const auto& entry : std::filesystem::directory_iterator(POISE_WBC_TASKS_DIR)) {
     if (entry.path().extension() == ".cpp")

@@ -701,6 +701,104 @@ TEST(PreviewUnits, CopyTheAffineRowsOfThePreview) {
   EXPECT_EQ(cap.A.leftCols(b.layout.preview.offset).norm(), 0.0);
 }
 
+// cop_bounds and step_bounds: simple bounds on the preview's CoPs (eq. 11) and footsteps
+// (eq. 12), each variable once, with the preview's own box, and their warm-start shifts.
+TEST(PreviewBounds, CopAndStepBoundsAreThePreviewsBoxes) {
+  Bench b(generic_state(25), 0.5);
+  const walk::Preview& p = b.preview;
+  const auto check = [&](const char* type, int count, auto index_of, int shift) {
+    SCOPED_TRACE(type);
+    const auto unit = b.make(type);
+    ASSERT_EQ(unit->kind(), RowKind::kBounds);
+    const int n = unit->rows(b.layout, p);
+    ASSERT_EQ(n, 2 * count);
+    Eigen::VectorXi index(n);
+    Eigen::VectorXd lower(n), upper(n);
+    unit->fill_bounds(b.in, BoundRows{index, lower, upper});
+    for (int k = 0; k < count; ++k) {
+      for (int a = 0; a < 2; ++a) {
+        const int w = index_of(k) + a;
+        EXPECT_EQ(index[2 * k + a], b.layout.preview.offset + w);
+        EXPECT_EQ(lower[2 * k + a], p.lower()[w]);
+        EXPECT_EQ(upper[2 * k + a], p.upper()[w]);
+      }
+    }
+    EXPECT_EQ(unit->warm_start_shift(p), shift);
+  };
+  check(
+      "cop_bounds", p.intervals(), [&](int k) { return p.cop_index(k); }, p.cop_shift());
+  check(
+      "step_bounds", p.max_steps(), [&](int j) { return p.step_index(j); }, p.step_shift());
+  // A CoP box has a finite width: the bounds are not left open.
+  EXPECT_LT(p.upper()[p.cop_index(0)] - p.lower()[p.cop_index(0)], 1.0);
+}
+
+// swing_jerk: the preview's jerk rows of the swing cubic (eq. 20) in single support, inert in
+// double support.
+TEST(SwingJerk, RowsAreThePreviewsJerkInASwingAndInertOtherwise) {
+  Bench swing(generic_state(26), 0.5);
+  ASSERT_TRUE(swing.preview.swing_active());
+  const Eigen::VectorXd x = random_vector(swing.layout.num_variables, 27, 0.1);
+  const Eigen::VectorXd w = x.segment(swing.layout.preview.offset, swing.layout.preview.size);
+  const auto f = swing.fill(swing.make("swing_jerk"));
+  ASSERT_EQ(f.A.rows(), 3);
+  EXPECT_LT(((f.A * x - f.lower) - swing.preview.swing_jerk().value(w)).norm(), 1e-12);
+  EXPECT_EQ(f.A.leftCols(swing.layout.preview.offset).norm(), 0.0);
+
+  Bench standing(generic_state(26), 0.0);
+  ASSERT_FALSE(standing.preview.swing_active());
+  const auto g = standing.fill(standing.make("swing_jerk"));
+  EXPECT_EQ(g.A.norm(), 0.0);
+  EXPECT_TRUE((g.lower.array() == -hls::kInfinity).all());
+}
+
+// contact_forces: one unit row per contact variable of a support foot (target 0: small forces
+// and moments), inert rows for a foot in the air.
+TEST(ContactForces, UnitRowsOnTheSupportFeetsContactVariables) {
+  Bench b(generic_state(28));
+  b.in.contacts = ContactState{true, false};
+  const auto f = b.fill(b.make("contact_forces"));
+  ASSERT_EQ(f.A.rows(), 2 * kContactVariablesPerFoot);
+  for (int i = 0; i < kContactVariablesPerFoot; ++i) {
+    Eigen::RowVectorXd unit = Eigen::RowVectorXd::Zero(b.layout.num_variables);
+    unit[b.layout.left.all.offset + i] = 1.0;
+    EXPECT_EQ(f.A.row(i), unit) << i;
+    EXPECT_EQ(f.lower[i], 0.0);
+    EXPECT_EQ(f.upper[i], 0.0);
+    const int r = kContactVariablesPerFoot + i;  // the right foot, in the air
+    EXPECT_EQ(f.A.row(r).norm(), 0.0) << r;
+    EXPECT_EQ(f.lower[r], -hls::kInfinity);
+  }
+}
+
+// swing_orientation: the swing sole's angular acceleration (finite differences) against a PD to
+// the planned step's yaw, flat (eq. 16, rotation); inert in double support.
+TEST(SwingOrientation, DrivesTheSwingSoleFlatAtThePlannedYaw) {
+  const State s = generic_state(29);
+  Bench b(s, 0.5);
+  ASSERT_TRUE(b.preview.swing_active());
+  ASSERT_EQ(b.preview.phase().swing, walk::Foot::kLeft);
+  ASSERT_GT(b.preview.steps_in_horizon(), 0);
+  const double kp = 40.0, kd = 5.0;
+  const auto f = b.fill(b.make("swing_orientation", {{"kp", kp}, {"kd", kd}}));
+  const Eigen::VectorXd qdd = random_vector(hrp2().nv(), 30, 2.0);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(b.layout.num_variables);
+  x.head(hrp2().nv()) = qdd;
+  const Eigen::VectorXd fd = fd_acceleration(s, qdd, [](const robot::Data& d) {
+    return Eigen::VectorXd(d.frame(robot::Site::kLeftSole).velocity.tail<3>());
+  });
+  const robot::Frame& sole = b.data.frame(robot::Site::kLeftSole);
+  const Eigen::Matrix3d R_ref =
+      Eigen::AngleAxisd(b.preview.planned_yaw(0), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d wanted =
+      kp * orientation_error(R_ref, sole.R_world) - kd * sole.velocity.tail<3>();
+  EXPECT_LT(((f.A * x - f.lower) - (fd - wanted)).norm(), 1e-4 * (1 + fd.norm()));
+
+  Bench standing(s, 0.0);
+  ASSERT_FALSE(standing.preview.swing_active());
+  EXPECT_EQ(standing.fill(standing.make("swing_orientation")).A.norm(), 0.0);
+}
+
 // Angular acceleration of a site by finite differences, as for the positions.
 Eigen::VectorXd fd_angular(const State& s, const Eigen::VectorXd& qdd, robot::Site site) {
   return fd_acceleration(s, qdd, [site](const robot::Data& d) {
