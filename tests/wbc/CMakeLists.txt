@@ -1,11 +1,6 @@
 # GCC 12 reports false -Wmaybe-uninitialized inside Eigen's AVX-512 kernels under -march=native.
 set(POISE_WBC_TEST_OPTIONS -Wno-maybe-uninitialized -Wno-array-bounds)
 
-# Tuning probe: the closed loop (experiment::ClosedLoop) with a printed trace (not a test).
-add_executable(wbc_probe probe.cpp)
-target_link_libraries(wbc_probe PRIVATE poise_experiment poise_warnings)
-target_compile_options(wbc_probe PRIVATE ${POISE_WBC_TEST_OPTIONS})
-
 # The closed loops of these tests run on the simulator's ideal integration (poise_sim).
 add_executable(poise_wbc_tests test_tasks.cpp test_registry.cpp test_controller.cpp test_estimators.cpp
                                test_gait_driver.cpp)
@@ -23,3 +18,12 @@ target_compile_options(poise_wbc_alloc_tests PRIVATE ${POISE_WBC_TEST_OPTIONS})
 # Symbol names in backtraces: attribute each allocation to its caller.
 target_link_options(poise_wbc_alloc_tests PRIVATE -rdynamic)
 gtest_discover_tests(poise_wbc_alloc_tests PROPERTIES LABELS wbc DISCOVERY_TIMEOUT 60)
+
+# The task-type table of docs/wbc.md is what `poise tasks` lists (tools/task-table regenerates it).
+if(TARGET poise)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  add_test(NAME wbc.task_table
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/task-table $<TARGET_FILE:poise>
+                   ${CMAKE_SOURCE_DIR}/docs/wbc.md --check)
+  set_tests_properties(wbc.task_table PROPERTIES LABELS wbc)
+endif()

@@ -4,7 +4,7 @@
 // kReachTolerance while it is the target) plus: no controller fallback, finite torques.
 //
 // With the paper's controller (no disturbance estimate, no velocity filter, hand PD only) six of
-// the ten cases missed a waypoint (docs/notes/robustness.md has that table). With the joint
+// the ten cases miss a waypoint (docs/wbc.md, "Off the nominal model, measured"). With the joint
 // disturbance estimate, the velocity filter and the hand's integral action (docs/wbc.md, "Off
 // the nominal model"), measured with `poise run scenarios/robust/<case>.yaml [--seed N]`:
 //
@@ -121,7 +121,7 @@ INSTANTIATE_TEST_SUITE_P(Test2, RobustReach,
                          test_name);
 
 // The imperfections really reach the simulated robot: the masses differ, the noise and delay
-// change the run (same seed, same run is checked in runner_test.cpp).
+// change the run (same seed, same run is checked in test_runner.cpp).
 TEST(RobustScenarios, ImperfectionsAreApplied) {
   const Summary& mass = summary_of(kTorsoMass);
   EXPECT_NEAR(mass.simulated_mass - mass.nominal_mass, 0.1 * 17.0, 1e-9);
