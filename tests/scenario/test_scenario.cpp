@@ -113,7 +113,10 @@ TEST(Scenario, UnknownControllerKeyListsEveryControllerKey) {
 TEST(Scenario, EveryControllerKeyParsesWithItsType) {
   for (const auto& key : controller_keys()) {
     const std::string type = key.type;
-    const std::string value = type == "int" ? "3" : type == "gait" ? "fixed" : "0.25";
+    const std::string value = type == "int"    ? "3"
+                              : type == "gait" ? "fixed"
+                              : type == "bool" ? "true"
+                                               : "0.25";
     const Scenario s =
         parse("controller: {" + std::string(key.name) + ": " + value + "}\n", kOrigin);
     EXPECT_FALSE(s.controller.empty()) << key.name;
