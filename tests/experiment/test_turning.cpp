@@ -98,8 +98,8 @@ TEST_P(Turning, AFarTargetAheadIsReached) {
 
 // The corners of a 2 m square around the start, one every 10 s. Physics only for now: in the
 // ideal simulation the robot stops at the second corner with its feet turned apart and, given
-// the third corner 90 degrees to its side, postpones its lift-off tick after tick (an open
-// defect of the step timer with unaligned feet).
+// the third corner 90 degrees to its side, postpones its lift-off forever (docs/wbc.md
+// "Turning": an open defect of the step timer).
 TEST_P(Turning, TheCornersOfASquareAreEachReached) {
   if (GetParam() != SimulationMode::kPhysics)
     GTEST_SKIP() << "ideal: the lift-off after a stop with turned feet is postponed forever";
