@@ -141,6 +141,13 @@ py::dict report_dict(const wbc::TickReport& report) {
   }
   out["wrenches"] = wrenches;  // [left, right]
   out["level_violation"] = Eigen::VectorXd(report.level_violation);
+  out["walk_demand"] = report.walk_demand;
+  py::dict heading;
+  heading["active"] = report.heading_target.active;
+  heading["yaw"] = report.heading_target.yaw;
+  heading["yaw_rate"] = report.heading_target.yaw_rate;
+  out["heading_target"] = heading;  // what the footsteps turn towards (docs/wbc.md "Turning")
+  out["heading"] = report.heading;  // the feet's mean yaw now, rad
   return out;
 }
 
@@ -380,6 +387,19 @@ void bind_control(py::module_& m) {
           py::arg("impulse"), py::arg("site") = "torso", "A push now (N*s, world frame)")
       .def("set_hand_target", &experiment::ClosedLoop::set_hand_target, py::arg("position"),
            "Replaces the scenario's waypoints from now on")
+      .def(
+          "set_velocity_command",
+          [](experiment::ClosedLoop& loop, const std::string& task, double forward, double left,
+             double yaw_rate) {
+            wbc::VelocityCommand command;
+            command.velocity = Eigen::Vector2d(forward, left);
+            command.yaw_rate = yaw_rate;
+            return loop.set_velocity_command(task, command);
+          },
+          py::arg("task"), py::arg("forward") = 0.0, py::arg("left") = 0.0,
+          py::arg("yaw_rate") = 0.0,
+          "Replaces the command of the walk_velocity task `task` from now on (m/s in the heading "
+          "frame, rad/s); False if there is no such task")
       .def_property_readonly("hand_target", &experiment::ClosedLoop::hand_target)
       .def_property_readonly("time", &experiment::ClosedLoop::time)
       .def_property_readonly("control_period", &experiment::ClosedLoop::control_period)

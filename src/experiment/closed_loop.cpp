@@ -287,6 +287,10 @@ void ClosedLoop::set_hand_target(const Eigen::Vector3d& target_world) {
     target_override_ = target_world;
 }
 
+bool ClosedLoop::set_velocity_command(std::string_view task, const wbc::VelocityCommand& command) {
+  return controller_->set_velocity_command(task, command);
+}
+
 std::optional<Eigen::Vector3d> ClosedLoop::hand_target() const {
   if (!scenario_.hand_target)
     return std::nullopt;

@@ -166,3 +166,31 @@ def test_the_hierarchy_as_data_and_its_errors():
         poise.ControllerConfig().set_task("hand", params=[1, 2])
     with pytest.raises(ValueError, match="hand"):
         poise.ControllerConfig().set_task("hnad", weight=1.0)  # the error lists the names
+
+
+WALK = """
+duration: 2.0
+controller:
+  gait: adaptive
+  turning: true
+  tasks:
+    walk: {type: walk_velocity}
+"""
+
+
+def test_a_velocity_command_set_from_python_makes_the_robot_walk_and_turn():
+    loop = poise.ClosedLoop(poise.Scenario.parse(WALK, "walk.yaml"), simulation="ideal")
+    loop.step(20)
+    assert not loop.report["walk_demand"]  # a zero command: the robot stands
+    assert loop.set_velocity_command("walk", forward=0.2, yaw_rate=0.3)
+    assert not loop.set_velocity_command("hand", forward=0.2)  # not a walk_velocity task
+    with pytest.raises(ValueError, match="finite"):
+        loop.set_velocity_command("walk", forward=float("nan"))
+    loop.step(2)
+    report = loop.report
+    assert report["walk_demand"]
+    assert report["heading_target"]["active"]
+    assert report["heading_target"]["yaw_rate"] == pytest.approx(0.3)
+    loop.step(300)
+    assert not loop.fell
+    assert loop.report["planned_footsteps"] or loop.report["phase"]["kind"] != "initial_double"

@@ -24,6 +24,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <string_view>
 #include <vector>
 
 #include "poise/experiment/metrics.hpp"
@@ -94,6 +95,10 @@ class ClosedLoop {
   // hand target in the scenario).
   void push(const Eigen::Vector3d& impulse_world, robot::Site site = robot::Site::kTorso);
   void set_hand_target(const Eigen::Vector3d& target_world);
+  // A walking command from now on for the controller's walk_velocity task `task`
+  // (wbc::Controller::set_velocity_command); false if it has no such task. Throws
+  // std::invalid_argument for a non-finite command.
+  bool set_velocity_command(std::string_view task, const wbc::VelocityCommand& command);
   // The hand target in force at the current time (none before the first waypoint).
   std::optional<Eigen::Vector3d> hand_target() const;
 
