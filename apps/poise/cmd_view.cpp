@@ -1,5 +1,6 @@
 // `poise view SCENARIO`: runs a scenario in real time in a window (render::Viewer). The hand
-// target can be dragged (the robot walks after it), arrow keys push the torso, space pauses,
+// target can be dragged (the robot walks after it), arrow keys push the torso, W/S A/D Q/E set
+// a walk_velocity task's command (X stops), space pauses,
 // '.' steps one tick, backspace resets. The loop is experiment::ClosedLoop, the same as
 // `poise run`'s, one tick per step().
 #include <iostream>
@@ -38,6 +39,13 @@ class ScenarioClient final : public render::ViewerClient {
   std::optional<Eigen::Vector3d> target() const override { return loop_.hand_target(); }
   void set_target(const Eigen::Vector3d& target_world) override {
     loop_.set_hand_target(target_world);
+  }
+  // Every task that takes a velocity command (walk_velocity) gets the keyboard's.
+  void set_walk_command(const Eigen::Vector3d& command) override {
+    wbc::VelocityCommand c;
+    c.velocity = command.head<2>();
+    c.yaw_rate = command.z();
+    loop_.set_velocity_command("", c);
   }
 
   render::Overlay overlay() const override {

@@ -53,6 +53,20 @@ Key to_key(int glfw_key) {
       return Key::kEscape;
     case GLFW_KEY_F:
       return Key::kF;
+    case GLFW_KEY_W:
+      return Key::kW;
+    case GLFW_KEY_A:
+      return Key::kA;
+    case GLFW_KEY_S:
+      return Key::kS;
+    case GLFW_KEY_D:
+      return Key::kD;
+    case GLFW_KEY_Q:
+      return Key::kQ;
+    case GLFW_KEY_E:
+      return Key::kE;
+    case GLFW_KEY_X:
+      return Key::kX;
     default:
       return Key::kOther;
   }
@@ -63,7 +77,8 @@ Modifiers to_modifiers(int glfw_mods) {
 }
 
 constexpr const char* kHelp =
-    "drag target: move | arrows: push | space: pause | .: step | backspace: reset | F: follow";
+    "drag target: move | arrows: push | W/S A/D Q/E: walk, X: stop | space: pause | .: step | "
+    "backspace: reset | F: follow";
 
 }  // namespace
 
@@ -194,6 +209,9 @@ long Viewer::run(ViewerClient& client) {
           break;
         case Kind::kMoveTarget:
           client.set_target(command.vector_world);
+          break;
+        case Kind::kWalk:
+          client.set_walk_command(command.vector_world);
           break;
         case Kind::kQuit:
           last_frame = true;

@@ -69,6 +69,30 @@ ViewerCommand ViewerInput::handle_key(Key key, Modifiers /*modifiers*/) {
     case Key::kF:
       following_ = !following_;
       return {};
+    case Key::kW:
+    case Key::kS:
+    case Key::kA:
+    case Key::kD:
+    case Key::kQ:
+    case Key::kE:
+    case Key::kX: {
+      const ViewerInputConfig& c = config_;
+      const auto bump = [](double value, double step, double limit) {
+        return std::clamp(value + step, -limit, limit);
+      };
+      if (key == Key::kW || key == Key::kS)
+        walk_.x() = bump(walk_.x(), key == Key::kW ? c.walk_speed_step : -c.walk_speed_step,
+                         c.max_walk_speed);
+      else if (key == Key::kA || key == Key::kD)
+        walk_.y() = bump(walk_.y(), key == Key::kA ? c.side_speed_step : -c.side_speed_step,
+                         c.max_side_speed);
+      else if (key == Key::kQ || key == Key::kE)
+        walk_.z() =
+            bump(walk_.z(), key == Key::kQ ? c.yaw_rate_step : -c.yaw_rate_step, c.max_yaw_rate);
+      else
+        walk_.setZero();
+      return {Kind::kWalk, walk_};
+    }
     case Key::kEscape:
       return {Kind::kQuit, {}};
     case Key::kOther:

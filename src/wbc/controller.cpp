@@ -316,6 +316,12 @@ bool Controller::set_velocity_command(std::string_view name, const VelocityComma
                                 std::string(name) +
                                 "': expected a finite velocity (m/s) and yaw rate (rad/s)");
   }
+  if (name.empty()) {
+    bool any = false;
+    for (PlacedTask& t : impl_->tasks)
+      any = t.task->set_velocity_command(command) || any;
+    return any;
+  }
   const int i = find_task(name);
   return i >= 0 && task(i).set_velocity_command(command);
 }

@@ -154,6 +154,32 @@ TEST_F(ViewerInputTest, BackspaceResetsEscapeQuitsOtherKeysDoNothing) {
   EXPECT_FALSE(input.paused());
 }
 
+TEST_F(ViewerInputTest, WalkKeysStepTheCommandWithinItsLimitsAndXStops) {
+  const ViewerInputConfig& c = input.config();
+  ViewerCommand cmd = input.handle_key(Key::kW);
+  EXPECT_EQ(cmd.kind, Kind::kWalk);
+  EXPECT_TRUE(cmd.vector_world.isApprox(Eigen::Vector3d(c.walk_speed_step, 0, 0)));
+  for (int i = 0; i < 20; ++i)
+    cmd = input.handle_key(Key::kW);
+  EXPECT_DOUBLE_EQ(cmd.vector_world.x(), c.max_walk_speed) << "clamped";
+  cmd = input.handle_key(Key::kA);
+  EXPECT_DOUBLE_EQ(cmd.vector_world.y(), c.side_speed_step) << "A: to the left";
+  input.handle_key(Key::kD);
+  cmd = input.handle_key(Key::kD);
+  EXPECT_DOUBLE_EQ(cmd.vector_world.y(), -c.side_speed_step);
+  cmd = input.handle_key(Key::kQ);
+  EXPECT_DOUBLE_EQ(cmd.vector_world.z(), c.yaw_rate_step) << "Q: turning left";
+  for (int i = 0; i < 20; ++i)
+    cmd = input.handle_key(Key::kE);
+  EXPECT_DOUBLE_EQ(cmd.vector_world.z(), -c.max_yaw_rate);
+  cmd = input.handle_key(Key::kS);
+  EXPECT_NEAR(cmd.vector_world.x(), c.max_walk_speed - c.walk_speed_step, 1e-12);
+  cmd = input.handle_key(Key::kX);
+  EXPECT_EQ(cmd.kind, Kind::kWalk);
+  EXPECT_TRUE(cmd.vector_world.isZero());
+  EXPECT_TRUE(input.walk_command().isZero());
+}
+
 TEST_F(ViewerInputTest, ArrowsPushHorizontallyInTheCameraFrame) {
   const MujocoCamera gl = reference.of(input.camera());
   const Eigen::Vector3d away = Eigen::Vector3d(gl.forward.x(), gl.forward.y(), 0).normalized();

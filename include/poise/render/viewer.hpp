@@ -36,6 +36,9 @@ class ViewerClient {
   virtual void push(const Eigen::Vector3d& impulse_world) = 0;  // N*s on the torso
   virtual std::optional<Eigen::Vector3d> target() const = 0;    // hand target, world
   virtual void set_target(const Eigen::Vector3d& target_world) = 0;
+  // The walking command from the keyboard (forward m/s, left m/s, yaw rate rad/s, heading
+  // frame); ignored by default.
+  virtual void set_walk_command(const Eigen::Vector3d& command) { (void)command; }
   virtual Overlay overlay() const = 0;             // footsteps, CoP, capture point, status line
   virtual bool finished() const { return false; }  // e.g. fell: the viewer pauses
 };

@@ -10,7 +10,25 @@
 
 namespace poise::render {
 
-enum class Key { kSpace, kPeriod, kBackspace, kLeft, kRight, kUp, kDown, kEscape, kF, kOther };
+enum class Key {
+  kSpace,
+  kPeriod,
+  kBackspace,
+  kLeft,
+  kRight,
+  kUp,
+  kDown,
+  kEscape,
+  kF,
+  kW,
+  kA,
+  kS,
+  kD,
+  kQ,
+  kE,
+  kX,  // the walking command
+  kOther
+};
 enum class MouseButton { kLeft, kRight, kMiddle };
 struct Modifiers {
   bool shift = false;
@@ -18,9 +36,11 @@ struct Modifiers {
 };
 
 struct ViewerCommand {
-  enum class Kind { kNone, kTogglePause, kStep, kReset, kPush, kMoveTarget, kQuit };
+  enum class Kind { kNone, kTogglePause, kStep, kReset, kPush, kMoveTarget, kWalk, kQuit };
   Kind kind = Kind::kNone;
   // kPush: impulse on the torso, N*s, world frame. kMoveTarget: new hand target, world frame.
+  // kWalk: the walking command (forward m/s, left m/s, yaw rate rad/s) in the robot's heading
+  // frame.
   Eigen::Vector3d vector_world = Eigen::Vector3d::Zero();
 };
 
@@ -31,12 +51,22 @@ struct ViewerInputConfig {
   double rotate_deg_per_px = 0.3;
   double zoom_per_scroll_step = 0.9;
   double min_distance = 0.3;
+  // The walking command's steps per key press and its limits (W/S forward, A/D left, Q/E yaw
+  // rate, X stop).
+  double walk_speed_step = 0.1;   // m/s
+  double max_walk_speed = 0.5;    // m/s, forward and backward
+  double side_speed_step = 0.05;  // m/s
+  double max_side_speed = 0.2;    // m/s
+  double yaw_rate_step = 0.1;     // rad/s
+  double max_yaw_rate = 0.5;      // rad/s
 };
 
 // Mouse: press on the target and drag moves it in the horizontal plane through it (with shift:
 // in the vertical plane facing the camera); left-drag elsewhere orbits, right-drag pans, wheel
 // zooms. Keys: space pause, '.' one tick (pauses), backspace reset, arrows push the torso in the
 // camera's horizontal frame (up = away from the viewer), F toggles following the robot, Esc quits.
+// W/S, A/D and Q/E step the walking command's forward speed, sideways speed and yaw rate (Q: to
+// the left), each within its limit, and X stops it; every change is a kWalk command.
 class ViewerInput {
  public:
   ViewerInput(Camera camera, ViewerInputConfig config);
@@ -55,6 +85,7 @@ class ViewerInput {
   bool paused() const { return paused_; }
   bool following() const { return following_; }
   bool dragging_target() const { return dragging_target_; }
+  const Eigen::Vector3d& walk_command() const { return walk_; }  // forward, left, yaw rate
   const Camera& camera() const { return camera_; }
   Camera& camera() { return camera_; }
   const ViewerInputConfig& config() const { return config_; }
@@ -75,6 +106,7 @@ class ViewerInput {
   bool paused_ = false;
   bool following_ = true;
   bool dragging_target_ = false;
+  Eigen::Vector3d walk_ = Eigen::Vector3d::Zero();
   std::optional<MouseButton> held_button_;
   Eigen::Vector2d last_cursor_px_ = Eigen::Vector2d::Zero();
 };

@@ -159,8 +159,9 @@ class Controller {
   // Replaces the point reference of a task (site_position target, site_orientation look_at) from
   // now on; false if there is no such enabled task or it has no point reference.
   bool set_target(std::string_view task, const Eigen::Vector3d& p_world);
-  // Replaces the velocity command of a walk_velocity task from now on; false if there is no such
-  // enabled task. Throws std::invalid_argument for a non-finite command.
+  // Replaces the velocity command of a walk_velocity task from now on (an empty name: of every
+  // task that takes one); false if there is no such enabled task. Throws std::invalid_argument
+  // for a non-finite command.
   bool set_velocity_command(std::string_view task, const VelocityCommand& command);
   // The hierarchy as solved: levels with their tasks (name, type, rows, kind, weight, parameters)
   // and the disabled tasks (summary.json, `poise run --print-hierarchy`).
