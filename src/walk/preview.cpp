@@ -61,6 +61,24 @@ double wrap_angle(double angle) {
   return std::atan2(std::sin(angle), std::cos(angle));
 }
 
+// The box spanning the sole boxes (half sizes `half`) at `a` (yaw a_yaw, the box's frame) and
+// `b` (yaw b_yaw), in a's frame and relative to the midpoint; false if the feet are not aligned
+// (yaws further apart than `tolerance`, or no overlap along x). A yaw difference ε moves b's
+// boundary by at most ε·|half| from the aligned box's: shrunk by that, the box is inside the
+// hull of the two soles.
+bool spanning_box(const Eigen::Vector2d& a, double a_yaw, const Eigen::Vector2d& b, double b_yaw,
+                  const Eigen::Vector2d& half, double tolerance, Eigen::Vector2d& lower,
+                  Eigen::Vector2d& upper) {
+  const double eps = std::abs(wrap_angle(a_yaw - b_yaw));
+  const double shrink = eps * half.norm();
+  const Eigen::Vector2d d = rotation(a_yaw).transpose() * (0.5 * (a - b));
+  if (eps > tolerance || std::abs(d.x()) > half.x() - shrink)
+    return false;
+  lower = Eigen::Vector2d(std::abs(d.x()) - half.x(), -std::abs(d.y()) - half.y()).array() + shrink;
+  upper = Eigen::Vector2d(half.x() - std::abs(d.x()), std::abs(d.y()) + half.y()).array() - shrink;
+  return true;
+}
+
 }  // namespace
 
 double min_lateral_step(double turn, const Eigen::Vector2d& sole_half_size, double clearance) {
@@ -319,13 +337,16 @@ void Preview::update(double t, const Eigen::Vector2d& com, const Eigen::Vector2d
 
 void Preview::compute_supports(const GaitTimeline& plan, const Footholds& feet,
                                const StepReach& reach, SupportLayout& out) const {
-  const int n = config_.intervals;
-  const Eigen::Vector2d& half = config_.cop_half_size;
-  const double horizon_end = interval_end_time(n - 1);
-  const Phase now = plan.at(t_);
   out.first_step = plan.steps_landed(t_);
-  const int first = out.first_step;
+  count_variable_steps(plan, out);
+  chain_footsteps(plan, feet, out);
+  assign_cop_supports(plan, feet, out);
+  set_bounds(reach, out);
+}
 
+void Preview::count_variable_steps(const GaitTimeline& plan, SupportLayout& out) const {
+  const double horizon_end = interval_end_time(config_.intervals - 1);
+  const int first = out.first_step;
   // The plan's events must fall on grid points: no interval straddles two phases.
   auto require_on_grid = [&](double time, const char* what) {
     if (!std::isfinite(time) || time > horizon_end + kTimeEpsilon)
@@ -354,7 +375,12 @@ void Preview::compute_supports(const GaitTimeline& plan, const Footholds& feet,
   }
   if (plan.has_step(first + out.steps_in_horizon))
     require_on_grid(plan.lift_off_time(first + out.steps_in_horizon), "lift-off");
+}
 
+void Preview::chain_footsteps(const GaitTimeline& plan, const Footholds& feet,
+                              SupportLayout& out) const {
+  const Phase now = plan.at(t_);
+  const int first = out.first_step;
   // The footstep chain: step j is placed in the frame of its stance foot, which is the latest
   // variable footstep of that foot or, if none, its foothold. With alternating feet every chain
   // starts at the same fixed foot, the reference (the stance foot of the first variable step).
@@ -393,7 +419,15 @@ void Preview::compute_supports(const GaitTimeline& plan, const Footholds& feet,
     out.step_yaw[j] = stance_yaw + turn;
     out.step_foot[j] = landing_foot;
   }
+}
 
+void Preview::assign_cop_supports(const GaitTimeline& plan, const Footholds& feet,
+                                  SupportLayout& out) const {
+  const int n = config_.intervals;
+  const Eigen::Vector2d& half = config_.cop_half_size;
+  const double tolerance = config_.aligned_yaw_tolerance;
+  const Phase now = plan.at(t_);
+  const int first = out.first_step;
   auto single_box = [&](CopSupport& support) {
     support.lower = -half;
     support.upper = half;
@@ -408,30 +442,12 @@ void Preview::compute_supports(const GaitTimeline& plan, const Footholds& feet,
   };
   // Both feet on the ground and known: the box spanning both when they are aligned (same yaw,
   // overlapping along their x axis), centred at their midpoint; otherwise `fallback`'s own box.
-  // The box spanning the sole boxes at `a` (yaw a_yaw, the box's frame) and `b` (yaw b_yaw), in
-  // a's frame and relative to the midpoint; false if the feet are not aligned (yaws further
-  // apart than aligned_yaw_tolerance, or no overlap along x). A yaw difference ε moves b's
-  // boundary by at most ε·|half| from the aligned box's: shrunk by that, the box is inside the
-  // hull of the two soles.
-  auto spanning_box = [&](const Eigen::Vector2d& a, double a_yaw, const Eigen::Vector2d& b,
-                          double b_yaw, Eigen::Vector2d& lower, Eigen::Vector2d& upper) {
-    const double eps = std::abs(wrap_angle(a_yaw - b_yaw));
-    const double shrink = eps * half.norm();
-    const Eigen::Vector2d d = rotation(a_yaw).transpose() * (0.5 * (a - b));
-    if (eps > config_.aligned_yaw_tolerance || std::abs(d.x()) > half.x() - shrink)
-      return false;
-    lower =
-        Eigen::Vector2d(std::abs(d.x()) - half.x(), -std::abs(d.y()) - half.y()).array() + shrink;
-    upper =
-        Eigen::Vector2d(half.x() - std::abs(d.x()), std::abs(d.y()) + half.y()).array() - shrink;
-    return true;
-  };
   auto both_feet = [&](CopSupport& support, Foot fallback) {
     const Footstep& l = feet.left;
     const Footstep& r = feet.right;
     const Eigen::Vector2d mid = 0.5 * (l.p_world + r.p_world);
     Eigen::Vector2d lower, upper;
-    if (!spanning_box(l.p_world, l.yaw, r.p_world, r.yaw, lower, upper)) {
+    if (!spanning_box(l.p_world, l.yaw, r.p_world, r.yaw, half, tolerance, lower, upper)) {
       fixed_foot(support, fallback);
       return;
     }
@@ -488,8 +504,8 @@ void Preview::compute_supports(const GaitTimeline& plan, const Footholds& feet,
       const Footstep& other_foot = feet.of(other(landing));
       Eigen::Vector2d lower, upper;
       if (last == first && touchdown_ && now.kind == Phase::Kind::kSingle && now.swing == landing &&
-          spanning_box(touchdown_point_, out.step_yaw[0], other_foot.p_world, other_foot.yaw, lower,
-                       upper)) {
+          spanning_box(touchdown_point_, out.step_yaw[0], other_foot.p_world, other_foot.yaw, half,
+                       tolerance, lower, upper)) {
         // Relative to the landing point: the midpoint is at R^T (other − p) / 2 from it.
         const Eigen::Vector2d to_mid =
             rotation(out.step_yaw[0]).transpose() * (0.5 * (other_foot.p_world - touchdown_point_));
@@ -500,7 +516,10 @@ void Preview::compute_supports(const GaitTimeline& plan, const Footholds& feet,
       both_feet(support, phase.support);
     }
   }
+}
 
+void Preview::set_bounds(const StepReach& reach, SupportLayout& out) const {
+  const int n = config_.intervals;
   const int nw = num_variables();
   out.lower.setZero(nw);
   out.upper.setZero(nw);

@@ -106,6 +106,124 @@ void StepTimer::evaluate(double t, Preview& preview, const StepTimingInputs& in,
   candidates_.push_back(c);
 }
 
+// Every other plan, with the footstep bounds of `reach`; the current plan's timing with other
+// bounds too.
+void StepTimer::generate(const Round& r, const StepReach& reach) {
+  if (!(reach == r.preview.reach()))
+    evaluate(r.t, r.preview, r.in, r.current, r.current, r.current_walks, r.current_cost, reach);
+  if (r.phase.kind == Phase::Kind::kSingle)
+    generate_landings(r, reach);
+  else
+    generate_lift_offs(r, reach);
+}
+
+// Single support: every landing on the grid within the limits, times every cadence after it.
+void StepTimer::generate_landings(const Round& r, const StepReach& reach) {
+  const double t = r.t;
+  Preview& preview = r.preview;
+  const StepTimingInputs& in = r.in;
+  const Phase& phase = r.phase;
+  const StepPlan& current = r.current;
+  const GaitLimits& limits = r.limits;
+  const double T = r.T;
+  const auto& cadences = r.cadences;
+  const double lift_off = phase.t_start;
+  const long first =
+      first_grid_point(std::max(lift_off + limits.min_single_support, t + kAfterNow), T);
+  const long last = first_grid_point(lift_off + limits.max_single_support, T);
+  // A foot coming down and nearly on the ground lands when planned or earlier, never later.
+  const bool touching_down = preview.touching_down();
+  for (long k = first; k <= last; ++k) {
+    const double landing = static_cast<double>(k) * T;
+    if (landing - lift_off > limits.max_single_support + kTimeEpsilon)
+      break;
+    const bool moved = std::abs(landing - current.next_event) > kTimeEpsilon;
+    if (moved && !swing_feasible(t, phase, landing, in, preview))
+      continue;
+    if (touching_down && landing > current.next_event + kTimeEpsilon)
+      continue;
+    for (const Cadence& c : cadences) {
+      StepPlan plan;
+      plan.next_event = landing;
+      plan.next_swing = phase.swing;
+      plan.single_support = c.single;
+      plan.double_support = c.dbl;
+      if (same_plan(plan, current))
+        continue;
+      evaluate(t, preview, in, plan, current, c.walking,
+               c.cost + config_.deviation_cost * std::abs(landing - current.next_event), reach);
+    }
+  }
+}
+
+// Double support: stand, or lift off at one of the next grid points.
+void StepTimer::generate_lift_offs(const Round& r, const StepReach& reach) {
+  const double t = r.t;
+  Preview& preview = r.preview;
+  const StepTimingInputs& in = r.in;
+  const Phase& phase = r.phase;
+  const StepPlan& current = r.current;
+  const GaitLimits& limits = r.limits;
+  const double T = r.T;
+  const auto& cadences = r.cadences;
+  const double nominal_single = r.nominal_single;
+  const GaitTimeline& timeline = preview.timeline();
+  // Double support: stand, or lift off at one of the next grid points.
+  const int next = phase.step_index;
+  const double last_landing = next > 0 ? timeline.landing_time(next - 1) : -1e9;
+  const double earliest = std::max(t + kAfterNow, last_landing + limits.min_double_support);
+  const bool standing =
+      !std::isfinite(current.next_event) || phase.kind == Phase::Kind::kInitialDouble;
+  // Where a lift-off is preferred: the planned one; from standing, start_delay from now when
+  // walking is asked for, as early as possible for balance.
+  const double preferred = std::isfinite(current.next_event) ? current.next_event
+                           : in.walk                         ? t + config_.start_delay
+                                                             : earliest;
+  StepPlan stand = current;
+  stand.next_event = StepPlan::kNever;
+  stand.single_support = nominal_single;
+  stand.double_support = cadences[0].dbl;
+  if (!same_plan(stand, current))
+    evaluate(t, preview, in, stand, current, false, 0.0, reach);
+  const long first = first_grid_point(earliest, T);
+  const long last = first_grid_point(t + config_.lift_off_window, T);
+  for (long k = first; k <= last; ++k) {
+    const double lift_off = static_cast<double>(k) * T;
+    for (const Foot foot : {phase.swing, other(phase.swing)}) {
+      if (foot != phase.swing && !standing)
+        continue;  // while walking the feet alternate
+      for (const Cadence& c : cadences) {
+        StepPlan plan;
+        plan.next_event = lift_off;
+        plan.next_swing = foot;
+        plan.single_support = c.single;
+        plan.double_support = c.dbl;
+        if (same_plan(plan, current))
+          continue;
+        evaluate(t, preview, in, plan, current, c.walking,
+                 c.cost + config_.deviation_cost * std::abs(lift_off - preferred), reach);
+      }
+    }
+  }
+}
+
+// Lexicographic: the margin up to its requirement (more for a switch), then the cost, then the
+// margin beyond it.
+const StepTimer::Candidate* StepTimer::best_candidate() const {
+  const Candidate* best = nullptr;
+  for (const Candidate& c : candidates_) {
+    const double level1 = std::min(c.margin, 0.0);
+    const double best_level1 = best == nullptr ? 0.0 : std::min(best->margin, 0.0);
+    const bool better =
+        best == nullptr || level1 > best_level1 + 1e-12 ||
+        (level1 > best_level1 - 1e-12 &&
+         (c.cost < best->cost - 1e-12 || (c.cost < best->cost + 1e-12 && c.margin > best->margin)));
+    if (better)
+      best = &c;
+  }
+  return best;
+}
+
 const StepTimingDecision& StepTimer::choose(double t, Preview& preview,
                                             const StepTimingInputs& in) {
   const GaitTimeline& timeline = preview.timeline();
@@ -126,16 +244,11 @@ const StepTimingDecision& StepTimer::choose(double t, Preview& preview,
   const double nominal_single = in.nominal_single > 0.0 ? in.nominal_single : gait.single_support;
   const double nominal_double =
       in.nominal_double > 0.0 ? in.nominal_double : gait.transitional_double_support;
-  struct Cadence {
-    double single, dbl;
-    bool walking;
-    double cost;
-  };
-  const Cadence cadences[] = {
+  const std::array<Cadence, 3> cadences = {{
       {nominal_single, std::max(nominal_double, limits.min_double_support), true, 0.0},
       {limits.min_single_support, limits.min_double_support, true, config_.fast_cadence_cost},
       {nominal_single, StepPlan::kNever, false, 0.0},
-  };
+  }};
   const bool current_walks =
       std::isfinite(current.double_support) &&
       (phase.kind == Phase::Kind::kSingle || std::isfinite(current.next_event));
@@ -155,94 +268,9 @@ const StepTimingDecision& StepTimer::choose(double t, Preview& preview,
     }
     evaluate(t, preview, in, current, current, current_walks, current_cost, preview.reach());
   }
+  const Round round{t, preview,       in,           phase,          current, limits,
+                    T, current_walks, current_cost, nominal_single, cadences};
 
-  // Every other plan, with the footstep bounds of `reach`; the current plan's timing with other
-  // bounds too.
-  const auto generate = [&](const StepReach& reach) {
-    if (!(reach == preview.reach()))
-      evaluate(t, preview, in, current, current, current_walks, current_cost, reach);
-    if (phase.kind == Phase::Kind::kSingle) {
-      const double lift_off = phase.t_start;
-      const long first =
-          first_grid_point(std::max(lift_off + limits.min_single_support, t + kAfterNow), T);
-      const long last = first_grid_point(lift_off + limits.max_single_support, T);
-      // A foot coming down and nearly on the ground lands when planned or earlier, never later.
-      const bool touching_down = preview.touching_down();
-      for (long k = first; k <= last; ++k) {
-        const double landing = static_cast<double>(k) * T;
-        if (landing - lift_off > limits.max_single_support + kTimeEpsilon)
-          break;
-        const bool moved = std::abs(landing - current.next_event) > kTimeEpsilon;
-        if (moved && !swing_feasible(t, phase, landing, in, preview))
-          continue;
-        if (touching_down && landing > current.next_event + kTimeEpsilon)
-          continue;
-        for (const Cadence& c : cadences) {
-          StepPlan plan;
-          plan.next_event = landing;
-          plan.next_swing = phase.swing;
-          plan.single_support = c.single;
-          plan.double_support = c.dbl;
-          if (same_plan(plan, current))
-            continue;
-          evaluate(t, preview, in, plan, current, c.walking,
-                   c.cost + config_.deviation_cost * std::abs(landing - current.next_event), reach);
-        }
-      }
-    } else {
-      // Double support: stand, or lift off at one of the next grid points.
-      const int next = phase.step_index;
-      const double last_landing = next > 0 ? timeline.landing_time(next - 1) : -1e9;
-      const double earliest = std::max(t + kAfterNow, last_landing + limits.min_double_support);
-      const bool standing =
-          !std::isfinite(current.next_event) || phase.kind == Phase::Kind::kInitialDouble;
-      // Where a lift-off is preferred: the planned one; from standing, start_delay from now when
-      // walking is asked for, as early as possible for balance.
-      const double preferred = std::isfinite(current.next_event) ? current.next_event
-                               : in.walk                         ? t + config_.start_delay
-                                                                 : earliest;
-      StepPlan stand = current;
-      stand.next_event = StepPlan::kNever;
-      stand.single_support = nominal_single;
-      stand.double_support = cadences[0].dbl;
-      if (!same_plan(stand, current))
-        evaluate(t, preview, in, stand, current, false, 0.0, reach);
-      const long first = first_grid_point(earliest, T);
-      const long last = first_grid_point(t + config_.lift_off_window, T);
-      for (long k = first; k <= last; ++k) {
-        const double lift_off = static_cast<double>(k) * T;
-        for (const Foot foot : {phase.swing, other(phase.swing)}) {
-          if (foot != phase.swing && !standing)
-            continue;  // while walking the feet alternate
-          for (const Cadence& c : cadences) {
-            StepPlan plan;
-            plan.next_event = lift_off;
-            plan.next_swing = foot;
-            plan.single_support = c.single;
-            plan.double_support = c.dbl;
-            if (same_plan(plan, current))
-              continue;
-            evaluate(t, preview, in, plan, current, c.walking,
-                     c.cost + config_.deviation_cost * std::abs(lift_off - preferred), reach);
-          }
-        }
-      }
-    }
-  };
-  const auto best_of = [&]() {
-    const Candidate* best = nullptr;
-    for (const Candidate& c : candidates_) {
-      const double level1 = std::min(c.margin, 0.0);
-      const double best_level1 = best == nullptr ? 0.0 : std::min(best->margin, 0.0);
-      const bool better = best == nullptr || level1 > best_level1 + 1e-12 ||
-                          (level1 > best_level1 - 1e-12 &&
-                           (c.cost < best->cost - 1e-12 ||
-                            (c.cost < best->cost + 1e-12 && c.margin > best->margin)));
-      if (better)
-        best = &c;
-    }
-    return best;
-  };
   // The nominal bounds, then, when some are already extended or no plan within the nominal ones
   // meets the margin, the recovery bounds of one axis or both. In a swing the reach only grows:
   // its landing point may lie beyond the nominal bounds (they return in double support).
@@ -251,17 +279,17 @@ const StepTimingDecision& StepTimer::choose(double t, Preview& preview,
   const auto allowed = [&](const StepReach& r) { return !swinging || r.contains(now); };
   const StepReach nominal{};
   if (allowed(nominal))
-    generate(nominal);
-  if (config_.recovery_reach && (now.extended() > 0 || best_of()->margin < 0.0)) {
+    generate(round, nominal);
+  if (config_.recovery_reach && (now.extended() > 0 || best_candidate()->margin < 0.0)) {
     for (const StepReach r :
          {StepReach{true, false}, StepReach{false, true}, StepReach{true, true}}) {
       if (allowed(r))
-        generate(r);
+        generate(round, r);
     }
   }
   // Lexicographic: the margin up to its requirement (more for a switch), then the cost, then
   // the margin beyond it.
-  const Candidate* best = best_of();
+  const Candidate* best = best_candidate();
   decision_.candidates = static_cast<int>(candidates_.size());
   decision_.current_margin = candidates_.front().margin;
   decision_.plan = best->plan;

@@ -293,8 +293,16 @@ class Preview {
     Eigen::VectorXd lower, upper;  // nw
     void resize(int intervals, int max_steps, int nw);
   };
+  // What `plan` decides for the variables (the layout), in four stages: which landings are
+  // variable footsteps, their chain of frames and yaws, the support of every previewed CoP, and
+  // the simple bounds.
   void compute_supports(const GaitTimeline& plan, const Footholds& feet, const StepReach& reach,
                         SupportLayout& out) const;
+  void count_variable_steps(const GaitTimeline& plan, SupportLayout& out) const;
+  void chain_footsteps(const GaitTimeline& plan, const Footholds& feet, SupportLayout& out) const;
+  void assign_cop_supports(const GaitTimeline& plan, const Footholds& feet,
+                           SupportLayout& out) const;
+  void set_bounds(const StepReach& reach, SupportLayout& out) const;
   void compute_cop_maps();
   void compute_condensed(const Eigen::Vector2d& com, const Eigen::Vector2d& com_velocity);
   void compute_swing(const SwingState& swing);

@@ -18,6 +18,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <vector>
 
 #include "poise/walk/gait.hpp"
@@ -101,6 +102,29 @@ class StepTimer {
                 const StepReach& reach);
   bool swing_feasible(double t, const Phase& phase, double landing, const StepTimingInputs& in,
                       const Preview& preview) const;
+  // One choose(): the plan now and what every candidate is built from.
+  struct Cadence {
+    double single, dbl;
+    bool walking;
+    double cost;
+  };
+  struct Round {
+    double t;
+    Preview& preview;
+    const StepTimingInputs& in;
+    const Phase& phase;
+    const StepPlan& current;
+    const GaitLimits& limits;
+    double T;  // the preview's interval
+    bool current_walks;
+    double current_cost;
+    double nominal_single;
+    std::array<Cadence, 3> cadences;  // nominal, fastest, stand after the next landing
+  };
+  void generate(const Round& round, const StepReach& reach);
+  void generate_landings(const Round& round, const StepReach& reach);
+  void generate_lift_offs(const Round& round, const StepReach& reach);
+  const Candidate* best_candidate() const;
 
   StepTimingConfig config_;
   GaitTimeline scratch_{GaitConfig{}};
