@@ -84,9 +84,9 @@ sim::SimConfig sim_config_for(const scenario::Scenario& scenario, scenario::Simu
   return config;
 }
 
-// What counts as reaching a waypoint, by the kind of error a task type measures.
-double reach_tolerance(const std::string& type) {
-  return type == "site_orientation" ? kGazeTolerance : kReachTolerance;
+// What counts as reaching a waypoint, by the kind of error the task measures.
+double reach_tolerance(const wbc::Task& task) {
+  return task.error_kind() == wbc::Task::ErrorKind::kAngle ? kGazeTolerance : kReachTolerance;
 }
 
 robot::Model load_model(const scenario::Scenario& scenario) {
@@ -232,7 +232,7 @@ void ClosedLoop::build() {
     TaskTrack track;
     track.name = controller_->task_info(i).name;
     track.type = controller_->task_info(i).type;
-    track.tolerance = reach_tolerance(track.type);
+    track.tolerance = reach_tolerance(controller_->task(i));
     if (const wbc::PointReference* ref = controller_->task(i).reference()) {
       if (ref->kind == wbc::PointReference::Kind::kWaypoints) {
         for (const auto& w : ref->waypoints) {

@@ -220,6 +220,9 @@ class Task {
   }
   // Tasks whose status means something (targets, constraints) say so.
   virtual bool has_status() const { return false; }
+  // What TaskStatus::error measures: a distance (m) or an angle (rad).
+  enum class ErrorKind { kDistance, kAngle };
+  virtual ErrorKind error_kind() const { return ErrorKind::kDistance; }
   virtual TaskStatus status(const TickInputs& in) const {
     (void)in;
     return {};

@@ -182,6 +182,7 @@ class SiteOrientation final : public Task {
   }
   const PointReference* reference() const override { return gaze_ ? &look_at_ : nullptr; }
   bool has_status() const override { return true; }
+  ErrorKind error_kind() const override { return ErrorKind::kAngle; }
   TaskStatus status(const TickInputs& in) const override {
     TaskStatus s;
     const robot::Frame& f = in.robot->frame(frame_);
