@@ -30,7 +30,7 @@ inline render::Overlay tick_overlay(const robot::Model& model, const wbc::Contro
   constexpr double kSupportMargin = 0.015;  // m
   const Eigen::Vector2d support_half_size = half_size.array() + kSupportMargin;
   render::Overlay overlay;
-  const wbc::ContactState& held = controller.contacts();
+  const robot::SoleContacts& held = controller.contacts();
   if (held.left) {
     overlay.footsteps.push_back(footstep_rect(controller.footholds().left, support_half_size,
                                               render::palette::kCurrentSupport));

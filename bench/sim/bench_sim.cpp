@@ -8,7 +8,7 @@
 namespace {
 
 using poise::robot::Model;
-using poise::sim::ContactSet;
+using poise::robot::SoleContacts;
 using poise::sim::Simulator;
 
 Eigen::VectorXd pd(const Model& model, const Eigen::VectorXd& q_ref, const Simulator& sim) {
@@ -23,10 +23,10 @@ void BM_PhysicsControlPeriod(benchmark::State& state) {
   Eigen::VectorXd tau = Eigen::VectorXd::Zero(model.num_actuated());
   const Eigen::VectorXd none;
   for (int k = 0; k < 200; ++k)
-    sim.step(pd(model, q_ref, sim), none, ContactSet{});  // settle
+    sim.step(pd(model, q_ref, sim), none, SoleContacts{});  // settle
   tau = pd(model, q_ref, sim);
   for (auto _ : state) {
-    sim.step(tau, none, ContactSet{});
+    sim.step(tau, none, SoleContacts{});
     state.PauseTiming();
     if (sim.time() > 10.0)
       sim.reset(q_ref, Eigen::VectorXd::Zero(model.nv()));
@@ -44,7 +44,7 @@ void BM_IdealControlPeriodHoldingSoles(benchmark::State& state) {
   const Eigen::VectorXd qdd = Eigen::VectorXd::Zero(model.nv());
   const Eigen::VectorXd none;
   for (auto _ : state)
-    sim.step(none, qdd, ContactSet{true, true});
+    sim.step(none, qdd, SoleContacts{true, true});
 }
 BENCHMARK(BM_IdealControlPeriodHoldingSoles)->Unit(benchmark::kMicrosecond);
 
@@ -52,7 +52,7 @@ void BM_PushBothSolesHeld(benchmark::State& state) {
   const Model model = Model::load(POISE_HRP2LIKE_MODEL);
   Simulator sim(model);
   for (auto _ : state) {
-    sim.apply_impulse(poise::robot::Site::kTorso, Eigen::Vector3d(0, 15, 0), ContactSet{});
+    sim.apply_impulse(poise::robot::Site::kTorso, Eigen::Vector3d(0, 15, 0), SoleContacts{});
   }
 }
 BENCHMARK(BM_PushBothSolesHeld)->Unit(benchmark::kMicrosecond);

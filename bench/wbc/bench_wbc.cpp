@@ -72,8 +72,7 @@ void run_ticks(benchmark::State& state, bool with_target, bool adaptive = false)
       later_max_ms = std::max(later_max_ms, ms);
     solve_ms += r.solve_ms;
     iterations += r.iterations;
-    const wbc::ContactState& held = controller.contacts();
-    plant.step({}, controller.qdd(), sim::ContactSet{held.left, held.right});
+    plant.step({}, controller.qdd(), controller.contacts());
     if (++tick * dt > 8.0) {  // restart: keep the state within a realistic walk
       plant.reset(q_start, v_start);
       controller.reset(0.0, plant.q(), plant.v());

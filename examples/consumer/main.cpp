@@ -63,8 +63,7 @@ bool run_controller() {
     fallbacks += report.ok ? 0 : 1;
     if (ticks == 0)
       initial_error = controller.task_status(hand).error;
-    const poise::wbc::ContactState& held = controller.contacts();
-    sim.step(controller.tau(), controller.qdd(), poise::sim::ContactSet{held.left, held.right});
+    sim.step(controller.tau(), controller.qdd(), controller.contacts());
     ++ticks;
   }
   const double hand_error = controller.task_status(hand).error;

@@ -76,10 +76,6 @@ robot::Site to_site(const std::string& name) {
   return experiment::to_robot_site(scenario::parse_site_name(name));
 }
 
-const char* foot_name(walk::Foot foot) {
-  return foot == walk::Foot::kLeft ? "left" : "right";
-}
-
 const char* phase_name(walk::Phase::Kind kind) {
   switch (kind) {
     case walk::Phase::Kind::kInitialDouble:
@@ -109,8 +105,8 @@ py::dict report_dict(const wbc::TickReport& report) {
   out["inequalities"] = report.inequalities;
   py::dict phase;
   phase["kind"] = phase_name(report.phase.kind);
-  phase["support"] = foot_name(report.phase.support);
-  phase["swing"] = foot_name(report.phase.swing);
+  phase["support"] = walk::to_string(report.phase.support);
+  phase["swing"] = walk::to_string(report.phase.swing);
   phase["step_index"] = report.phase.step_index;
   phase["t_start"] = report.phase.t_start;
   phase["t_end"] = report.phase.t_end;
@@ -118,7 +114,7 @@ py::dict report_dict(const wbc::TickReport& report) {
   py::list steps;
   for (const walk::Footstep& step : report.planned_footsteps) {
     py::dict s;
-    s["foot"] = foot_name(step.foot);
+    s["foot"] = walk::to_string(step.foot);
     s["position"] = Eigen::Vector2d(step.p_world);
     s["yaw"] = step.yaw;
     steps.append(s);
@@ -324,7 +320,8 @@ void bind_control(py::module_& m) {
              const std::optional<Eigen::VectorXd>& qdd, std::pair<bool, bool> held) {
             const Eigen::VectorXd none;
             py::gil_scoped_release unlocked;
-            s.step(tau ? *tau : none, qdd ? *qdd : none, sim::ContactSet{held.first, held.second});
+            s.step(tau ? *tau : none, qdd ? *qdd : none,
+                   robot::SoleContacts{held.first, held.second});
           },
           py::arg("tau") = py::none(), py::arg("qdd") = py::none(),
           py::arg("held") = std::make_pair(true, true),
@@ -333,7 +330,7 @@ void bind_control(py::module_& m) {
           "apply_impulse",
           [](sim::Simulator& s, const std::string& site, const Eigen::Vector3d& impulse,
              std::pair<bool, bool> held) {
-            s.apply_impulse(to_site(site), impulse, sim::ContactSet{held.first, held.second});
+            s.apply_impulse(to_site(site), impulse, robot::SoleContacts{held.first, held.second});
           },
           py::arg("site"), py::arg("impulse"), py::arg("held") = std::make_pair(true, true),
           "A push (N*s, world frame) at a site (paper eq. 23-24)")

@@ -2,7 +2,8 @@
 add_library(poise_experiment metrics.cpp plots.cpp pushmap.cpp)
 target_include_directories(poise_experiment PUBLIC ${CMAKE_SOURCE_DIR}/include)
 # plots.cpp finds tools/plot_run.py and plot_pushmap.py through robot::data_dir().
-target_link_libraries(poise_experiment PUBLIC poise_scenario nlohmann_json::nlohmann_json
+# metrics.hpp names walk::Foot (the foot of a footstep).
+target_link_libraries(poise_experiment PUBLIC poise_scenario poise_walk nlohmann_json::nlohmann_json
                                        PRIVATE poise_warnings poise_robot)
 # The closed-loop runner needs the simulator and the controller; until they link, the
 # metrics build alone (the runner and the closed-loop tests are skipped).

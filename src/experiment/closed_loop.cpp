@@ -249,7 +249,7 @@ void ClosedLoop::build() {
   ticks_done_ = 0;
   next_push_ = 0;
   target_override_.reset();
-  held_ = wbc::ContactState{};
+  held_ = robot::SoleContacts{};
   pushes_.clear();
   for (const auto& push : scenario_.pushes)
     pushes_.push_back({push.t, -1.0, push.impulse_world, scenario::to_string(push.site),
@@ -271,15 +271,14 @@ void ClosedLoop::disturb(double t) {
   // Pushes land on the state the controller is about to see, so it reacts this very tick.
   while (next_push_ < scenario_.pushes.size() && scenario_.pushes[next_push_].t <= t + kTimeSlack) {
     const scenario::Push& push = scenario_.pushes[next_push_];
-    sim_->apply_impulse(to_robot_site(push.site), push.impulse_world,
-                        sim::ContactSet{held_.left, held_.right});
+    sim_->apply_impulse(to_robot_site(push.site), push.impulse_world, held_);
     pushes_[next_push_].applied_t = t;
     ++next_push_;
   }
 }
 
 void ClosedLoop::push(const Eigen::Vector3d& impulse_world, robot::Site site) {
-  sim_->apply_impulse(site, impulse_world, sim::ContactSet{held_.left, held_.right});
+  sim_->apply_impulse(site, impulse_world, held_);
 }
 
 void ClosedLoop::set_hand_target(const Eigen::Vector3d& target_world) {
@@ -374,7 +373,7 @@ void ClosedLoop::record(double t, int waypoint, const wbc::TickReport& report, d
 
 void ClosedLoop::actuate() {
   disturbances_->command(controller_->tau(), controller_->qdd());
-  sim_->step(disturbances_->tau(), disturbances_->qdd(), sim::ContactSet{held_.left, held_.right});
+  sim_->step(disturbances_->tau(), disturbances_->qdd(), held_);
 }
 
 Summary ClosedLoop::summary() const {

@@ -62,10 +62,6 @@ nlohmann::json finite_or_null(double value) {
 
 }  // namespace
 
-const char* to_string(Foot foot) {
-  return foot == Foot::kLeft ? "left" : "right";
-}
-
 double percentile(std::vector<double> values, double p) {
   if (values.empty())
     throw std::invalid_argument("percentile: empty list of values");
@@ -86,10 +82,10 @@ std::vector<Footstep> detect_footsteps(const std::vector<TickSample>& ticks) {
     const TickSample& before = ticks[i - 1];
     const TickSample& now = ticks[i];
     if (!before.left_held && now.left_held) {
-      steps.push_back({now.t, Foot::kLeft, now.left_sole_world, now.left_sole_yaw});
+      steps.push_back({now.t, walk::Foot::kLeft, now.left_sole_world, now.left_sole_yaw});
     }
     if (!before.right_held && now.right_held) {
-      steps.push_back({now.t, Foot::kRight, now.right_sole_world, now.right_sole_yaw});
+      steps.push_back({now.t, walk::Foot::kRight, now.right_sole_world, now.right_sole_yaw});
     }
   }
   return steps;
@@ -338,7 +334,7 @@ nlohmann::json to_json(const Summary& s) {
   json steps = json::array();
   for (const Footstep& f : s.footsteps) {
     steps.push_back({{"t", f.t},
-                     {"foot", to_string(f.foot)},
+                     {"foot", walk::to_string(f.foot)},
                      {"position", vec(f.position_world)},
                      {"yaw", f.yaw}});
   }

@@ -183,7 +183,7 @@ const SoleContact& Simulator::sole_contact(robot::Site sole) const {
 }
 
 void Simulator::step(const Eigen::VectorXd& tau, const Eigen::VectorXd& qdd,
-                     const ContactSet& contacts) {
+                     const robot::SoleContacts& contacts) {
   const mjModel* m = model_.mj();
   const double dt = config_.control_period;
   if (config_.mode == Mode::kPhysics) {
@@ -247,7 +247,7 @@ void Simulator::step(const Eigen::VectorXd& tau, const Eigen::VectorXd& qdd,
 // with the held soles' 6D velocities brought to zero:
 //   H Δv − Jcᵀ r_c = g,  Jc (v + Δv) = 0   ⇒   Δv = H⁻¹(g + Jcᵀ r_c),
 //   (Jc H⁻¹ Jcᵀ) r_c = −Jc v − Jc H⁻¹ g  (Schur complement of the KKT system of eq. 23-24).
-void Simulator::impulse_response(const ContactSet& contacts, const Eigen::VectorXd* g) {
+void Simulator::impulse_response(const robot::SoleContacts& contacts, const Eigen::VectorXd* g) {
   const mjModel* m = model_.mj();
   sync_to_mj();
   refresh_positions();
@@ -292,7 +292,7 @@ void Simulator::impulse_response(const ContactSet& contacts, const Eigen::Vector
 }
 
 void Simulator::apply_impulse(robot::Site site, const Eigen::Vector3d& impulse_world,
-                              const ContactSet& contacts) {
+                              const robot::SoleContacts& contacts) {
   const mjModel* m = model_.mj();
   sync_to_mj();
   refresh_positions();

@@ -586,7 +586,7 @@ void Controller::extract_solution() {
     tau_.noalias() -= impl_->in.map(foot).bottomRows(na) * c;
     const robot::Frame& sole = data_->frame(sole_site(foot));
     ContactWrench& w = rep.wrenches[f];
-    w.in_contact = gait_->contacts().of(foot);
+    w.in_contact = is_held(gait_->contacts(), foot);
     w.force_world = sole.R_world * (geo.G * c.head<kGeneratorsPerFoot>());
     w.moment_world = sole.R_world * c.tail<kMomentsPerFoot>();
     const Eigen::Vector3d f_sole = geo.G * c.head<kGeneratorsPerFoot>();

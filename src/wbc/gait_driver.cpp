@@ -168,7 +168,7 @@ void GaitDriver::reset(const robot::Data& robot, TickInputs& in) {
   in.footholds = &footholds_;
   in.heading = feet_heading(robot);
   demand_.reset();
-  contacts_ = ContactState{};
+  contacts_ = robot::SoleContacts{};
   heading_target_ = walk::HeadingTarget{};
   facing_target_ = false;
   turn_sign_ = 0;

@@ -82,12 +82,12 @@ std::string describe(const Summary& s) {
 
 // The landing of `foot` before `index` in the run's footstep list; the initial foothold if none.
 Eigen::Vector3d previous_position(const Summary& s, std::size_t index) {
-  const Foot foot = s.footsteps[index].foot;
+  const walk::Foot foot = s.footsteps[index].foot;
   for (std::size_t j = index; j-- > 0;) {
     if (s.footsteps[j].foot == foot)
       return s.footsteps[j].position_world;
   }
-  return Eigen::Vector3d(0.0, foot == Foot::kLeft ? 0.095 : -0.095, 0.0);
+  return Eigen::Vector3d(0.0, foot == walk::Foot::kLeft ? 0.095 : -0.095, 0.0);
 }
 
 // The footstep of `s` landing closest in time to t_land, or nullptr if none within 0.1 s.

@@ -42,8 +42,7 @@ struct Loop {
   Loop() { controller.reset(sim.time(), sim.q(), sim.v()); }
   const wbc::TickReport& tick(const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
     const wbc::TickReport& report = controller.tick(sim.time(), q, v);
-    const wbc::ContactState held = controller.contacts();
-    sim.step(controller.tau(), controller.qdd(), sim::ContactSet{held.left, held.right});
+    sim.step(controller.tau(), controller.qdd(), controller.contacts());
     return report;
   }
   const wbc::TickReport& tick() { return tick(sim.q(), sim.v()); }
@@ -122,9 +121,8 @@ TEST(Faults, FiveHundredNewtonSecondPushFallsWithoutNanTorques) {
   Loop loop;
   for (int k = 0; k < 200; ++k)
     ASSERT_TRUE(loop.tick().ok);
-  const wbc::ContactState held = loop.controller.contacts();
   loop.sim.apply_impulse(robot::Site::kTorso, Eigen::Vector3d(500.0, 0.0, 0.0),
-                         sim::ContactSet{held.left, held.right});
+                         loop.controller.contacts());
   // Keep the loop going well past the fall: the controller sees states far from anything it
   // plans for and must still return finite torques (or fall back to finite ones).
   int fallbacks = 0;

@@ -130,7 +130,7 @@ TEST(Footsteps, EveryTouchdownIsOneStep) {
   const auto steps = detect_footsteps(ticks);
   ASSERT_EQ(steps.size(), 5u);
   for (std::size_t j = 0; j < steps.size(); ++j) {
-    EXPECT_EQ(steps[j].foot, j % 2 == 0 ? Foot::kLeft : Foot::kRight) << j;
+    EXPECT_EQ(steps[j].foot, j % 2 == 0 ? walk::Foot::kLeft : walk::Foot::kRight) << j;
     EXPECT_NEAR(steps[j].position_world.x(), 0.1 * (j + 1), 1e-12) << j;
     const double touchdown = 0.3 + j * 0.8 + 0.7;
     EXPECT_NEAR(steps[j].t, touchdown, kDt + 1e-9) << j;

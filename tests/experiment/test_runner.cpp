@@ -1,5 +1,6 @@
 // The runner's plumbing: the scenario's `controller:` keys land on the intended
-// wbc::ControllerConfig fields; a short run writes its folder and its problems, which read back.
+// wbc::ControllerConfig fields; every scenario site is the robot site of the same name; a short
+// run writes its folder and its problems, which read back.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -15,11 +16,22 @@
 #include "poise/hls/io.hpp"
 
 #include "poise/experiment/runner.hpp"
+#include "poise/robot/model.hpp"
 #include "poise/scenario/scenario.hpp"
 #include "poise/wbc/registry.hpp"
 
 namespace poise::experiment {
 namespace {
+
+// scenario::SiteName mirrors robot::Site (scenario.hpp says why): the two lists and their spellings
+// stay the same.
+TEST(SiteNames, EachRobotSiteIsTheScenarioSiteOfItsName) {
+  for (const robot::Site site : robot::kAllSites) {
+    const scenario::SiteName name = scenario::parse_site_name(robot::site_role_name(site));
+    EXPECT_EQ(to_robot_site(name), site) << robot::site_role_name(site);
+    EXPECT_STREQ(scenario::to_string(name), robot::site_role_name(site));
+  }
+}
 
 using Check = std::function<bool(const wbc::ControllerConfig&)>;
 

@@ -39,11 +39,11 @@ TEST(NoMalloc, SimulatorSteps) {
   const Eigen::VectorXd qdd = Eigen::VectorXd::Zero(model.nv());
   const Eigen::VectorXd none;
   NoMalloc guard;
-  EXPECT_NO_THROW(physics.step(tau, none, sim::ContactSet{}));
-  EXPECT_NO_THROW(ideal.step(none, qdd, sim::ContactSet{true, true}));
-  EXPECT_NO_THROW(ideal.step(none, qdd, sim::ContactSet{false, true}));
+  EXPECT_NO_THROW(physics.step(tau, none, robot::SoleContacts{}));
+  EXPECT_NO_THROW(ideal.step(none, qdd, robot::SoleContacts{true, true}));
+  EXPECT_NO_THROW(ideal.step(none, qdd, robot::SoleContacts{false, true}));
   EXPECT_NO_THROW(physics.apply_impulse(robot::Site::kTorso, Eigen::Vector3d(0, 15, 0),
-                                        sim::ContactSet{true, true}));
+                                        robot::SoleContacts{true, true}));
 }
 
 TEST(NoMalloc, DisturbancesMeasureAndCommand) {

@@ -145,7 +145,7 @@ TEST(ModelErrors, TheSolesCarryTheChangedWeight) {
   double fz = 0.0;
   int samples = 0;
   while (sim.time() < 2.0) {
-    sim.step(hold_pose(hrp2(), sim.q(), sim.v()), Eigen::VectorXd(), ContactSet{});
+    sim.step(hold_pose(hrp2(), sim.q(), sim.v()), Eigen::VectorXd(), robot::SoleContacts{});
     ASSERT_FALSE(sim.fall().fell) << sim.fall().reason;
     if (sim.time() > 1.0) {
       fz += sim.sole_contact(Site::kLeftSole).force_world.z() +
@@ -168,7 +168,7 @@ double slide_distance(double friction_scale) {
   sim.reset(sim.q(), v);
   const Eigen::Vector3d start = sim.site_position(Site::kLeftSole);
   while (sim.time() < 1.0)
-    sim.step(hold_pose(hrp2(), sim.q(), sim.v()), Eigen::VectorXd(), ContactSet{});
+    sim.step(hold_pose(hrp2(), sim.q(), sim.v()), Eigen::VectorXd(), robot::SoleContacts{});
   return sim.site_position(Site::kLeftSole).x() - start.x();
 }
 
@@ -190,7 +190,7 @@ TEST(ModelErrors, TorqueLimitScaleIsWhatTheSimulatorClampsTo) {
   Simulator sim(hrp2(), config);
   EXPECT_TRUE(sim.model().tau_max().isApprox(0.5 * hrp2().tau_max()));
   const Eigen::VectorXd tau = 10.0 * hrp2().tau_max();
-  sim.step(tau, Eigen::VectorXd(), ContactSet{});
+  sim.step(tau, Eigen::VectorXd(), robot::SoleContacts{});
   EXPECT_TRUE(sim.applied_torque().isApprox(0.5 * hrp2().tau_max()));
   EXPECT_EQ(sim.clamped_count(), hrp2().num_actuated());
 }

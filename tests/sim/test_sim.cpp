@@ -71,7 +71,7 @@ TEST(Simulator, StartsAtHalfSittingAndRejectsBadConfig) {
   SimConfig no_key;
   no_key.start_keyframe = "no_such_key";
   EXPECT_THROW(Simulator(m, no_key), std::invalid_argument);
-  EXPECT_THROW(sim.step(Eigen::VectorXd::Zero(3), Eigen::VectorXd(), ContactSet{}),
+  EXPECT_THROW(sim.step(Eigen::VectorXd::Zero(3), Eigen::VectorXd(), robot::SoleContacts{}),
                std::invalid_argument);
 }
 
@@ -84,7 +84,7 @@ TEST(Simulator, ImpulseInFreeFlightChangesMomentumByTheImpulse) {
   Eigen::VectorXd q = m.keyframe("half_sitting");
   q[2] = 3.0;  // in the air
   sim.reset(q, random_velocity(m.nv(), rng));
-  const ContactSet none{false, false};
+  const robot::SoleContacts none{false, false};
   for (Site site : {Site::kRightHand, Site::kTorso, Site::kLeftSole}) {
     const Eigen::Vector3d impulse(4.0, -15.0, 2.5);
     const Eigen::Vector3d p_before = sim.total_linear_momentum();
@@ -117,7 +117,7 @@ TEST(Simulator, ImpulseInFreeFlightChangesAngularMomentumByItsMoment) {
   const Eigen::Vector3d impulse(-3.0, 15.0, 1.0);
   const Eigen::Vector3d L_before = angular_momentum(m, sim.q(), sim.v());
   const Eigen::Vector3d moment_arm = sim.site_position(Site::kRightHand) - sim.com();
-  sim.apply_impulse(Site::kRightHand, impulse, ContactSet{false, false});
+  sim.apply_impulse(Site::kRightHand, impulse, robot::SoleContacts{false, false});
   const Eigen::Vector3d L_after = angular_momentum(m, sim.q(), sim.v());
   EXPECT_LE((L_after - L_before - moment_arm.cross(impulse)).norm(), 1e-9);
 }
@@ -126,7 +126,7 @@ TEST(Simulator, PushWithBothSolesHeldKeepsSoleVelocitiesZero) {
   const robot::Model& m = hrp2();
   Simulator sim(m);
   const Eigen::Vector3d impulse(0.0, 15.0, 0.0);  // 15 N·s from the right
-  sim.apply_impulse(Site::kTorso, impulse, ContactSet{true, true});
+  sim.apply_impulse(Site::kTorso, impulse, robot::SoleContacts{true, true});
   robot::Data data(m);
   data.update(sim.q(), sim.v());
   EXPECT_LE(data.frame(Site::kLeftSole).velocity.norm(), 1e-9);
@@ -153,7 +153,8 @@ TEST(Simulator, PushWithBothSolesHeldKeepsSoleVelocitiesZero) {
 TEST(Simulator, PushWithOneSoleHeldKeepsThatSoleStill) {
   const robot::Model& m = hrp2();
   Simulator sim(m);
-  sim.apply_impulse(Site::kRightHand, Eigen::Vector3d(10.0, 0.0, 0.0), ContactSet{false, true});
+  sim.apply_impulse(Site::kRightHand, Eigen::Vector3d(10.0, 0.0, 0.0),
+                    robot::SoleContacts{false, true});
   robot::Data data(m);
   data.update(sim.q(), sim.v());
   EXPECT_LE(data.frame(Site::kRightSole).velocity.norm(), 1e-9);
@@ -171,7 +172,7 @@ TEST(Simulator, JointPdHoldsHalfSittingForFiveSeconds) {
   int samples = 0;
   const double half_x = m.sole_half_size().x(), half_y = m.sole_half_size().y();
   while (sim.time() < 5.0 - 1e-9) {
-    sim.step(joint_pd(m, q_ref, sim.q(), sim.v()), no_qdd, ContactSet{});
+    sim.step(joint_pd(m, q_ref, sim.q(), sim.v()), no_qdd, robot::SoleContacts{});
     ASSERT_FALSE(sim.fall().fell) << sim.fall().reason << " at " << sim.fall().time;
     if (sim.time() > 1.0) {
       for (Site sole : {Site::kLeftSole, Site::kRightSole}) {
@@ -202,7 +203,7 @@ TEST(Simulator, ZeroTorquesCollapseAndTheFallIsReported) {
   Simulator sim(m);
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(m.num_actuated());
   while (!sim.fall().fell && sim.time() < 5.0)
-    sim.step(zero, Eigen::VectorXd(), ContactSet{});
+    sim.step(zero, Eigen::VectorXd(), robot::SoleContacts{});
   ASSERT_TRUE(sim.fall().fell);
   EXPECT_GT(sim.fall().time, 0.05);
   EXPECT_LT(sim.fall().time, 3.0);
@@ -228,7 +229,7 @@ TEST(Simulator, IdealModeIntegratesConstantAccelerationSemiImplicitly) {
   const int steps = 40;
   const double dt = config.control_period;
   for (int k = 0; k < steps; ++k)
-    sim.step(Eigen::VectorXd(), qdd, ContactSet{false, false});
+    sim.step(Eigen::VectorXd(), qdd, robot::SoleContacts{false, false});
   const double T = steps * dt;
   const double sum_k = 0.5 * steps * (steps + 1);  // Σ_{k=1..N} k
   EXPECT_NEAR(sim.time(), T, 1e-12);
@@ -257,7 +258,7 @@ TEST(Simulator, IdealModeHoldsSoles) {
   Simulator sim(m, config);
   std::mt19937 rng(5);
   const Eigen::VectorXd qdd = random_velocity(m.nv(), rng);  // violates the contacts on purpose
-  sim.step(Eigen::VectorXd(), qdd, ContactSet{true, true});
+  sim.step(Eigen::VectorXd(), qdd, robot::SoleContacts{true, true});
   robot::Data data(m);
   data.update(sim.q(), sim.v());
   EXPECT_LE(data.frame(Site::kLeftSole).velocity.norm(), 1e-9);
@@ -275,7 +276,7 @@ TEST(Simulator, IdealModeReportsPelvisFall) {
   sim.reset(sim.q(), v);
   const Eigen::VectorXd qdd = Eigen::VectorXd::Zero(m.nv());
   for (int k = 0; k < 40 && !sim.fall().fell; ++k)
-    sim.step(Eigen::VectorXd(), qdd, ContactSet{false, false});
+    sim.step(Eigen::VectorXd(), qdd, robot::SoleContacts{false, false});
   ASSERT_TRUE(sim.fall().fell);
   EXPECT_NE(sim.fall().reason.find("pelvis below 0.6 m"), std::string::npos) << sim.fall().reason;
   // the pelvis crosses 0.6 m after (0.6487 - 0.6) / 0.5 = 0.097 s, seen at the next tick (0.1 s);
@@ -288,13 +289,13 @@ TEST(Simulator, TorquesAreClampedAndReported) {
   Simulator sim(m);
   Eigen::VectorXd tau = 1e4 * Eigen::VectorXd::Ones(m.num_actuated());
   tau[0] = -1e4;
-  sim.step(tau, Eigen::VectorXd(), ContactSet{});
+  sim.step(tau, Eigen::VectorXd(), robot::SoleContacts{});
   EXPECT_EQ(sim.clamped_count(), m.num_actuated());
   EXPECT_EQ(sim.total_clamped_ticks(), 1);
   EXPECT_DOUBLE_EQ(sim.applied_torque()[0], -m.tau_max()[0]);
   EXPECT_DOUBLE_EQ(sim.applied_torque()[1], m.tau_max()[1]);
   EXPECT_NEAR(sim.max_clamp_excess(), 1e4 - m.tau_max().minCoeff(), 1e-9);
-  sim.step(Eigen::VectorXd::Zero(m.num_actuated()), Eigen::VectorXd(), ContactSet{});
+  sim.step(Eigen::VectorXd::Zero(m.num_actuated()), Eigen::VectorXd(), robot::SoleContacts{});
   EXPECT_EQ(sim.clamped_count(), 0);
   EXPECT_EQ(sim.total_clamped_ticks(), 1);
 }
@@ -307,7 +308,7 @@ TEST(TickLog, WritesHeaderAndOneRowPerTick) {
     TickLog log(path, m, {"solve_ms", "level"});
     for (int k = 0; k < 3; ++k) {
       sim.step(joint_pd(m, m.keyframe("half_sitting"), sim.q(), sim.v()), Eigen::VectorXd(),
-               ContactSet{});
+               robot::SoleContacts{});
       log.record(sim, Eigen::Vector2d(0.5 * k, 2.0));
     }
     EXPECT_EQ(log.rows(), 3u);

@@ -111,10 +111,9 @@ TEST(Allocation, TickIsAllocationFreeAfterTheFirst) {
   ideal.mode = sim::Mode::kIdeal;
   sim::Simulator plant(model, ideal);
   const double dt = plant.config().control_period;
-  const auto held = [&c] { return sim::ContactSet{c.contacts().left, c.contacts().right}; };
   c.reset(0.0, plant.q(), plant.v());
   c.tick(0.0, plant.q(), plant.v());
-  plant.step({}, c.qdd(), held());
+  plant.step({}, c.qdd(), c.contacts());
   // 0.005 .. 1.2 s: initial DS, lift-off, single support, a landing, the next lift-off.
   {  // warm backtrace() (its first call loads libgcc)
     void* frames[4];
@@ -129,7 +128,7 @@ TEST(Allocation, TickIsAllocationFreeAfterTheFirst) {
     g_counting = false;
     EXPECT_EQ(g_other_allocations.load(), 0) << "tick " << i << " at t = " << i * dt;
     solver_total += g_solver_allocations.load();
-    plant.step({}, c.qdd(), held());
+    plant.step({}, c.qdd(), c.contacts());
   }
   // The solver is another module's; its allocations are reported, not asserted here.
   std::printf("[ info ] hls::Solver allocations during 239 ticks: %ld\n", solver_total);

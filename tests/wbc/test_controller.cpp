@@ -209,10 +209,6 @@ sim::SimConfig ideal_integration() {
   return config;
 }
 
-sim::ContactSet held(const Controller& c) {
-  return {c.contacts().left, c.contacts().right};
-}
-
 RunResult run_ideal(const ControllerConfig& config, double duration, const Push& push = {}) {
   const robot::Model& model = hrp2();
   Controller c(model, config);
@@ -224,7 +220,7 @@ RunResult run_ideal(const ControllerConfig& config, double duration, const Push&
   const int ticks = static_cast<int>(duration / dt + 0.5);
   for (int i = 0; i < ticks; ++i) {
     if (push.t >= 0.0 && std::abs(i * dt - push.t) < 0.5 * dt) {
-      plant.apply_impulse(robot::Site::kTorso, push.impulse_world, held(c));
+      plant.apply_impulse(robot::Site::kTorso, push.impulse_world, c.contacts());
     }
     const TickReport& r = c.tick(i * dt, plant.q(), plant.v());
     if (r.level_violation.size() >= 3)
@@ -242,7 +238,7 @@ RunResult run_ideal(const ControllerConfig& config, double duration, const Push&
       out.stats.fell = true;
       break;
     }
-    plant.step({}, c.qdd(), held(c));
+    plant.step({}, c.qdd(), c.contacts());
     out.stats.t_end = (i + 1) * dt;
   }
   out.stats.com_end = c.robot_data().com();

@@ -32,10 +32,6 @@ sim::SimConfig ideal_integration() {
   return config;
 }
 
-sim::ContactSet held(const Controller& c) {
-  return {c.contacts().left, c.contacts().right};
-}
-
 TEST(Registry, EveryTaskFileIsRegistered) {
   // Every file of src/wbc/tasks/ is a registered type (a registration the build left out, or a
   // static build's linker dropped, would be missing here).
@@ -257,7 +253,7 @@ TEST(Hierarchy, TwoInstancesOfOneTypeOnTheirOwnLevel) {
   c.tick(0.0, plant.q(), plant.v());
   const double left0 = c.task_status(left).error, right0 = c.task_status(right).error;
   for (int i = 1; i < 200; ++i) {
-    plant.step({}, c.qdd(), held(c));
+    plant.step({}, c.qdd(), c.contacts());
     ASSERT_TRUE(c.tick(i * 0.005, plant.q(), plant.v()).ok);
   }
   EXPECT_LT(c.task_status(left).error, 0.4 * left0);
@@ -341,7 +337,7 @@ TEST(Hierarchy, TheCallersOwnTaskObjectsAndTypes) {
   c.tick(0.0, plant.q(), plant.v());
   const double e0 = c.task_status(i).error;
   for (int k = 1; k < 200; ++k) {
-    plant.step({}, c.qdd(), held(c));
+    plant.step({}, c.qdd(), c.contacts());
     ASSERT_TRUE(c.tick(k * 0.005, plant.q(), plant.v()).ok);
   }
   EXPECT_LT(c.task_status(i).error, 0.2 * e0);

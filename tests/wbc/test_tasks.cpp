@@ -157,7 +157,7 @@ TEST(Layout, BlocksAreContiguousAndNamed) {
 
 TEST(ContactBounds, FootInTheAirIsFixedToZero) {
   Bench b(generic_state(1));
-  b.in.contacts = ContactState{true, false};
+  b.in.contacts = robot::SoleContacts{true, false};
   const auto unit = b.make("contact_bounds");
   const int n = unit->rows(b.layout, b.preview);
   Eigen::VectorXi index(n);
@@ -206,7 +206,7 @@ TEST(JointLimits, UpperBoundReachesTheLimitAfterT) {
 TEST(ContactsHeld, RowsEqualTheSoleAccelerationByFiniteDifferences) {
   const State s = generic_state(3);
   Bench b(s);
-  b.in.contacts = ContactState{true, true};
+  b.in.contacts = robot::SoleContacts{true, true};
   const auto f = b.fill(b.make("contacts_held"));
   const Eigen::VectorXd qdd = random_vector(hrp2().nv(), 4, 2.0);
   Eigen::VectorXd x = Eigen::VectorXd::Zero(b.layout.num_variables);
@@ -280,7 +280,7 @@ TEST(AngularMomentum, RecoveryScaleActsOnlyWhileNoPlanIsCapturable) {
 
 TEST(ContactsHeld, FootInTheAirLeavesItsRowsInert) {
   Bench b(generic_state(5));
-  b.in.contacts = ContactState{false, true};
+  b.in.contacts = robot::SoleContacts{false, true};
   const auto f = b.fill(b.make("contacts_held"));
   EXPECT_EQ(f.A.topRows(6).norm(), 0.0);
   for (int i = 0; i < 6; ++i)
@@ -555,7 +555,7 @@ TEST(DynamicsAndTorques, AgreeWithMujocoInverseDynamics) {
 
 TEST(CopInSole, AcceptsInsideAndRejectsOutside) {
   Bench b(generic_state(22));
-  b.in.contacts = ContactState{true, false};
+  b.in.contacts = robot::SoleContacts{true, false};
   const auto f = b.fill(b.make("cop_in_sole"));
   const auto tf = b.fill(b.make("torsional_friction"));
   const Eigen::Vector2d half = b.in.contact.cop_half_size;
@@ -630,7 +630,7 @@ TEST(CurrentCop, BoundsThePointMassCopNowToTheSupport) {
 // closed form at the centre, any torsion at a corner).
 TEST(SurfaceTorsion, AcceptsHeldWrenchesAndRejectsPivotingOnes) {
   Bench b(generic_state(25));
-  b.in.contacts = ContactState{true, false};
+  b.in.contacts = robot::SoleContacts{true, false};
   const auto f = b.fill(b.make("surface_torsion"));
   const auto tf = b.fill(b.make("torsional_friction"));
   const ContactGeometry& g = b.in.contact;
@@ -756,7 +756,7 @@ TEST(SwingJerk, RowsAreThePreviewsJerkInASwingAndInertOtherwise) {
 // and moments), inert rows for a foot in the air.
 TEST(ContactForces, UnitRowsOnTheSupportFeetsContactVariables) {
   Bench b(generic_state(28));
-  b.in.contacts = ContactState{true, false};
+  b.in.contacts = robot::SoleContacts{true, false};
   const auto f = b.fill(b.make("contact_forces"));
   ASSERT_EQ(f.A.rows(), 2 * kContactVariablesPerFoot);
   for (int i = 0; i < kContactVariablesPerFoot; ++i) {

@@ -149,7 +149,7 @@ class ClosedLoop {
   std::vector<PushRecord> pushes_;
   robot::Site hand_site_ = robot::Site::kRightHand;
   std::optional<Eigen::Vector3d> target_override_;
-  wbc::ContactState held_;  // soles the controller held at the previous tick (both at the start)
+  robot::SoleContacts held_;  // soles the controller held at the previous tick (both at the start)
   std::vector<TickSample> samples_;
   std::vector<TaskTrack> tracks_;
   std::vector<int> tracked_tasks_;  // controller task index of each track

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "poise/scenario/scenario.hpp"
+#include "poise/walk/gait.hpp"
 
 namespace poise::experiment {
 
@@ -21,9 +22,6 @@ namespace poise::experiment {
 inline constexpr double kReachTolerance = 0.03;  // m
 // A gaze (site_orientation with look_at) counts as on its point within this angle.
 inline constexpr double kGazeTolerance = 0.1;  // rad
-
-enum class Foot { kLeft, kRight };
-const char* to_string(Foot foot);  // "left" | "right"
 
 // One control tick, as the experiment sees it (world frame throughout).
 struct TickSample {
@@ -53,8 +51,8 @@ struct TickSample {
 
 // A foot that touched down: a completed step.
 struct Footstep {
-  double t = 0.0;  // s, first tick at which the foot is held again
-  Foot foot = Foot::kLeft;
+  double t = 0.0;                       // s, first tick at which the foot is held again
+  walk::Foot foot = walk::Foot::kLeft;  // walk::to_string: "left" | "right"
   Eigen::Vector3d position_world = Eigen::Vector3d::Zero();  // sole centre at touchdown
   double yaw = 0.0;                                          // rad
 };

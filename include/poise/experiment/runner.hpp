@@ -70,7 +70,8 @@ RunResult run(const scenario::Scenario& scenario, const RunOptions& options = {}
 // Writes `summary` as pretty-printed JSON; throws std::runtime_error naming the path on failure.
 void write_summary(const std::filesystem::path& path, const Summary& summary);
 
-// The robot site a scenario names (scenarios do not depend on the robot module).
+// The robot site a scenario names: the one conversion between the mirrored site lists
+// (scenario depends on yaml-cpp only, so scenario::SiteName is its own copy of robot::Site).
 robot::Site to_robot_site(scenario::SiteName site);
 
 }  // namespace poise::experiment

@@ -41,6 +41,15 @@ inline constexpr std::array<Site, kSiteCount> kAllSites = {Site::kLeftSole,  Sit
 // "left_sole", "right_sole", ... (the role, not the model's site name).
 const char* site_role_name(Site site);
 
+// Which soles are held (in support): the controller decides it each tick (wbc), the simulator's
+// ideal mode and pushes hold them (sim). Here because both modules depend on robot, not on each
+// other.
+struct SoleContacts {
+  bool left = true;
+  bool right = true;
+  bool operator==(const SoleContacts&) const = default;
+};
+
 struct MjModelDeleter {
   void operator()(mjModel* m) const;
 };

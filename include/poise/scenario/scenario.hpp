@@ -28,7 +28,10 @@ enum class SimulationMode { kPhysics, kIdeal };
 // The controller's gait: the paper's fixed timeline, or step timing decided every tick.
 enum class GaitMode { kFixed, kAdaptive };
 
-// The robot sites a scenario may name. Same set as robot::Site; spelled like the YAML values.
+// The robot sites a scenario may name, spelled like the YAML values. The same set as robot::Site:
+// a copy, because scenario depends on yaml-cpp only (docs/architecture.md) and so cannot name the
+// robot module's type. experiment::to_robot_site (experiment/runner.hpp) is the one conversion;
+// tests/experiment/test_runner.cpp checks that both lists and their spellings agree.
 enum class SiteName { kLeftSole, kRightSole, kRightHand, kLeftHand, kTorso, kHead };
 
 const char* to_string(SimulationMode mode);  // "physics" | "ideal"

@@ -31,12 +31,6 @@ struct SimConfig {
   std::uint64_t seed = 0;  // for the random factors of model_errors (random.hpp)
 };
 
-// Which soles are held (in support). Used by ideal mode and by pushes.
-struct ContactSet {
-  bool left = true;
-  bool right = true;
-};
-
 struct FallState {
   bool fell = false;
   double time = 0.0;   // s, first tick at which the fall was seen
@@ -77,12 +71,13 @@ class Simulator {
   // accelerations (ideal mode); the unused one may be empty. No heap allocation.
   // Ideal: v⁺ = v + qdd·dt, q⁺ = mj_integratePos(q, v⁺, dt) (semi-implicit Euler), then the
   // optional projection onto held-sole velocities = 0.
-  void step(const Eigen::VectorXd& tau, const Eigen::VectorXd& qdd, const ContactSet& contacts);
+  void step(const Eigen::VectorXd& tau, const Eigen::VectorXd& qdd,
+            const robot::SoleContacts& contacts);
 
   // Push (paper eq. 23-24): impulse (N·s, world frame) at a site; velocities jump, held soles
   // keep zero velocity: [H, -Jcᵀ; Jc, 0][Δv; r_c] = [Jdᵀ r_d; -Jc v⁻].
   void apply_impulse(robot::Site site, const Eigen::Vector3d& impulse_world,
-                     const ContactSet& contacts);
+                     const robot::SoleContacts& contacts);
 
   FallState fall() const { return fall_; }
 
@@ -107,7 +102,7 @@ class Simulator {
   void refresh_positions();  // kinematics + CoM at the current q
   void update_contacts_and_fall(bool with_forces);
   void check_pelvis_height();
-  void impulse_response(const ContactSet& contacts, const Eigen::VectorXd* g);
+  void impulse_response(const robot::SoleContacts& contacts, const Eigen::VectorXd* g);
   void record_fall(const std::string& reason);
 
   AppliedModelErrors applied_;  // before model_: the constructor fills it while building model_

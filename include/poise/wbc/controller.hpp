@@ -145,7 +145,7 @@ class Controller {
   const Eigen::VectorXd& tau() const { return tau_; }  // num_actuated
   const Eigen::VectorXd& qdd() const { return qdd_; }  // nv (for the ideal simulation)
   // Soles held in contact during this tick (the simulator's ideal mode and pushes need it).
-  const ContactState& contacts() const { return gait_->contacts(); }
+  const robot::SoleContacts& contacts() const { return gait_->contacts(); }
   const TickReport& report() const { return report_; }
 
   // The tasks being solved, in hierarchy order (enabled ones only).

@@ -150,7 +150,7 @@ class GaitDriver {
   // The timeline's phase at this tick (before the step timer re-timed the plan) and the soles
   // held during it.
   const walk::Phase& phase() const { return phase_; }
-  const ContactState& contacts() const { return contacts_; }
+  const robot::SoleContacts& contacts() const { return contacts_; }
   double ground_height() const { return ground_height_; }  // mean sole height at reset(), m
   // Adaptive gait: whether a request asked for steps, and this tick's step timing decision
   // (default-constructed with the fixed gait).
@@ -179,7 +179,7 @@ class GaitDriver {
   int steps_landed_ = 0;
   double ground_height_ = 0.0;
   walk::Phase phase_;
-  ContactState contacts_;
+  robot::SoleContacts contacts_;
   walk::SwingState swing_;
   bool walk_demand_ = false;
   walk::StepTimingDecision timing_;

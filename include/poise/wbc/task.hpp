@@ -27,11 +27,10 @@
 
 namespace poise::wbc {
 
-struct ContactState {
-  bool left = true;
-  bool right = true;
-  bool of(walk::Foot foot) const { return foot == walk::Foot::kLeft ? left : right; }
-};
+// Whether `foot` is held in `contacts`.
+inline bool is_held(const robot::SoleContacts& contacts, walk::Foot foot) {
+  return foot == walk::Foot::kLeft ? contacts.left : contacts.right;
+}
 
 // Contact model of one sole (the same for both feet).
 struct ContactGeometry {
@@ -62,7 +61,7 @@ struct TickInputs {
   const walk::Preview* preview = nullptr;  // update()d this tick
   const VariableLayout* layout = nullptr;
   ContactGeometry contact;
-  ContactState contacts;                       // soles held this tick
+  robot::SoleContacts contacts;                // soles held this tick
   const walk::Footholds* footholds = nullptr;  // the feet on the ground (the preview input)
   double com_height_ref = 0.0;                 // world z of the CoM to hold (set at reset)
   // The way the feet face now (rad, world): the mean of the two soles' measured yaws, continuous

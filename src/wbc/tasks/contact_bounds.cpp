@@ -17,7 +17,7 @@ class ContactBounds final : public Task {
   void fill_bounds(const TickInputs& in, BoundRows rows) const override {
     int r = 0;
     for (walk::Foot foot : kFeet) {
-      const bool held = in.contacts.of(foot);
+      const bool held = is_held(in.contacts, foot);
       const Block& lb = in.layout->lambda(foot);
       for (int i = 0; i < lb.size; ++i, ++r) {
         rows.index[r] = lb.offset + i;

@@ -14,7 +14,7 @@ class ContactForces final : public Task {
   void fill(const TickInputs& in, Rows rows) const override {
     int r = 0;
     for (walk::Foot foot : kFeet) {
-      const bool held = in.contacts.of(foot);
+      const bool held = is_held(in.contacts, foot);
       const Block& b = in.layout->contact(foot).all;
       for (int i = 0; i < b.size; ++i, ++r) {
         if (!held)

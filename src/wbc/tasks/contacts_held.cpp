@@ -12,7 +12,7 @@ class ContactsHeld final : public Task {
   void fill(const TickInputs& in, Rows rows) const override {
     const VariableLayout& L = *in.layout;
     for (int f = 0; f < 2; ++f) {
-      if (!in.contacts.of(kFeet[f]))
+      if (!is_held(in.contacts, kFeet[f]))
         continue;
       const robot::Frame& sole = in.robot->frame(sole_site(kFeet[f]));
       rows.A.block(6 * f, L.qdd.offset, 6, L.qdd.size) = sole.J;

@@ -16,7 +16,7 @@ class CopInSole final : public Task {
     const double X = in.contact.cop_half_size.x(), Y = in.contact.cop_half_size.y();
     for (int f = 0; f < 2; ++f) {
       const walk::Foot foot = kFeet[f];
-      if (!in.contacts.of(foot))
+      if (!is_held(in.contacts, foot))
         continue;
       const int lo = L.lambda(foot).offset, mo = L.mu(foot).offset, r = 4 * f;
       rows.A(r, mo + 1) = -1.0;

@@ -24,7 +24,7 @@ class SurfaceTorsion final : public Task {
     const double X = in.contact.cop_half_size.x(), Y = in.contact.cop_half_size.y();
     for (int f = 0; f < 2; ++f) {
       const walk::Foot foot = kFeet[f];
-      if (!in.contacts.of(foot))
+      if (!is_held(in.contacts, foot))
         continue;
       const int lo = L.lambda(foot).offset, mo = L.mu(foot).offset;
       int r = 8 * f;

@@ -15,7 +15,7 @@ class TorsionalFriction final : public Task {
     const double g = in.contact.torsional_friction;
     for (int f = 0; f < 2; ++f) {
       const walk::Foot foot = kFeet[f];
-      if (!in.contacts.of(foot))
+      if (!is_held(in.contacts, foot))
         continue;
       const int lo = L.lambda(foot).offset, mo = L.mu(foot).offset, r = 2 * f;
       rows.A(r, mo + 2) = 1.0;  // μ_z − γ f_z ≤ 0
