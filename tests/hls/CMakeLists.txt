@@ -1,5 +1,6 @@
 # Solver tests: the main executable poise_hls_tests (`make test-sanitize` also runs it under
-# ASan+UBSan), and the allocation-counting test in its own binary (it replaces operator new).
+# ASan+UBSan), and the allocation-counting test in its own binary
+# (tests/common/allocation_counter.hpp).
 add_executable(poise_hls_tests test_solver.cpp test_problem.cpp)
 target_link_libraries(poise_hls_tests PRIVATE poise_hls poise_warnings GTest::gtest_main)
 target_compile_options(poise_hls_tests PRIVATE -Wno-error=maybe-uninitialized -Wno-maybe-uninitialized)
@@ -31,6 +32,7 @@ add_test(NAME poise_solve_cli
 set_tests_properties(poise_solve_cli PROPERTIES LABELS hls)
 # --- end hls_io ---
 add_executable(poise_hls_alloc_tests test_allocations.cpp)
-target_link_libraries(poise_hls_alloc_tests PRIVATE poise_hls poise_warnings GTest::gtest_main)
+target_link_libraries(poise_hls_alloc_tests PRIVATE poise_test_allocation_counter poise_hls
+                                                    poise_warnings GTest::gtest_main)
 target_compile_options(poise_hls_alloc_tests PRIVATE -Wno-error=maybe-uninitialized -Wno-maybe-uninitialized)
 gtest_discover_tests(poise_hls_alloc_tests PROPERTIES LABELS hls)

@@ -1,38 +1,10 @@
-// solve() performs no heap allocation once reserve()d: global operator new is replaced by a
-// counting one in this test binary.
+// solve() performs no heap allocation once reserve()d (allocations counted by
+// tests/common/allocation_counter.hpp, hence its own executable).
 #include <gtest/gtest.h>
 
-#include <cstdlib>
-#include <new>
-
+#include "allocation_counter.hpp"
 #include "poise/hls/solver.hpp"
 #include "random_problems.hpp"
-
-namespace {
-long g_allocations = 0;
-}
-
-void* operator new(std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size))
-    return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) {
-  return operator new(size);
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
 
 namespace poise::hls {
 namespace {
@@ -54,13 +26,10 @@ TEST(SolverAllocations, SolveAllocatesNothingAfterReserve) {
         level.upper[i] += shift;
       }
     }
-    const long before = g_allocations;
-    solver.solve(problem, previous);  // warm
-    const long after_warm = g_allocations;
-    solver.solve(problem);  // cold
-    const long after_cold = g_allocations;
-    EXPECT_EQ(after_warm - before, 0) << "warm solve allocated, step " << step;
-    EXPECT_EQ(after_cold - after_warm, 0) << "cold solve allocated, step " << step;
+    const long warm = test::allocations_in([&] { solver.solve(problem, previous); });
+    const long cold = test::allocations_in([&] { solver.solve(problem); });
+    EXPECT_EQ(warm, 0) << "warm solve allocated, step " << step;
+    EXPECT_EQ(cold, 0) << "cold solve allocated, step " << step;
     previous = solver.solution();  // (copy allocates nothing either: same sizes)
   }
 }

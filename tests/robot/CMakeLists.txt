@@ -12,19 +12,11 @@ if(TARGET poise)
                        PASS_REGULAR_EXPRESSION "\"height\"")
 endif()
 
-# Hot paths allocate nothing: robot and sim sources rebuilt with Eigen's runtime malloc guard.
+# Hot paths allocate nothing (tests/common/allocation_counter.hpp): its own executable.
 if(TARGET poise_sim)
-  add_executable(poise_robot_nomalloc_tests test_no_malloc.cpp
-                 ${CMAKE_SOURCE_DIR}/src/robot/model.cpp ${CMAKE_SOURCE_DIR}/src/robot/data.cpp
-                 ${CMAKE_SOURCE_DIR}/src/sim/simulator.cpp
-                 ${CMAKE_SOURCE_DIR}/src/sim/model_errors.cpp
-                 ${CMAKE_SOURCE_DIR}/src/sim/disturbances.cpp ${CMAKE_SOURCE_DIR}/src/sim/random.cpp)
-  target_include_directories(poise_robot_nomalloc_tests PRIVATE ${CMAKE_SOURCE_DIR}/include)
-  target_compile_definitions(poise_robot_nomalloc_tests PRIVATE
-    POISE_HRP2LIKE_MODEL="${CMAKE_SOURCE_DIR}/models/hrp2like/hrp2like.xml")
-  target_compile_options(poise_robot_nomalloc_tests PRIVATE
-    -include ${CMAKE_CURRENT_SOURCE_DIR}/no_malloc_guard.hpp -Wno-maybe-uninitialized)
-  target_link_libraries(poise_robot_nomalloc_tests PRIVATE Eigen3::Eigen mujoco::mujoco
-                        poise_warnings GTest::gtest_main)
+  add_executable(poise_robot_nomalloc_tests test_no_malloc.cpp)
+  target_link_libraries(poise_robot_nomalloc_tests PRIVATE poise_robot poise_sim
+                        poise_test_allocation_counter poise_warnings GTest::gtest_main)
+  target_compile_options(poise_robot_nomalloc_tests PRIVATE -Wno-maybe-uninitialized)
   gtest_discover_tests(poise_robot_nomalloc_tests PROPERTIES LABELS robot)
 endif()

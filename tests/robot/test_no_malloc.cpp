@@ -1,8 +1,9 @@
-// The hot paths allocate nothing after sizing: robot::Data::update and sim::Simulator::step
-// (physics and ideal) run with Eigen's heap allocation forbidden. This binary compiles the
-// robot and sim sources itself, with the guard of no_malloc_guard.hpp force-included.
+// The hot paths allocate nothing after sizing: robot::Data::update, sim::Simulator::step
+// (physics and ideal) and apply_impulse, sim::Disturbances::measure and command (allocations
+// counted by tests/common/allocation_counter.hpp, hence its own executable).
 #include <gtest/gtest.h>
 
+#include "allocation_counter.hpp"
 #include "poise/robot/data.hpp"
 #include "poise/sim/disturbances.hpp"
 #include "poise/sim/simulator.hpp"
@@ -10,23 +11,12 @@
 namespace poise {
 namespace {
 
-struct NoMalloc {
-  NoMalloc() { Eigen::internal::set_is_malloc_allowed(false); }
-  ~NoMalloc() { Eigen::internal::set_is_malloc_allowed(true); }
-};
-
-TEST(NoMalloc, GuardCatchesAnAllocation) {
-  NoMalloc guard;
-  EXPECT_THROW(Eigen::VectorXd(100).setZero(), std::runtime_error);
-}
-
 TEST(NoMalloc, DataUpdate) {
   const robot::Model model = robot::Model::load(POISE_HRP2LIKE_MODEL);
   robot::Data data(model);
   const Eigen::VectorXd q = model.keyframe("half_sitting");
   const Eigen::VectorXd v = Eigen::VectorXd::LinSpaced(model.nv(), -0.5, 0.5);
-  NoMalloc guard;
-  EXPECT_NO_THROW(data.update(q, v));
+  EXPECT_EQ(test::allocations_in([&] { data.update(q, v); }), 0);
 }
 
 TEST(NoMalloc, SimulatorSteps) {
@@ -38,12 +28,20 @@ TEST(NoMalloc, SimulatorSteps) {
   const Eigen::VectorXd tau = Eigen::VectorXd::Zero(model.num_actuated());
   const Eigen::VectorXd qdd = Eigen::VectorXd::Zero(model.nv());
   const Eigen::VectorXd none;
-  NoMalloc guard;
-  EXPECT_NO_THROW(physics.step(tau, none, robot::SoleContacts{}));
-  EXPECT_NO_THROW(ideal.step(none, qdd, robot::SoleContacts{true, true}));
-  EXPECT_NO_THROW(ideal.step(none, qdd, robot::SoleContacts{false, true}));
-  EXPECT_NO_THROW(physics.apply_impulse(robot::Site::kTorso, Eigen::Vector3d(0, 15, 0),
-                                        robot::SoleContacts{true, true}));
+  EXPECT_EQ(test::allocations_in([&] { physics.step(tau, none, robot::SoleContacts{}); }), 0);
+  EXPECT_EQ(test::allocations_in([&] {
+              ideal.step(none, qdd, robot::SoleContacts{true, true});
+            }),
+            0);
+  EXPECT_EQ(test::allocations_in([&] {
+              ideal.step(none, qdd, robot::SoleContacts{false, true});
+            }),
+            0);
+  EXPECT_EQ(test::allocations_in([&] {
+              physics.apply_impulse(robot::Site::kTorso, Eigen::Vector3d(0, 15, 0),
+                                    robot::SoleContacts{true, true});
+            }),
+            0);
 }
 
 TEST(NoMalloc, DisturbancesMeasureAndCommand) {
@@ -57,11 +55,14 @@ TEST(NoMalloc, DisturbancesMeasureAndCommand) {
   const Eigen::VectorXd v = Eigen::VectorXd::Zero(model.nv());
   const Eigen::VectorXd tau = Eigen::VectorXd::Ones(model.num_actuated());
   const Eigen::VectorXd none;
-  NoMalloc guard;
   for (int tick = 0; tick < 10; ++tick) {
-    EXPECT_NO_THROW(d.measure(q, v));
-    EXPECT_NO_THROW(d.command(tau, v));
-    EXPECT_NO_THROW(d.command(tau, none));
+    EXPECT_EQ(test::allocations_in([&] {
+                d.measure(q, v);
+                d.command(tau, v);
+                d.command(tau, none);
+              }),
+              0)
+        << "tick " << tick;
   }
 }
 

@@ -7,10 +7,10 @@ target_link_libraries(poise_walk_tests PRIVATE poise_walk poise_warnings GTest::
 target_compile_options(poise_walk_tests PRIVATE ${POISE_WALK_TEST_OPTIONS})
 gtest_discover_tests(poise_walk_tests PROPERTIES LABELS walk)
 
-# Its own executable: it replaces malloc to count allocations.
+# Counts heap allocations (tests/common/allocation_counter.hpp): its own executable.
 add_executable(poise_walk_allocation_tests test_allocation.cpp)
-target_link_libraries(poise_walk_allocation_tests PRIVATE poise_walk poise_warnings
-                                                          GTest::gtest_main)
+target_link_libraries(poise_walk_allocation_tests PRIVATE poise_test_allocation_counter poise_walk
+                                                          poise_warnings GTest::gtest_main)
 target_compile_options(poise_walk_allocation_tests PRIVATE ${POISE_WALK_TEST_OPTIONS})
 gtest_discover_tests(poise_walk_allocation_tests PROPERTIES LABELS walk)
 

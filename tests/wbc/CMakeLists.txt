@@ -10,12 +10,12 @@ target_compile_definitions(poise_wbc_tests PRIVATE POISE_WBC_TASKS_DIR="${CMAKE_
                                                    POISE_DOCS_DIR="${CMAKE_SOURCE_DIR}/docs")
 gtest_discover_tests(poise_wbc_tests PROPERTIES LABELS wbc DISCOVERY_TIMEOUT 60)
 
-# Counts heap allocations (replaces the global operator new): its own executable.
+# Counts heap allocations (tests/common/allocation_counter.hpp): its own executable.
 add_executable(poise_wbc_alloc_tests test_alloc.cpp)
-target_link_libraries(poise_wbc_alloc_tests PRIVATE poise_wbc poise_sim poise_warnings
-                                                    GTest::gtest_main)
+target_link_libraries(poise_wbc_alloc_tests PRIVATE poise_test_allocation_counter poise_wbc poise_sim
+                                                    poise_warnings GTest::gtest_main)
 target_compile_options(poise_wbc_alloc_tests PRIVATE ${POISE_WBC_TEST_OPTIONS})
-# Symbol names in backtraces: attribute each allocation to its caller.
+# Symbol names in backtraces: the solver's allocations are counted apart.
 target_link_options(poise_wbc_alloc_tests PRIVATE -rdynamic)
 gtest_discover_tests(poise_wbc_alloc_tests PROPERTIES LABELS wbc DISCOVERY_TIMEOUT 60)
 

@@ -1,73 +1,16 @@
-// The control tick allocates nothing after the first one: the global operator new is replaced
-// by a counting one (this file is its own test executable for that reason).
+// The control tick allocates nothing after the first one (allocations counted by
+// tests/common/allocation_counter.hpp, hence its own executable). The hls solver is another
+// module: its allocations are counted apart and reported, every other one must be zero.
 #include <gtest/gtest.h>
 
-#include <execinfo.h>
-#include <atomic>
-#include <cstdint>
-#include <cstdlib>
-#include <cstring>
+#include <cstdio>
 
+#include "allocation_counter.hpp"
 #include "poise/sim/simulator.hpp"
 #include "poise/wbc/controller.hpp"
 
-// Every heap allocation goes through malloc (operator new and Eigen's aligned_malloc both do);
-// glibc lets us wrap it. Each counted allocation is attributed by its call stack: inside the hls
-// solver (another module, reported) or anywhere else (must be zero).
-extern "C" void* __libc_malloc(std::size_t size);
-extern "C" void* __libc_calloc(std::size_t count, std::size_t size);
-extern "C" void* __libc_realloc(void* p, std::size_t size);
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_solver_allocations{0};
-std::atomic<long> g_other_allocations{0};
-thread_local bool t_inside = false;
-
-// Per return address: 0 unknown, 1 inside the solver, 2 elsewhere (symbolised once, cached).
-constexpr int kCacheSize = 1 << 14;
-void* g_cache_key[kCacheSize];
-char g_cache_value[kCacheSize];
-
-bool frame_in_solver(void* frame) {
-  std::size_t h = (reinterpret_cast<std::uintptr_t>(frame) >> 2) & (kCacheSize - 1);
-  while (g_cache_key[h] != nullptr && g_cache_key[h] != frame)
-    h = (h + 1) & (kCacheSize - 1);
-  if (g_cache_key[h] == nullptr) {
-    char** name = backtrace_symbols(&frame, 1);
-    g_cache_key[h] = frame;
-    g_cache_value[h] = name != nullptr && std::strstr(name[0], "3hls6Solver") != nullptr ? 1 : 2;
-    std::free(name);
-  }
-  return g_cache_value[h] == 1;
-}
-
-void classify() {
-  if (!g_counting.load() || t_inside)
-    return;
-  t_inside = true;
-  void* frames[48];
-  const int n = backtrace(frames, 48);
-  bool solver = false;
-  for (int i = 0; i < n && !solver; ++i)
-    solver = frame_in_solver(frames[i]);
-  ++(solver ? g_solver_allocations : g_other_allocations);
-  t_inside = false;
-}
-}  // namespace
-
-extern "C" void* malloc(std::size_t size) {
-  classify();
-  return __libc_malloc(size);
-}
-extern "C" void* calloc(std::size_t count, std::size_t size) {
-  classify();
-  return __libc_calloc(count, size);
-}
-extern "C" void* realloc(void* p, std::size_t size) {
-  classify();
-  return __libc_realloc(p, size);
-}
+// Mangled-name part of every hls::Solver member function (the exempt caller).
+constexpr const char* kSolver = "3hls6Solver";
 
 namespace poise::wbc {
 namespace {
@@ -115,19 +58,16 @@ TEST(Allocation, TickIsAllocationFreeAfterTheFirst) {
   c.tick(0.0, plant.q(), plant.v());
   plant.step({}, c.qdd(), c.contacts());
   // 0.005 .. 1.2 s: initial DS, lift-off, single support, a landing, the next lift-off.
-  {  // warm backtrace() (its first call loads libgcc)
-    void* frames[4];
-    backtrace(frames, 4);
-  }
   long solver_total = 0;
   for (int i = 1; i < 240; ++i) {
-    g_other_allocations = 0;
-    g_solver_allocations = 0;
-    g_counting = true;
-    c.tick(i * dt, plant.q(), plant.v());
-    g_counting = false;
-    EXPECT_EQ(g_other_allocations.load(), 0) << "tick " << i << " at t = " << i * dt;
-    solver_total += g_solver_allocations.load();
+    long others = 0;
+    {
+      const test::CountAllocations counted(kSolver);
+      c.tick(i * dt, plant.q(), plant.v());
+      others = counted.count();
+      solver_total += counted.exempt();
+    }
+    EXPECT_EQ(others, 0) << "tick " << i << " at t = " << i * dt;
     plant.step({}, c.qdd(), c.contacts());
   }
   // The solver is another module's; its allocations are reported, not asserted here.
