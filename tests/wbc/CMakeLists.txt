@@ -2,8 +2,8 @@
 set(POISE_WBC_TEST_OPTIONS -Wno-maybe-uninitialized -Wno-array-bounds)
 
 # The closed loops of these tests run on the simulator's ideal integration (poise_sim).
-add_executable(poise_wbc_tests test_tasks.cpp test_registry.cpp test_controller.cpp test_estimators.cpp
-                               test_gait_driver.cpp)
+add_executable(poise_wbc_tests test_tasks.cpp test_preview_tasks.cpp test_registry.cpp
+                               test_controller.cpp test_estimators.cpp test_gait_driver.cpp)
 target_link_libraries(poise_wbc_tests PRIVATE poise_wbc poise_sim poise_warnings GTest::gtest_main)
 target_compile_options(poise_wbc_tests PRIVATE ${POISE_WBC_TEST_OPTIONS})
 target_compile_definitions(poise_wbc_tests PRIVATE POISE_WBC_TASKS_DIR="${CMAKE_SOURCE_DIR}/src/wbc/tasks"

@@ -1,6 +1,7 @@
 // Tests of the task types, built through the registry as the controller builds them: each row
 // evaluated at an independently derived state (finite differences of the robot's velocities,
-// MuJoCo's inverse dynamics, wrenches applied with mj_applyFT).
+// MuJoCo's inverse dynamics, wrenches applied with mj_applyFT). The tasks on the point-mass
+// preview's variables are tested in test_preview_tasks.cpp.
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
 
@@ -17,124 +18,12 @@
 #include "poise/wbc/layout.hpp"
 #include "poise/wbc/registry.hpp"
 #include "poise/wbc/task.hpp"
+#include "task_bench.hpp"
 
 namespace poise::wbc {
 namespace {
 
-const robot::Model& hrp2() {
-  static const robot::Model model = robot::Model::load(POISE_HRP2LIKE_MODEL);
-  return model;
-}
-
-// q, v = a generic state: half-sitting plus small joint offsets, base velocities, joint rates.
-struct State {
-  Eigen::VectorXd q, v;
-};
-
-State generic_state(unsigned seed, double base_lift = 0.0) {
-  const robot::Model& m = hrp2();
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  State s;
-  s.q = m.keyframe("half_sitting");
-  s.q[2] += base_lift;
-  for (int i = 7; i < m.nq(); ++i)
-    s.q[i] += 0.1 * u(rng);
-  Eigen::Vector4d quat(1.0, 0.05 * u(rng), 0.05 * u(rng), 0.05 * u(rng));
-  s.q.segment<4>(3) = quat.normalized();
-  s.v = Eigen::VectorXd::Zero(m.nv());
-  for (int i = 0; i < m.nv(); ++i)
-    s.v[i] = 0.5 * u(rng);
-  return s;
-}
-
-Eigen::VectorXd random_vector(int n, unsigned seed, double scale) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-scale, scale);
-  Eigen::VectorXd x(n);
-  for (int i = 0; i < n; ++i)
-    x[i] = u(rng);
-  return x;
-}
-
-// Everything a unit needs, built the same way the controller does.
-struct Bench {
-  ControllerConfig config;
-  walk::GaitTimeline timeline{config.gait};
-  walk::Preview preview{config.preview, timeline};
-  VariableLayout layout = VariableLayout::make(hrp2().nv(), preview.num_variables());
-  robot::Data data{hrp2()};
-  TickInputs in;
-  walk::Footholds feet;
-
-  explicit Bench(const State& s, double t = 0.5) {
-    data.update(s.q, s.v);
-    walk::SwingState swing;
-    swing.position_world = data.frame(robot::Site::kLeftSole).p_world;
-    swing.velocity_world = data.frame(robot::Site::kLeftSole).velocity.head<3>();
-    preview.update(t, data.com().head<2>(), data.com_velocity().head<2>(), feet, &swing);
-    in.robot = &data;
-    in.preview = &preview;
-    in.layout = &layout;
-    in.footholds = &feet;
-    in.contact = ContactGeometry::make(0.7, 0.03, Eigen::Vector2d(0.09, 0.05));
-    in.resize(hrp2().nv());
-    in.compute_contact_maps();
-  }
-
-  // A task of a registered type, as the controller builds it (defaults filled in), reset at the
-  // bench's state.
-  std::unique_ptr<Task> make(const std::string& type, const TaskParams& params = {}) {
-    const TaskType& t = TaskRegistry::global().at(type);
-    TaskContext context{&hrp2(), &data, &layout, &preview};
-    std::unique_ptr<Task> task = t.make(t.complete(params), context);
-    task->reset(in);
-    return task;
-  }
-  // The paper's instance of a task (Hierarchy::paper()).
-  std::unique_ptr<Task> paper(const std::string& name, const TaskParams& extra = {}) {
-    const Hierarchy h = Hierarchy::paper();
-    const TaskSpec& spec = h.at(name);
-    TaskParams params = spec.params;
-    if (extra.is_object())
-      params.update(extra);
-    return make(spec.type, params);
-  }
-
-  struct Filled {
-    Eigen::MatrixXd A;
-    Eigen::VectorXd lower, upper;
-  };
-  Filled fill(const Task& task) const {
-    const int n = task.rows(layout, preview);
-    Filled f{Eigen::MatrixXd::Zero(n, layout.num_variables),
-             Eigen::VectorXd::Constant(n, -hls::kInfinity),
-             Eigen::VectorXd::Constant(n, hls::kInfinity)};
-    task.fill(in, Rows{f.A, f.lower, f.upper});
-    return f;
-  }
-  Filled fill(const std::unique_ptr<Task>& task) const { return fill(*task); }
-};
-
-// Site or CoM acceleration along the trajectory q(t) = q ⊕ (t v + t²/2 q̈), v(t) = v + t q̈,
-// by central differences of the velocities robot::Data reports.
-template <class Velocity>
-Eigen::VectorXd fd_acceleration(const State& s, const Eigen::VectorXd& qdd, Velocity velocity) {
-  const robot::Model& m = hrp2();
-  const double eps = 1e-6;
-  robot::Data d(m);
-  Eigen::VectorXd out;
-  for (int sign : {1, -1}) {
-    const double t = sign * eps;
-    Eigen::VectorXd q = s.q;
-    Eigen::VectorXd step = t * s.v + 0.5 * t * t * qdd;
-    mj_integratePos(m.mj(), q.data(), step.data(), 1.0);
-    d.update(q, s.v + t * qdd);
-    const Eigen::VectorXd vel = velocity(d);
-    out = out.size() == 0 ? Eigen::VectorXd(vel) : Eigen::VectorXd(out - vel);
-  }
-  return out / (2 * eps);
-}
+using namespace task_bench;
 
 TEST(Layout, BlocksAreContiguousAndNamed) {
   const VariableLayout l = VariableLayout::make(36, 38);
@@ -286,21 +175,6 @@ TEST(ContactsHeld, FootInTheAirLeavesItsRowsInert) {
   for (int i = 0; i < 6; ++i)
     EXPECT_EQ(f.lower[i], -hls::kInfinity);
   EXPECT_GT(f.A.bottomRows(6).norm(), 0.0);
-}
-
-TEST(ComCoupling, RowsEqualTheComAccelerationMinusComAcc0) {
-  const State s = generic_state(6);
-  Bench b(s);
-  const auto f = b.fill(b.make("com_coupling"));
-  const Eigen::VectorXd qdd = random_vector(hrp2().nv(), 7, 2.0);
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(b.layout.num_variables);
-  x.head(hrp2().nv()) = qdd;
-  const Eigen::Vector2d c_acc0(0.3, -0.7);
-  x.segment<2>(b.layout.preview.offset + b.preview.com_acc_index()) = c_acc0;
-  const Eigen::VectorXd fd = fd_acceleration(
-      s, qdd, [](const robot::Data& d) { return Eigen::VectorXd(d.com_velocity()); });
-  const Eigen::VectorXd residual = f.A * x - f.lower;
-  EXPECT_LT((residual - (fd.head(2) - c_acc0)).norm(), 1e-4 * (1 + fd.norm()));
 }
 
 TEST(ComHeight, RowIsTheVerticalComAccelerationAgainstThePd) {
@@ -463,23 +337,6 @@ TEST(SitePosition, WaypointsStartLateAndReleaseTheArmWhileActive) {
   EXPECT_EQ(count, 6);
 }
 
-TEST(SwingCoupling, RowsTrackTheCubicAccelerationOfTheLandingPoint) {
-  const State s = generic_state(12);
-  Bench b(s, 0.5);  // t = 0.5: single support on the right foot, the left foot swings
-  ASSERT_TRUE(b.preview.swing_active());
-  ASSERT_EQ(b.preview.phase().swing, walk::Foot::kLeft);
-  const auto f = b.fill(b.make("swing_coupling"));
-  const Eigen::VectorXd qdd = random_vector(hrp2().nv(), 13, 2.0);
-  Eigen::VectorXd x = random_vector(b.layout.num_variables, 14, 0.1);
-  x.head(hrp2().nv()) = qdd;
-  const Eigen::VectorXd w = x.segment(b.layout.preview.offset, b.layout.preview.size);
-  const Eigen::VectorXd fd = fd_acceleration(s, qdd, [](const robot::Data& d) {
-    return Eigen::VectorXd(d.frame(robot::Site::kLeftSole).velocity.head<3>());
-  });
-  const Eigen::VectorXd cubic = b.preview.swing_acceleration().value(w);
-  EXPECT_LT(((f.A * x - f.lower) - (fd - cubic)).norm(), 1e-4 * (1 + fd.norm()));
-}
-
 TEST(TorsoOrientation, DrivesBackToTheReference) {
   const State s = generic_state(15);
   Bench b(s);
@@ -583,48 +440,6 @@ TEST(CopInSole, AcceptsInsideAndRejectsOutside) {
   EXPECT_EQ(f.A.bottomRows(4).norm(), 0.0);
 }
 
-// The point-mass CoP now, z₀ = c − c̈₀/ω², against the support valid now: the stance sole's CoP
-// box in single support, the box around both feet's boxes in double support. c̈₀ is chosen to put
-// z₀ on a given point (the other preview variables zero).
-TEST(CurrentCop, BoundsThePointMassCopNowToTheSupport) {
-  auto satisfied = [](const Bench::Filled& rows, const Eigen::VectorXd& x) {
-    const Eigen::VectorXd v = rows.A * x;
-    return ((v - rows.lower).array() >= -1e-9).all() && ((rows.upper - v).array() >= -1e-9).all();
-  };
-  for (const double t : {0.5, 0.1}) {  // single support (right stance), initial double support
-    Bench b(generic_state(26), t);
-    const walk::Phase& phase = b.preview.phase();
-    ASSERT_EQ(phase.double_support, t < 0.3);
-    const auto f = b.fill(b.make("current_cop"));
-    const walk::AffineRows& z0 = b.preview.current_cop();
-    auto x_with_cop_at = [&](const Eigen::Vector2d& target) {
-      const Eigen::Matrix2d A = z0.A.leftCols(2);  // z₀ depends on c̈₀ only
-      EXPECT_EQ(z0.A.rightCols(z0.A.cols() - 2).norm(), 0.0);
-      Eigen::VectorXd x = Eigen::VectorXd::Zero(b.layout.num_variables);
-      x.segment<2>(b.layout.preview.offset) = A.inverse() * (target - z0.b);
-      return x;
-    };
-    const walk::Footstep& stance = b.feet.of(phase.support);
-    const Eigen::Matrix2d R = stance.R_world_foot();
-    const Eigen::Vector2d half = b.preview.config().cop_half_size;
-    auto at = [&](double sx, double sy) {  // a point of the stance sole's box, scaled
-      return Eigen::Vector2d(stance.p_world + R * Eigen::Vector2d(sx * half.x(), sy * half.y()));
-    };
-    for (const double sx : {-1.0, 1.0}) {
-      for (const double sy : {-1.0, 1.0}) {
-        EXPECT_TRUE(satisfied(f, x_with_cop_at(at(0.9 * sx, 0.9 * sy)))) << t;
-        EXPECT_FALSE(satisfied(f, x_with_cop_at(at(1.1 * sx, 0.0)))) << t;
-      }
-    }
-    const walk::Footstep& other = b.feet.of(walk::other(phase.support));
-    const Eigen::Vector2d middle = 0.5 * (stance.p_world + other.p_world);
-    const Eigen::Vector2d beyond = other.p_world + 1.2 * (other.p_world - stance.p_world);
-    // Between the feet: inside the double support's box, outside the single support's.
-    EXPECT_EQ(satisfied(f, x_with_cop_at(middle)), phase.double_support) << t;
-    EXPECT_FALSE(satisfied(f, x_with_cop_at(beyond))) << t;
-  }
-}
-
 // The rectangular sole's torsion bounds against wrenches the sole can hold (point forces inside
 // the pyramid at its four corners: every one must pass) and torsions it cannot (beyond the
 // closed form at the centre, any torsion at a corner).
@@ -687,71 +502,6 @@ TEST(Pyramid, EdgesAreUnitAndInsideTheFrictionCone) {
                std::invalid_argument);
 }
 
-TEST(PreviewUnits, CopyTheAffineRowsOfThePreview) {
-  Bench b(generic_state(23));
-  const Eigen::VectorXd x = random_vector(b.layout.num_variables, 24, 0.1);
-  const Eigen::VectorXd w = x.segment(b.layout.preview.offset, b.layout.preview.size);
-  const auto cap = b.fill(b.make("capturability"));
-  EXPECT_LT(((cap.A * x - cap.lower) - b.preview.capturability().value(w)).norm(), 1e-12);
-  const auto cen = b.fill(b.make("cop_centering"));
-  EXPECT_LT(((cen.A * x - cen.lower) - b.preview.cop_centering().value(w)).norm(), 1e-12);
-  const auto vel = b.fill(b.make("cop_velocity"));
-  EXPECT_LT(((vel.A * x - vel.lower) - b.preview.cop_velocity_rows().value(w)).norm(), 1e-12);
-  // Preview rows never touch the whole-body variables.
-  EXPECT_EQ(cap.A.leftCols(b.layout.preview.offset).norm(), 0.0);
-}
-
-// cop_bounds and step_bounds: simple bounds on the preview's CoPs (eq. 11) and footsteps
-// (eq. 12), each variable once, with the preview's own box, and their warm-start shifts.
-TEST(PreviewBounds, CopAndStepBoundsAreThePreviewsBoxes) {
-  Bench b(generic_state(25), 0.5);
-  const walk::Preview& p = b.preview;
-  const auto check = [&](const char* type, int count, auto index_of, int shift) {
-    SCOPED_TRACE(type);
-    const auto unit = b.make(type);
-    ASSERT_EQ(unit->kind(), RowKind::kBounds);
-    const int n = unit->rows(b.layout, p);
-    ASSERT_EQ(n, 2 * count);
-    Eigen::VectorXi index(n);
-    Eigen::VectorXd lower(n), upper(n);
-    unit->fill_bounds(b.in, BoundRows{index, lower, upper});
-    for (int k = 0; k < count; ++k) {
-      for (int a = 0; a < 2; ++a) {
-        const int w = index_of(k) + a;
-        EXPECT_EQ(index[2 * k + a], b.layout.preview.offset + w);
-        EXPECT_EQ(lower[2 * k + a], p.lower()[w]);
-        EXPECT_EQ(upper[2 * k + a], p.upper()[w]);
-      }
-    }
-    EXPECT_EQ(unit->warm_start_shift(p), shift);
-  };
-  check(
-      "cop_bounds", p.intervals(), [&](int k) { return p.cop_index(k); }, p.cop_shift());
-  check(
-      "step_bounds", p.max_steps(), [&](int j) { return p.step_index(j); }, p.step_shift());
-  // A CoP box has a finite width: the bounds are not left open.
-  EXPECT_LT(p.upper()[p.cop_index(0)] - p.lower()[p.cop_index(0)], 1.0);
-}
-
-// swing_jerk: the preview's jerk rows of the swing cubic (eq. 20) in single support, inert in
-// double support.
-TEST(SwingJerk, RowsAreThePreviewsJerkInASwingAndInertOtherwise) {
-  Bench swing(generic_state(26), 0.5);
-  ASSERT_TRUE(swing.preview.swing_active());
-  const Eigen::VectorXd x = random_vector(swing.layout.num_variables, 27, 0.1);
-  const Eigen::VectorXd w = x.segment(swing.layout.preview.offset, swing.layout.preview.size);
-  const auto f = swing.fill(swing.make("swing_jerk"));
-  ASSERT_EQ(f.A.rows(), 3);
-  EXPECT_LT(((f.A * x - f.lower) - swing.preview.swing_jerk().value(w)).norm(), 1e-12);
-  EXPECT_EQ(f.A.leftCols(swing.layout.preview.offset).norm(), 0.0);
-
-  Bench standing(generic_state(26), 0.0);
-  ASSERT_FALSE(standing.preview.swing_active());
-  const auto g = standing.fill(standing.make("swing_jerk"));
-  EXPECT_EQ(g.A.norm(), 0.0);
-  EXPECT_TRUE((g.lower.array() == -hls::kInfinity).all());
-}
-
 // contact_forces: one unit row per contact variable of a support foot (target 0: small forces
 // and moments), inert rows for a foot in the air.
 TEST(ContactForces, UnitRowsOnTheSupportFeetsContactVariables) {
@@ -769,34 +519,6 @@ TEST(ContactForces, UnitRowsOnTheSupportFeetsContactVariables) {
     EXPECT_EQ(f.A.row(r).norm(), 0.0) << r;
     EXPECT_EQ(f.lower[r], -hls::kInfinity);
   }
-}
-
-// swing_orientation: the swing sole's angular acceleration (finite differences) against a PD to
-// the planned step's yaw, flat (eq. 16, rotation); inert in double support.
-TEST(SwingOrientation, DrivesTheSwingSoleFlatAtThePlannedYaw) {
-  const State s = generic_state(29);
-  Bench b(s, 0.5);
-  ASSERT_TRUE(b.preview.swing_active());
-  ASSERT_EQ(b.preview.phase().swing, walk::Foot::kLeft);
-  ASSERT_GT(b.preview.steps_in_horizon(), 0);
-  const double kp = 40.0, kd = 5.0;
-  const auto f = b.fill(b.make("swing_orientation", {{"kp", kp}, {"kd", kd}}));
-  const Eigen::VectorXd qdd = random_vector(hrp2().nv(), 30, 2.0);
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(b.layout.num_variables);
-  x.head(hrp2().nv()) = qdd;
-  const Eigen::VectorXd fd = fd_acceleration(s, qdd, [](const robot::Data& d) {
-    return Eigen::VectorXd(d.frame(robot::Site::kLeftSole).velocity.tail<3>());
-  });
-  const robot::Frame& sole = b.data.frame(robot::Site::kLeftSole);
-  const Eigen::Matrix3d R_ref =
-      Eigen::AngleAxisd(b.preview.planned_yaw(0), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  const Eigen::Vector3d wanted =
-      kp * orientation_error(R_ref, sole.R_world) - kd * sole.velocity.tail<3>();
-  EXPECT_LT(((f.A * x - f.lower) - (fd - wanted)).norm(), 1e-4 * (1 + fd.norm()));
-
-  Bench standing(s, 0.0);
-  ASSERT_FALSE(standing.preview.swing_active());
-  EXPECT_EQ(standing.fill(standing.make("swing_orientation")).A.norm(), 0.0);
 }
 
 // Angular acceleration of a site by finite differences, as for the positions.
