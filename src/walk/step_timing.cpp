@@ -119,39 +119,31 @@ void StepTimer::generate(const Round& r, const StepReach& reach) {
 
 // Single support: every landing on the grid within the limits, times every cadence after it.
 void StepTimer::generate_landings(const Round& r, const StepReach& reach) {
-  const double t = r.t;
-  Preview& preview = r.preview;
-  const StepTimingInputs& in = r.in;
-  const Phase& phase = r.phase;
-  const StepPlan& current = r.current;
-  const GaitLimits& limits = r.limits;
-  const double T = r.T;
-  const auto& cadences = r.cadences;
-  const double lift_off = phase.t_start;
+  const double lift_off = r.phase.t_start;
   const long first =
-      first_grid_point(std::max(lift_off + limits.min_single_support, t + kAfterNow), T);
-  const long last = first_grid_point(lift_off + limits.max_single_support, T);
+      first_grid_point(std::max(lift_off + r.limits.min_single_support, r.t + kAfterNow), r.T);
+  const long last = first_grid_point(lift_off + r.limits.max_single_support, r.T);
   // A foot coming down and nearly on the ground lands when planned or earlier, never later.
-  const bool touching_down = preview.touching_down();
+  const bool touching_down = r.preview.touching_down();
   for (long k = first; k <= last; ++k) {
-    const double landing = static_cast<double>(k) * T;
-    if (landing - lift_off > limits.max_single_support + kTimeEpsilon)
+    const double landing = static_cast<double>(k) * r.T;
+    if (landing - lift_off > r.limits.max_single_support + kTimeEpsilon)
       break;
-    const bool moved = std::abs(landing - current.next_event) > kTimeEpsilon;
-    if (moved && !swing_feasible(t, phase, landing, in, preview))
+    const bool moved = std::abs(landing - r.current.next_event) > kTimeEpsilon;
+    if (moved && !swing_feasible(r.t, r.phase, landing, r.in, r.preview))
       continue;
-    if (touching_down && landing > current.next_event + kTimeEpsilon)
+    if (touching_down && landing > r.current.next_event + kTimeEpsilon)
       continue;
-    for (const Cadence& c : cadences) {
+    for (const Cadence& c : r.cadences) {
       StepPlan plan;
       plan.next_event = landing;
-      plan.next_swing = phase.swing;
+      plan.next_swing = r.phase.swing;
       plan.single_support = c.single;
       plan.double_support = c.dbl;
-      if (same_plan(plan, current))
+      if (same_plan(plan, r.current))
         continue;
-      evaluate(t, preview, in, plan, current, c.walking,
-               c.cost + config_.deviation_cost * std::abs(landing - current.next_event), reach);
+      evaluate(r.t, r.preview, r.in, plan, r.current, c.walking,
+               c.cost + config_.deviation_cost * std::abs(landing - r.current.next_event), reach);
     }
   }
 }
@@ -168,7 +160,6 @@ void StepTimer::generate_lift_offs(const Round& r, const StepReach& reach) {
   const auto& cadences = r.cadences;
   const double nominal_single = r.nominal_single;
   const GaitTimeline& timeline = preview.timeline();
-  // Double support: stand, or lift off at one of the next grid points.
   const int next = phase.step_index;
   const double last_landing = next > 0 ? timeline.landing_time(next - 1) : -1e9;
   const double earliest = std::max(t + kAfterNow, last_landing + limits.min_double_support);
