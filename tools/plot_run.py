@@ -73,6 +73,28 @@ def plot_top_view(plt, log, summary, hand, out):
     for i, (foot, centre, yaw) in enumerate(feet):
         colour = "tab:blue" if foot == "left" else "tab:orange"
         ax.add_patch(sole_rectangle(plt, centre, yaw, half, edgecolor=colour, linewidth=1.0))
+        # The toe: which way the sole faces.
+        ax.plot([centre[0], centre[0] + half[0] * math.cos(yaw)],
+                [centre[1], centre[1] + half[0] * math.sin(yaw)], color=colour,
+                linewidth=0.8)
+    # The heading (the floating base's yaw, from its quaternion w, x, y, z) along the CoM path,
+    # once a second.
+    if all(f"q_{i}" in log for i in (3, 4, 5, 6)):
+        t = log["t"]
+        next_t, first = 0.0, True
+        for k in range(len(t)):
+            if t[k] + 1e-9 < next_t:
+                continue
+            next_t += 1.0
+            w, x, y, z = (log[f"q_{i}"][k] for i in (3, 4, 5, 6))
+            yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+            ax.annotate("", xy=(log["com_x"][k] + 0.15 * math.cos(yaw),
+                                log["com_y"][k] + 0.15 * math.sin(yaw)),
+                        xytext=(log["com_x"][k], log["com_y"][k]),
+                        arrowprops=dict(arrowstyle="->", color="dimgray", linewidth=0.8))
+            if first:
+                ax.plot([], [], color="dimgray", linewidth=0.8, label="heading (base), every 1 s")
+                first = False
     ax.plot([], [], color="tab:blue", label="left footsteps")
     ax.plot([], [], color="tab:orange", label="right footsteps")
     ax.plot(log["com_x"], log["com_y"], color="black", linewidth=1.2, label="CoM")
