@@ -8,16 +8,21 @@
 #include <string>
 
 namespace poise::walk {
-namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-Eigen::Matrix2d rotation(double yaw) {
+Eigen::Matrix2d yaw_rotation(double yaw) {
   const double c = std::cos(yaw), s = std::sin(yaw);
   Eigen::Matrix2d R;
   R << c, -s, s, c;
   return R;
 }
+
+double wrap_angle(double angle) {
+  return std::atan2(std::sin(angle), std::cos(angle));
+}
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 [[noreturn]] void bad_config(const std::string& field, double value, const std::string& expected) {
   throw std::invalid_argument("PreviewConfig." + field + " = " + std::to_string(value) +
@@ -57,10 +62,6 @@ void require_multiple(double duration, double interval, const char* field) {
   }
 }
 
-double wrap_angle(double angle) {
-  return std::atan2(std::sin(angle), std::cos(angle));
-}
-
 // The box spanning the sole boxes (half sizes `half`) at `a` (yaw a_yaw, the box's frame) and
 // `b` (yaw b_yaw), in a's frame and relative to the midpoint; false if the feet are not aligned
 // (yaws further apart than `tolerance`, or no overlap along x). A yaw difference ε moves b's
@@ -71,7 +72,7 @@ bool spanning_box(const Eigen::Vector2d& a, double a_yaw, const Eigen::Vector2d&
                   Eigen::Vector2d& upper) {
   const double eps = std::abs(wrap_angle(a_yaw - b_yaw));
   const double shrink = eps * half.norm();
-  const Eigen::Vector2d d = rotation(a_yaw).transpose() * (0.5 * (a - b));
+  const Eigen::Vector2d d = yaw_rotation(a_yaw).transpose() * (0.5 * (a - b));
   if (eps > tolerance || std::abs(d.x()) > half.x() - shrink)
     return false;
   lower = Eigen::Vector2d(std::abs(d.x()) - half.x(), -std::abs(d.y()) - half.y()).array() + shrink;
@@ -97,7 +98,7 @@ void Preview::set_heading(const HeadingTarget& heading) {
 }
 
 Eigen::Matrix2d Footstep::R_world_foot() const {
-  return rotation(yaw);
+  return yaw_rotation(yaw);
 }
 
 void AffineRows::resize(int rows, int cols) {
@@ -408,7 +409,7 @@ void Preview::chain_footsteps(const GaitTimeline& plan, const Footholds& feet,
       // Only the reference foot can start a chain (see above); anything else is a bug.
       throw std::logic_error("Preview: footstep chain does not start at the reference foot");
     }
-    out.steps_A[j].block<2, 2>(0, 2 * j) = rotation(stance_yaw);
+    out.steps_A[j].block<2, 2>(0, 2 * j) = yaw_rotation(stance_yaw);
     double turn = config_.turn_per_step;
     if (heading_.active) {
       const double wanted = heading_.yaw + heading_.yaw_rate * (plan.landing_time(first + j) - t_);
@@ -460,7 +461,7 @@ void Preview::assign_cop_supports(const GaitTimeline& plan, const Footholds& fee
   auto variable_foot = [&](CopSupport& support, int j) {
     support.footstep = j;
     support.origin_world = out.reference_foot.p_world;  // plus steps_A[j] Δp̂
-    support.R_world_support = rotation(out.step_yaw[j]);
+    support.R_world_support = yaw_rotation(out.step_yaw[j]);
     single_box(support);
   };
   // Where `foot` stands before step `step` lifts off: its latest landing before that step if
@@ -507,8 +508,8 @@ void Preview::assign_cop_supports(const GaitTimeline& plan, const Footholds& fee
           spanning_box(touchdown_point_, out.step_yaw[0], other_foot.p_world, other_foot.yaw, half,
                        tolerance, lower, upper)) {
         // Relative to the landing point: the midpoint is at R^T (other − p) / 2 from it.
-        const Eigen::Vector2d to_mid =
-            rotation(out.step_yaw[0]).transpose() * (0.5 * (other_foot.p_world - touchdown_point_));
+        const Eigen::Vector2d to_mid = yaw_rotation(out.step_yaw[0]).transpose() *
+                                       (0.5 * (other_foot.p_world - touchdown_point_));
         support.lower = lower + to_mid;
         support.upper = upper + to_mid;
       }
@@ -650,7 +651,7 @@ CaptureRange Preview::capture_range(const GaitTimeline& candidate, const Eigen::
     lo += std::min(a, b);
     hi += std::max(a, b);
   };
-  const Eigen::Matrix2d axes = rotation(heading);  // columns: along, across the heading
+  const Eigen::Matrix2d axes = yaw_rotation(heading);  // columns: along, across the heading
   for (int axis = 0; axis < 2; ++axis) {
     const Eigen::Vector2d u = axes.col(axis);
     double lo = capture_free_[0] * u.dot(com_) + capture_free_[1] * u.dot(com_velocity_);

@@ -36,10 +36,6 @@ double feet_heading(const robot::Data& robot) {
   return std::atan2(std::sin(left) + std::sin(right), std::cos(left) + std::cos(right));
 }
 
-double wrap_angle(double angle) {
-  return std::atan2(std::sin(angle), std::cos(angle));
-}
-
 }  // namespace
 
 void Turning::validate(const std::string& where) const {
@@ -205,8 +201,8 @@ void GaitDriver::update(double t_rel, std::span<const WalkRequest> requests,
     swing_.ground_height = ground_height_;
   }
   timing_ = walk::StepTimingDecision{};
-  walk_demand_ = timer_ && demand_.update(t_rel, requests);
-  walk_demand_ = walk_demand_ || (timer_ && command != nullptr && command->moving());
+  const bool commanded = command != nullptr && command->moving();
+  walk_demand_ = timer_ && (demand_.update(t_rel, requests) || commanded);
   in.heading = feet_heading(robot);
   decide_heading(t_rel, requests, command, in);
 
@@ -251,7 +247,7 @@ void GaitDriver::decide_heading(double t_rel, std::span<const WalkRequest> reque
   facing_target_ = farthest > 0.0;
   if (facing_target_) {
     const Eigen::Vector2d& d = in.walk_target;
-    double relative = wrap_angle(std::atan2(d.y(), d.x()) - in.heading);
+    double relative = walk::wrap_angle(std::atan2(d.y(), d.x()) - in.heading);
     const double limit = std::numbers::pi - turning.behind;
     if (std::abs(relative) > limit) {
       // Behind: keep turning the way chosen first, never more than `limit` at once.

@@ -43,6 +43,11 @@
 
 namespace poise::walk {
 
+// The rotation by `yaw` about the vertical (columns: the turned x and y axes, world).
+Eigen::Matrix2d yaw_rotation(double yaw);
+// The angle in (-pi, pi].
+double wrap_angle(double angle);
+
 struct Footstep {
   Eigen::Vector2d p_world = Eigen::Vector2d::Zero();  // origin of the foot frame on the ground
   double yaw = 0.0;                                   // about the vertical, world frame
