@@ -233,12 +233,7 @@ void Solver::Impl::compute_hard_multipliers(int k) {
   auto m = hard_multipliers.head(frame.hard);
   if (frame.hard == 0)
     return;
-  m.noalias() = frame.Q().leftCols(frame.hard).transpose() * gradient;
-  frame.F()
-      .topLeftCorner(frame.hard, frame.hard)
-      .transpose()
-      .triangularView<Eigen::Upper>()
-      .solveInPlace(m);
+  frame.solve_hard_multipliers(gradient, m);
 }
 
 // A working inequality that the step carried across its interval, beyond its other side, now

@@ -163,12 +163,7 @@ bool Solver::Impl::certify_level(int k, Certificate& c) {
   }
   if (scale > 0.0 && frame.hard > 0) {
     auto m = hard_multipliers.head(frame.hard);
-    m.noalias() = frame.Q().leftCols(frame.hard).transpose() * gradient;
-    frame.F()
-        .topLeftCorner(frame.hard, frame.hard)
-        .transpose()
-        .triangularView<Eigen::Upper>()
-        .solveInPlace(m);
+    frame.solve_hard_multipliers(gradient, m);
     stationarity_residual = gradient;
     // The residual is judged against the gradient's scale, plus what rounding in the sum can
     // explain (kMultiplierRounding times the multipliers' scale). Multipliers beyond

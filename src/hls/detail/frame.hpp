@@ -66,6 +66,16 @@ class Frame {
 
   const Eigen::MatrixXd& Q() const { return q_; }
   const RowMajorMatrix& F() const { return f_; }
+  // The multipliers m of the hard rows for a gradient: F_hᵀ m = Q_hᵀ gradient, F_h the leading
+  // `hard` × `hard` triangle (m: `hard` entries).
+  template <class Gradient, class Multipliers>
+  void solve_hard_multipliers(const Gradient& gradient, Multipliers&& m) const {
+    m.noalias() = q_.leftCols(hard).transpose() * gradient;
+    f_.topLeftCorner(hard, hard)
+        .transpose()
+        .template triangularView<Eigen::Upper>()
+        .solveInPlace(m);
+  }
   int row_id(int t) const { return row_id_[t]; }
   int position(int g) const { return position_[g]; }
 
