@@ -255,6 +255,50 @@ TEST(SolverExactness, ANearlyImpliedBoundIsNotHeldAsAPivot) {
   EXPECT_LE(run.certificate, Options{}.certificate_tolerance);
 }
 
+// The controller's last level weighs its contact-force regularization 1e-7 against tasks of
+// order 1: where those tasks are held off their targets by a level above, the gradient's scale
+// (sum |v_i| ||a_i||) is some 4e4, and the regularization's gradient on a force held at its
+// bound, about 1e-5, is 2e-10 of it. The multiplier tolerance (1e-9 of that scale) takes it for
+// zero: warm starts (Test 2, tick 42 on) keep such bounds active and are certified 3e-7 to 7e-6
+// above cold's level violation. The smallest form: level 0 holds x0 <= 1 and x1 >= 0; level 1
+// wants 1000 x0 = 1001 (held off by 1 at x0 = 1) and, weakly, 1e-4 x1 = 1e-3. Warm from
+// x = (1, 0) with both bounds guessed active, x1 >= 0 has a multiplier of 1e-4 * 1e-3 = 1e-7 of
+// the wrong sign, 1e-10 of the gradient's scale (1e3); leaving it takes x1 to 10 and ||v_1||
+// from sqrt(1 + 1e-6) to 1 (5e-7 relative), which is where a cold start ends. Disabled: the warm
+// start stops at x = (1, 0), certified.
+TEST(SolverExactness, DISABLED_AWeakRowsGradientStillReleasesABound) {
+  Problem problem;
+  problem.num_variables = 2;
+  problem.levels.resize(2);
+  Level& bounds = problem.levels[0];
+  bounds.resize(0, 2, 2);
+  bounds.bounds.index << 0, 1;
+  bounds.bounds.lower << -kInfinity, 0.0;
+  bounds.bounds.upper << 1.0, kInfinity;
+  Level& tasks = problem.levels[1];
+  tasks.resize(2, 2);
+  tasks.A << 1000.0, 0.0, 0.0, 1e-4;
+  tasks.lower << 1001.0, 1e-3;
+  tasks.upper = tasks.lower;
+  tasks.damping = 1e-8;  // as the controller's last level
+  const Eigen::VectorXd guess = Eigen::Vector2d(1.0, 0.0);
+  ActiveSet active(2);
+  active[0].bounds = {ActiveState::kUpper, ActiveState::kLower};
+  active[1].general = {ActiveState::kEquality, ActiveState::kEquality};
+  Solver cold, warm;
+  ASSERT_EQ(cold.solve(problem), Status::kOptimal);
+  ASSERT_EQ(warm.solve(problem, WarmStart{&guess, &active}), Status::kOptimal);
+  for (const Solver* solver : {&cold, &warm}) {
+    const char* start = solver == &cold ? "cold" : "warm";
+    const Eigen::VectorXd& x = solver->solution().x;
+    const Eigen::VectorXd v = io::level_violations(problem, x);
+    EXPECT_LE(v[0], 1e-12) << start;
+    EXPECT_EQ(first_difference(v, Eigen::Vector2d(0.0, 1.0)), -1)
+        << start << ": level 1 at " << v[1] << ", x = " << x.transpose();
+    EXPECT_NEAR(x[1], 10.0, 1e-6) << start;
+  }
+}
+
 // A cold solve (controller_realistic, seed 2718, trial 24) took a step with |p| = 1e13 and a
 // step length of 2.4e-15, where two bounds' steps differed by 4e-17: a tie under the fixed
 // 1e-12, broken for the steeper row, and the other bound was crossed by 3.5e-4. The next level
