@@ -258,16 +258,24 @@ bool Solver::Impl::switch_crossed_rows() {
   return switched;
 }
 
-// Chooses a held inequality whose multiplier has the wrong sign; false if none (optimal).
+// Chooses a held inequality whose multiplier has the wrong sign; false if none (optimal). A
+// wrong sign counts beyond Options::multiplier_tolerance of the gradient's scale and beyond the
+// multipliers' own rounding (kLeavingRounding of their scale): below either it is noise, and a
+// row released on noise comes back at the next step and the level cycles.
 bool Solver::Impl::pick_leaving(int k, int& leaving) {
   leaving = -1;
   compute_hard_multipliers(k);
   if (gradient_scale == 0.0)
     return false;
   const bool bland = degenerate_streak > 3;
+  double multiplier_scale = 0.0;
+  for (int t = 0; t < frame.hard; ++t)
+    multiplier_scale += std::abs(hard_multipliers[t]) * rows[frame.row_id(t)].norm;
+  const double tolerance =
+      options.multiplier_tolerance + kLeavingRounding * multiplier_scale / gradient_scale;
   double worst = 0.0;
   auto consider = [&](int g, double wrongness) {
-    if (wrongness <= options.multiplier_tolerance)
+    if (wrongness <= tolerance)
       return;
     if (bland ? (leaving < 0 || g < leaving) : wrongness > worst) {
       worst = wrongness;

@@ -258,15 +258,15 @@ TEST(SolverExactness, ANearlyImpliedBoundIsNotHeldAsAPivot) {
 // The controller's last level weighs its contact-force regularization 1e-7 against tasks of
 // order 1: where those tasks are held off their targets by a level above, the gradient's scale
 // (sum |v_i| ||a_i||) is some 4e4, and the regularization's gradient on a force held at its
-// bound, about 1e-5, is 2e-10 of it. The multiplier tolerance (1e-9 of that scale) takes it for
-// zero: warm starts (Test 2, tick 42 on) keep such bounds active and are certified 3e-7 to 7e-6
+// bound, about 1e-5, is 2e-10 of it. A multiplier tolerance of 1e-9 of that scale took it for
+// zero: warm starts (Test 2, tick 42 on) kept such bounds active and were certified 3e-7 to 7e-6
 // above cold's level violation. The smallest form: level 0 holds x0 <= 1 and x1 >= 0; level 1
 // wants 1000 x0 = 1001 (held off by 1 at x0 = 1) and, weakly, 1e-4 x1 = 1e-3. Warm from
 // x = (1, 0) with both bounds guessed active, x1 >= 0 has a multiplier of 1e-4 * 1e-3 = 1e-7 of
 // the wrong sign, 1e-10 of the gradient's scale (1e3); leaving it takes x1 to 10 and ||v_1||
-// from sqrt(1 + 1e-6) to 1 (5e-7 relative), which is where a cold start ends. Disabled: the warm
-// start stops at x = (1, 0), certified.
-TEST(SolverExactness, DISABLED_AWeakRowsGradientStillReleasesABound) {
+// from sqrt(1 + 1e-6) to 1 (5e-7 relative), which is where a cold start ends. With the tolerance
+// at 1e-9 the warm start stopped at x = (1, 0), certified (docs/hls.md, "Method", Leaving).
+TEST(SolverExactness, AWeakRowsGradientStillReleasesABound) {
   Problem problem;
   problem.num_variables = 2;
   problem.levels.resize(2);
@@ -297,6 +297,28 @@ TEST(SolverExactness, DISABLED_AWeakRowsGradientStillReleasesABound) {
         << start << ": level 1 at " << v[1] << ", x = " << x.transpose();
     EXPECT_NEAR(x[1], 10.0, 1e-6) << start;
   }
+}
+
+// A warm start (controller_realistic, seed 9033, trial 2 of a search from x ~ 3 N(0, 1)) with
+// the multiplier tolerance at 1e-12 and no allowance for the multipliers' rounding: at level 2 a
+// level-0 bound had a wrong sign of 1.27e-11 of the gradient's scale where the multipliers'
+// scale was 5.8e4 times the gradient's (the sign was two units of roundoff of it). Released, the
+// bound came back at the next step, and the level cycled until the iteration cap and a cold
+// restart. A wrong sign within the multipliers' rounding releases nothing (docs/hls.md,
+// "Method", Leaving).
+TEST(SolverExactness, AWrongSignWithinTheMultipliersRoundingReleasesNothing) {
+  const io::ProblemFile file = io::read_problem_file(std::string(POISE_HLS_FIXTURES_DIR) +
+                                                     "/controller_realistic_seed9033_trial2.json");
+  ASSERT_TRUE(file.solution.has_value() && file.solution_guess.has_value());
+  Solver solver;
+  ASSERT_EQ(solver.solve(file.problem, WarmStart{&*file.solution_guess, nullptr}),
+            Status::kOptimal);
+  EXPECT_FALSE(solver.solution().certificate.cold_restart);
+  EXPECT_LE(solver.solution().iterations, 100);
+  const Eigen::VectorXd mine = io::level_violations(file.problem, solver.solution().x);
+  const Eigen::VectorXd reference = io::level_violations(file.problem, *file.solution);
+  EXPECT_LE(lexicographic_compare(mine, reference), 0)
+      << "solver " << mine.transpose() << ", reference " << reference.transpose();
 }
 
 // A cold solve (controller_realistic, seed 2718, trial 24) took a step with |p| = 1e13 and a

@@ -32,8 +32,17 @@ struct Options {
   // A row counts as violated when it is outside [l, u] by more than this times (1 + |side|).
   double feasibility_tolerance = 1e-9;
   // An active inequality leaves when its multiplier has the wrong sign by more than this,
-  // relative to the level's gradient scale (sum over its rows of |v_i| ||a_i||).
-  double multiplier_tolerance = 1e-9;
+  // relative to the level's gradient scale s (sum over its rows of |v_i| ||a_i||), plus the
+  // multipliers' own rounding (docs/hls.md, "Method"). Relative to s, the test does not change
+  // with the units of the rows or the variables. Why 1e-12: rounding in the gradient and the
+  // multipliers follows the values behind them (|t_i| + ||a_i|| ||x|| per residual, the hard
+  // block's conditioning), not s: a wrong sign of 8.6e-14 s was noise on a test fixture (a hard
+  // block of condition near 1e4; released, the row came back at once and the level cycled), and
+  // 1e-12 keeps ten times above it. A weakly weighted row's real gradient can be far smaller
+  // than s: the controller's contact-force regularization (weight 1e-7) holds a force at its
+  // bound with 2e-10 s, which 1e-9 took for zero (warm starts certified up to 7e-6 above cold's
+  // last level on Test 2).
+  double multiplier_tolerance = 1e-12;
   // A working row of the current level is a pivot of its least-squares problem when its part
   // outside the rows already held exceeds this times ||a|| (conditioning of the step).
   double rank_tolerance = 1e-10;

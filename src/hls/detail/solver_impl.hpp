@@ -49,6 +49,14 @@ struct Solver::Impl {
   // sum |mu_h| ||a_h||, with a wide margin (docs/hls.md, "Certificate").
   static constexpr double kMultiplierRounding = 1e-8;
   static constexpr double kMultiplierGrowth = 1e10;
+  // The rounding of the hard rows' multipliers, relative to their scale sum |mu_t| ||a_t||, that
+  // a wrong sign must exceed before its row leaves (on top of Options::multiplier_tolerance):
+  // g = sum mu_t a_t is solved to about the unit roundoff (1.1e-16) times that scale, which can
+  // be far above the gradient's (5.8e4 times once, with a wrong sign of 1.27e-11 s, 2 u of it,
+  // that released, came back at once and cycled until the iteration cap). 1e-14 is 90 u; the
+  // controller's multipliers have about the gradient's scale (1.04 times at Test 2's tick 42),
+  // so it stays far below its weakest real wrong signs there (2e-10 of the gradient's scale).
+  static constexpr double kLeavingRounding = 1e-14;
   // How far a frozen row implied by the hard rows may drift from its frozen value, as a fraction
   // of the certificate's primal tolerance (relative to |value| + ||a|| ||x||).
   static constexpr double kImpliedDrift = 0.01;
