@@ -113,11 +113,12 @@ TEST(SolverReplay, ColdEqualsWarmOnEveryTick) {
   expect_cold_equals_warm(recorded());
 }
 
-// The same on the default controller's problems (Test 2, scenarios/reach_push.yaml). A known
-// defect, disabled until it is fixed: near the first lift-off (tick 42) warm ends at level 4's
-// violation 23.446224 against cold's 23.446216, 3.2e-7 relative, beyond kAgree (1e-7), both
-// certified. Run it with --gtest_also_run_disabled_tests.
-TEST(SolverReplay, DISABLED_ColdEqualsWarmOnTheDefaultController) {
+// The same on the default controller's problems (Test 2, scenarios/reach_push.yaml). Near the
+// first lift-off (tick 42) warm once ended at level 4's violation 23.446224 against cold's
+// 23.446216, 3.2e-7 relative, beyond kAgree (1e-7), both certified: it kept contact forces at
+// their bounds whose multipliers had the wrong sign by 2e-10 of the gradient's scale, under the
+// multiplier tolerance of then, 1e-9 (docs/hls.md, "Exactness").
+TEST(SolverReplay, ColdEqualsWarmOnTheDefaultController) {
   expect_cold_equals_warm(record("reach_push"));
 }
 
