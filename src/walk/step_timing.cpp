@@ -46,6 +46,7 @@ StepTimer::StepTimer(const StepTimingConfig& config) : config_(config) {
   require(config.required_margin.x(), "required_margin[0]", false);
   require(config.required_margin.y(), "required_margin[1]", false);
   require(config.switch_margin, "switch_margin", false);
+  require(config.commit_time, "commit_time", false);
   require(config.max_swing_acceleration, "max_swing_acceleration", true);
   require(config.start_delay, "start_delay", false);
   require(config.lift_off_window, "lift_off_window", true);
@@ -93,10 +94,15 @@ void StepTimer::evaluate(double t, Preview& preview, const StepTimingInputs& in,
   c.reach = reach;
   c.axis_margin = range.dcm_margin();
   c.current = same_plan(plan, current) && reach == preview.reach();
-  // The shortfall against the requirement, worst axis (>= 0: met).
+  // The shortfall against the requirement, worst axis (>= 0: met). The current plan's imminent
+  // lift-off needs only to stay capturable (commit_time).
   const double extra = c.current ? 0.0 : config_.switch_margin;
-  c.margin =
-      (c.axis_margin - config_.required_margin - Eigen::Vector2d::Constant(extra)).minCoeff();
+  const bool committed = c.current && postponements_ > 0 &&
+                         preview.phase().kind != Phase::Kind::kSingle &&
+                         plan.next_event - t <= config_.commit_time + kTimeEpsilon;
+  const Eigen::Vector2d required =
+      committed ? Eigen::Vector2d::Zero() : Eigen::Vector2d(config_.required_margin);
+  c.margin = (c.axis_margin - required - Eigen::Vector2d::Constant(extra)).minCoeff();
   // Steps nobody asked for cost per step in the horizon; standing while asked to walk, once.
   c.cost = extra_cost + config_.recovery_cost * reach.extended();
   if (in.walk && !walking_plan)
@@ -229,6 +235,8 @@ const StepTimingDecision& StepTimer::choose(double t, Preview& preview,
   candidates_.clear();
   decision_ = StepTimingDecision{};
   decision_.plan = current;
+  if (phase.kind == Phase::Kind::kSingle)
+    postponements_ = 0;
   if (phase.kind == Phase::Kind::kFinalDouble)
     return decision_;
 
@@ -288,6 +296,10 @@ const StepTimingDecision& StepTimer::choose(double t, Preview& preview,
   decision_.axis_margin = best->axis_margin;
   decision_.cost = best->cost;
   decision_.reach = best->reach;
+  if (!swinging && std::isfinite(current.next_event) &&
+      best->plan.next_event > current.next_event + kTimeEpsilon) {
+    ++postponements_;
+  }
   if (!best->current) {
     preview.plan().replan(t, best->plan);
     preview.set_reach(best->reach);

@@ -101,13 +101,11 @@ TEST_P(Turning, AFarTargetAheadIsReached) {
   EXPECT_LE(*s.targets[0].reached_time, 8.0) << describe(s);
 }
 
-// The corners of a 2 m square around the start, one every 10 s. Ideal simulation only for now:
-// in physics the robot stops at the third corner with its feet staggered and, given the fourth
-// corner 90 degrees to its side, postpones its lift-off forever (docs/wbc.md "Known gaps": an
-// open defect of the step timer).
+// The corners of a 2 m square around the start, one every 10 s. In physics the robot stops at
+// the third corner; without StepTimingConfig::commit_time the lift-off towards the fourth was
+// then postponed by 0.1 s every 0.1 s for ever (its margin along dips below required_margin in
+// the last tick before each planned lift-off).
 TEST_P(Turning, TheCornersOfASquareAreEachReached) {
-  if (GetParam() != SimulationMode::kIdeal)
-    GTEST_SKIP() << "physics: the lift-off after a stop at the third corner is postponed forever";
   const Summary s = run_named("square", GetParam()).summary;
   ASSERT_FALSE(s.fell) << describe(s);
   ASSERT_EQ(s.targets.size(), 4u);

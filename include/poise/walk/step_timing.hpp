@@ -31,7 +31,14 @@ struct StepTimingConfig {
   // every plan's margin dips to a few mm at each lift-off (the DCM must be on its way to the
   // stance foot), so only infeasibility counts there.
   Eigen::Vector2d required_margin{0.02, 0.0};
-  double switch_margin = 0.005;          // m more needed to switch to another plan
+  double switch_margin = 0.005;  // m more needed to switch to another plan
+  // s: a planned lift-off that was already postponed in this double support and is at most this
+  // far ahead is kept while its plan is capturable at all (margin >= 0 on both axes), without
+  // required_margin. The margin along shrinks in the last instants before a lift-off; holding
+  // the full requirement there could postpone the lift-off by one grid interval at every
+  // interval, for ever (scenarios/square.yaml in physics: the fourth corner never reached).
+  // 0: off.
+  double commit_time = 0.1;
   double max_swing_acceleration = 30.0;  // m/s², per axis, of the swing cubic after re-timing
   double start_delay = 0.2;      // s from the decision to walk to the lift-off of the first step
   double lift_off_window = 0.6;  // s: lift-off candidates up to this far ahead (double support)
@@ -127,6 +134,8 @@ class StepTimer {
   const Candidate* best_candidate() const;
 
   StepTimingConfig config_;
+  // Lift-offs moved later in the current double support (commit_time); 0 in single support.
+  int postponements_ = 0;
   GaitTimeline scratch_{GaitConfig{}};
   std::vector<Candidate> candidates_;
   StepTimingDecision decision_;
