@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "checks.hpp"
+#include "poise/wbc/feet.hpp"
 
 namespace poise::wbc {
 
@@ -62,7 +63,7 @@ void JointDisturbanceObserver::reset() {
 
 const Eigen::VectorXd& JointDisturbanceObserver::update(
     double t, const Eigen::Ref<const Eigen::VectorXd>& v,
-    const Eigen::Ref<const Eigen::VectorXd>& qdd) {
+    const Eigen::Ref<const Eigen::VectorXd>& qdd, const JointMask* held) {
   const Config& cfg = config_;
   if (!(cfg.gain > 0.0))
     return d_hat_;
@@ -72,6 +73,10 @@ const Eigen::VectorXd& JointDisturbanceObserver::update(
   } else {
     const double dt = t - t_;
     for (int j = 0; j < d_hat_.size(); ++j) {
+      if (held != nullptr && (*held)[j]) {
+        v_hat_[j] = v[j] - d_hat_[j] / cfg.gain;  // the estimate is kept, nothing integrates
+        continue;
+      }
       // v̂' = q̈: the torques were those of q̈ − d̂, so q̈ is what the model predicts.
       v_hat_[j] += dt * qdd[j];
       const double jump = v[j] - (v_last_[j] + dt * (qdd[j] + d_hat_[j]));
@@ -151,7 +156,28 @@ const Eigen::VectorXd& Estimators::velocity(const EstimatorInputs& in) {
 
 void Estimators::estimate(const EstimatorInputs& in, const robot::Data& robot, TickInputs& out) {
   const int na = static_cast<int>(out.joint_disturbance.size());
-  out.joint_disturbance = joint_.update(in.t, robot.v().tail(na), in.qdd->tail(na));
+  const JointMask* held = nullptr;
+  if (joint_.config().hold_in_contact && joint_.enabled()) {
+    if (sole_chains_[0].size() != na) {  // the first tick: the chains of the model's soles
+      const mjModel* m = robot.model().mj();
+      for (int f = 0; f < 2; ++f) {
+        const int sole_body = m->site_bodyid[robot.model().site_id(sole_site(kFeet[f]))];
+        sole_chains_[f] = JointMask::Constant(na, false);
+        for (int i = 0; i < na; ++i) {
+          const int body = m->jnt_bodyid[m->dof_jntid[robot::kBaseDofs + i]];
+          for (int b = sole_body; b > 0; b = m->body_parentid[b])
+            sole_chains_[f][i] = sole_chains_[f][i] || b == body;
+        }
+      }
+      held_ = JointMask::Constant(na, false);
+    }
+    // The soles held while the last command acted: this tick's contacts are decided later.
+    for (int i = 0; i < na; ++i)
+      held_[i] =
+          (out.contacts.left && sole_chains_[0][i]) || (out.contacts.right && sole_chains_[1][i]);
+    held = &held_;
+  }
+  out.joint_disturbance = joint_.update(in.t, robot.v().tail(na), in.qdd->tail(na), held);
   out.com_disturbance =
       com_.update(in.t, robot.com_velocity().head<2>(), in.com_acceleration, in.omega);
   out.com_offset = out.com_disturbance / (in.omega * in.omega);

@@ -197,6 +197,7 @@ TEST(Estimators, FillTheTickInputsFromTheModelAtTheFilteredState) {
   const Eigen::VectorXd qdd = Eigen::VectorXd::Zero(nv);
   TickInputs out;
   out.joint_disturbance = Eigen::VectorXd::Zero(na);
+  out.contacts = {false, false};  // both soles in the air (no joint would be held anyway)
   EstimatorInputs in;
   in.q = &q;
   in.qdd = &qdd;
@@ -216,6 +217,97 @@ TEST(Estimators, FillTheTickInputsFromTheModelAtTheFilteredState) {
   EXPECT_EQ(out.com_offset, out.com_disturbance / 9.0);
   estimators.reset();
   EXPECT_EQ(estimators.joint_observer().estimate(), Eigen::VectorXd::Zero(na));
+}
+
+TEST(JointDisturbanceObserver, AHeldJointKeepsItsEstimate) {
+  JointDisturbanceObserver observer({2.0, 10.0, 0.05}, 1);
+  const double learnt = joint_estimate_after(observer, 0.5, 400);
+  ASSERT_NEAR(learnt, 0.5, 0.01);
+  // Held (its sole on the ground): whatever moves it, nothing integrates.
+  const JointMask held = JointMask::Constant(1, true);
+  const Eigen::VectorXd qdd = Eigen::VectorXd::Zero(1);
+  double t = 400 * kDt;
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(1);
+  for (int k = 0; k < 200; ++k, t += kDt) {
+    v[0] = 0.02 * std::sin(0.1 * k) + 0.001 * k;
+    EXPECT_EQ(observer.update(t, v, qdd, &held)[0], learnt);
+  }
+  // Free again, at the same velocity: it goes on from the held value, not from what the contact
+  // did to the joint meanwhile.
+  const JointMask free = JointMask::Constant(1, false);
+  EXPECT_NEAR(observer.update(t, v, qdd, &free)[0], learnt, 1e-12);
+}
+
+// The soles held while the last command acted hold the joints of their chains: on the
+// HRP-2-like, each leg's six joints; the rest of the body is free.
+TEST(Estimators, HoldTheEstimateOfTheJointsOfAHeldSolesChain) {
+  const robot::Model model = robot::Model::load(POISE_HRP2LIKE_MODEL);
+  robot::Data data(model);
+  const int nv = model.nv(), na = model.num_actuated();
+  JointDisturbanceConfig holding{2.0, 10.0, 0.05};
+  holding.hold_in_contact = true;
+  Estimators estimators({1.0}, holding, {0.0, 0.03, 0.03}, nv);
+  const Eigen::VectorXd q = model.keyframe("half_sitting");
+  const Eigen::VectorXd qdd = Eigen::VectorXd::Zero(nv);
+  TickInputs out;
+  out.joint_disturbance = Eigen::VectorXd::Zero(na);
+  EstimatorInputs in;
+  in.q = &q;
+  in.qdd = &qdd;
+  in.omega = 3.0;
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(nv);
+  const auto run = [&](int first, int ticks) {
+    for (int k = first; k < first + ticks; ++k) {
+      in.t = k * kDt;
+      v.tail(na).setConstant(0.001 * k);  // every joint accelerates, unpredicted
+      in.v = &v;
+      data.update(q, estimators.velocity(in));
+      estimators.estimate(in, data, out);
+    }
+  };
+  const auto leg = [&](const std::string& side) {  // its hip, knee and ankle joints
+    JointMask m = JointMask::Constant(na, false);
+    for (int i = 0; i < na; ++i) {
+      const std::string& name = model.actuated_joint_names()[i];
+      m[i] = name.rfind(side, 0) == 0 &&
+             (name.find("hip") != std::string::npos || name.find("knee") != std::string::npos ||
+              name.find("ankle") != std::string::npos);
+    }
+    return m;
+  };
+  const JointMask left = leg("left_"), right = leg("right_");
+  ASSERT_EQ(left.count(), 6);
+  ASSERT_EQ(right.count(), 6);
+  out.contacts = {true, true};
+  run(0, 20);
+  for (int i = 0; i < na; ++i) {
+    if (left[i] || right[i])
+      EXPECT_EQ(out.joint_disturbance[i], 0.0) << model.actuated_joint_names()[i];
+    else
+      EXPECT_GT(out.joint_disturbance[i], 0.0) << model.actuated_joint_names()[i];
+  }
+  out.contacts = {true, false};  // the right foot lifts: its leg learns, the left holds
+  run(20, 20);
+  for (int i = 0; i < na; ++i) {
+    if (left[i])
+      EXPECT_EQ(out.joint_disturbance[i], 0.0) << model.actuated_joint_names()[i];
+    else
+      EXPECT_GT(out.joint_disturbance[i], 0.0) << model.actuated_joint_names()[i];
+  }
+  const JointDisturbanceConfig everywhere{2.0, 10.0, 0.05};  // the default: no hold
+  Estimators unheld({1.0}, everywhere, {0.0, 0.03, 0.03}, nv);
+  out.contacts = {true, true};
+  in.t = 0.0;
+  v.setZero();
+  for (int k = 0; k < 20; ++k) {
+    in.t = k * kDt;
+    v.tail(na).setConstant(0.001 * k);
+    in.v = &v;
+    data.update(q, unheld.velocity(in));
+    unheld.estimate(in, data, out);
+  }
+  EXPECT_GT(out.joint_disturbance.minCoeff(), 0.0) << "hold_in_contact off: every joint learns";
+  EXPECT_FALSE(JointDisturbanceConfig{}.hold_in_contact);
 }
 
 // A user's estimation stage: the default one, plus a known joint disturbance on every joint.

@@ -12,6 +12,8 @@
 
 #include <Eigen/Core>
 
+#include <array>
+
 #include <string>
 
 #include "poise/robot/data.hpp"
@@ -39,10 +41,17 @@ struct VelocityFilterConfig {
 // and the PD tasks lose their steady-state errors. A one-tick velocity change that the model does
 // not explain by more than `impulse` (a push, an impact) moves v̂ instead of entering d̂; |d̂_j| is
 // clipped to max_acceleration (anti-windup: v̂ follows). gain 0 disables it (the paper).
+// A joint on the chain of a sole held on the ground is not free to accelerate: the contact, not
+// its torque, decides its motion, so what the observer sees there is not a joint disturbance,
+// and the estimate integrates it (the ankles reach 3-4 rad/s² after 50 s of walking on the exact
+// model). hold_in_contact holds the estimate of those joints while the sole is held (learnt in
+// swing). Off by default: it changed no soak figure and cost a waypoint of mirrored Test 2
+// (docs/wbc.md, "Joint disturbance estimate").
 struct JointDisturbanceConfig {
   double gain = 0.5;               // 1/s
   double max_acceleration = 10.0;  // rad/s², per joint
   double impulse = 0.05;           // rad/s per tick
+  bool hold_in_contact = false;
   // Throws std::invalid_argument naming `where`.field.
   void validate(const std::string& where) const;
 };
@@ -99,9 +108,11 @@ class JointDisturbanceObserver {
   // d̂ = 0; the next update starts from the measurement.
   void reset();
   // At time t from the actuated joints' velocity and the q̈ commanded on them since the last
-  // update (both num_actuated): d̂, rad/s². Off (gain 0): stays zero.
+  // update (both num_actuated): d̂, rad/s². Off (gain 0): stays zero. Joints marked in `held`
+  // (num_actuated, or nullptr: none) keep their estimate.
   const Eigen::VectorXd& update(double t, const Eigen::Ref<const Eigen::VectorXd>& v,
-                                const Eigen::Ref<const Eigen::VectorXd>& qdd);
+                                const Eigen::Ref<const Eigen::VectorXd>& qdd,
+                                const JointMask* held = nullptr);
   const Eigen::VectorXd& estimate() const { return d_hat_; }
 
  private:
@@ -178,6 +189,10 @@ class Estimators : public StateEstimator {
   VelocityFilter velocity_;
   JointDisturbanceObserver joint_;
   ComDisturbanceObserver com_;
+  // The actuated joints on each sole's chain (left, right), from the model at the first
+  // estimate, and this tick's union of the held ones.
+  std::array<JointMask, 2> sole_chains_;
+  JointMask held_;
 };
 
 }  // namespace poise::wbc
