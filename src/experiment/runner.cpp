@@ -154,6 +154,9 @@ void apply_overrides(const scenario::ControllerOverrides& o, wbc::ControllerConf
   assign_if(o.com_disturbance_max_offset, c.com_disturbance.max_offset);
   assign_if(o.velocity_filter, c.velocity_filter.gain);
   assign_if(o.joint_disturbance_gain, c.joint_disturbance.gain);
+  assign_if(o.joint_disturbance_max_acceleration, c.joint_disturbance.max_acceleration);
+  if (o.joint_disturbance_hold_in_contact)
+    c.joint_disturbance.hold_in_contact = *o.joint_disturbance_hold_in_contact;
   for (const scenario::TaskEntry& e : o.tasks)
     apply_entry(e, c);
 }

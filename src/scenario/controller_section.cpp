@@ -56,6 +56,12 @@ const std::vector<ControllerKeySpec>& controller_key_specs() {
        "largest CoM offset the disturbance estimate may explain, m"},
       {"joint_disturbance_gain", &C::joint_disturbance_gain, Range::kNonNegative,
        "joint disturbance observer gain, 1/s (0: off)"},
+      {"joint_disturbance_max_acceleration", &C::joint_disturbance_max_acceleration,
+       Range::kNonNegative,
+       "largest joint acceleration the joint disturbance estimate may explain, rad/s²"},
+      {"joint_disturbance_hold_in_contact", &C::joint_disturbance_hold_in_contact, Range::kAny,
+       "the joint disturbance estimate of a held sole's chain is held, not integrated (default "
+       "false)"},
       {"velocity_filter", &C::velocity_filter, Range::kPositive,
        "gain in (0, 1] of the measured-velocity filter (1: unfiltered, the paper)"},
   };

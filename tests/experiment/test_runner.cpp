@@ -80,6 +80,10 @@ std::map<std::string, Expected> expected_fields() {
        {"0.125", [](const C& c) { return c.com_disturbance.max_offset == 0.125; }}},
       {"joint_disturbance_gain",
        {"0.75", [](const C& c) { return c.joint_disturbance.gain == 0.75; }}},
+      {"joint_disturbance_max_acceleration",
+       {"2.5", [](const C& c) { return c.joint_disturbance.max_acceleration == 2.5; }}},
+      {"joint_disturbance_hold_in_contact",
+       {"true", [](const C& c) { return c.joint_disturbance.hold_in_contact; }}},
       {"velocity_filter", {"0.75", [](const C& c) { return c.velocity_filter.gain == 0.75; }}},
   };
 }

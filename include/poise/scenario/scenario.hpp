@@ -122,10 +122,12 @@ struct ControllerOverrides {
   std::optional<int> max_iterations;  // active-set changes per solve
   std::optional<SolveBudgetKeys> solve_budget;
   // CoM disturbance estimate (wbc::ComDisturbance)
-  std::optional<double> com_disturbance_gain;        // 1/s, 0: off
-  std::optional<double> com_disturbance_max_offset;  // m
-  std::optional<double> joint_disturbance_gain;      // 1/s, 0: off (wbc::JointDisturbance)
-  std::optional<double> velocity_filter;             // gain in (0, 1] (wbc::VelocityFilter)
+  std::optional<double> com_disturbance_gain;                // 1/s, 0: off
+  std::optional<double> com_disturbance_max_offset;          // m
+  std::optional<double> joint_disturbance_gain;              // 1/s, 0: off (wbc::JointDisturbance)
+  std::optional<double> joint_disturbance_max_acceleration;  // rad/s², per joint
+  std::optional<bool> joint_disturbance_hold_in_contact;
+  std::optional<double> velocity_filter;  // gain in (0, 1] (wbc::VelocityFilter)
   // The hierarchy: `hierarchy` replaces the controller's default table (a list of levels, each
   // a list of tasks), then `tasks` changes or adds tasks by name, in file order.
   std::optional<std::vector<std::vector<TaskEntry>>> hierarchy;
