@@ -275,6 +275,20 @@ int PushMap::finished(double magnitude) const {
   }));
 }
 
+int PushMap::survived(double magnitude, double direction_deg) const {
+  return static_cast<int>(std::count_if(outcomes.begin(), outcomes.end(), [&](const auto& o) {
+    return std::abs(o.job.magnitude - magnitude) < kSame &&
+           std::abs(o.job.direction_deg - direction_deg) < kSame && o.survived;
+  }));
+}
+
+int PushMap::finished(double magnitude, double direction_deg) const {
+  return static_cast<int>(std::count_if(outcomes.begin(), outcomes.end(), [&](const auto& o) {
+    return std::abs(o.job.magnitude - magnitude) < kSame &&
+           std::abs(o.job.direction_deg - direction_deg) < kSame && o.finished;
+  }));
+}
+
 PushOutcome outcome_from_summary(const PushJob& job, double observe, const json& summary) {
   PushOutcome o;
   o.job = job;
@@ -392,11 +406,21 @@ json to_json(const PushMap& map) {
                      {"dir", o.job.dir}});
   }
   json totals = json::array();
+  json by_direction = json::array();
+  const int instants = static_cast<int>(map.grid.instants.size());
   for (const double m : map.grid.magnitudes) {
     totals.push_back({{"magnitude", m},
                       {"survived", map.survived(m)},
                       {"finished", map.finished(m)},
-                      {"jobs", map.grid.directions * static_cast<int>(map.grid.instants.size())}});
+                      {"jobs", map.grid.directions * instants}});
+    for (int d = 0; d < map.grid.directions; ++d) {
+      const double degrees = 360.0 * d / map.grid.directions;
+      by_direction.push_back({{"magnitude", m},
+                              {"direction_deg", degrees},
+                              {"survived", map.survived(m, degrees)},
+                              {"finished", map.finished(m, degrees)},
+                              {"jobs", instants}});
+    }
   }
   return {
       {"scenario", map.scenario},
@@ -404,6 +428,7 @@ json to_json(const PushMap& map) {
       {"simulation", map.simulation ? json(scenario::to_string(*map.simulation)) : json(nullptr)},
       {"grid", grid_json(map.grid)},
       {"totals", totals},
+      {"by_direction", by_direction},
       {"cells", cells}};
 }
 
@@ -434,7 +459,7 @@ std::string format_tables(const PushMap& map) {
       std::snprintf(cell, sizeof(cell), " %5.2f", t);
       out << cell;
     }
-    out << "\n";
+    out << " | survives\n";
     for (int d = 0; d < map.grid.directions; ++d) {
       const double degrees = 360.0 * d / map.grid.directions;
       std::snprintf(cell, sizeof(cell), "%9.1f deg  |", degrees);
@@ -455,6 +480,10 @@ std::string format_tables(const PushMap& map) {
           out << cell;
         }
       }
+      out << " | " << map.survived(m, degrees) << "/" << map.grid.instants.size();
+      const int finished = map.finished(m, degrees);
+      if (finished < static_cast<int>(map.grid.instants.size()))
+        out << " (" << map.grid.instants.size() - finished << " not finished)";
       out << "\n";
     }
   }

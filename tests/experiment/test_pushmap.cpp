@@ -224,10 +224,26 @@ TEST(PushMapFolder, CollectReadsTheManifestAndTheSummaries) {
   EXPECT_NE(tables.find("| 15 N*s | 4/4 |"), std::string::npos) << tables;
   EXPECT_NE(tables.find("| 30 N*s | 1/4 (1 not finished) |"), std::string::npos) << tables;
   EXPECT_NE(tables.find("  0.80"), std::string::npos) << tables;  // fall times after the push
+  // Each direction's row ends with its survivals: at 30 N*s the job that stood is one
+  // direction's, the unfinished one the other's.
+  int direction_sum = 0;
+  for (int d = 0; d < map.grid.directions; ++d) {
+    const double degrees = 360.0 * d / map.grid.directions;
+    EXPECT_EQ(collected.survived(15.0, degrees), 2);
+    direction_sum += collected.survived(30.0, degrees);
+  }
+  EXPECT_EQ(direction_sum, 1);
+  EXPECT_EQ(collected.finished(30.0, 0.0) + collected.finished(30.0, 180.0), 3);
+  EXPECT_NE(tables.find("| 2/2\n"), std::string::npos) << tables;
+  EXPECT_NE(tables.find("(1 not finished)\n"), std::string::npos) << tables;
 
   const json j = to_json(collected);
   EXPECT_EQ(j["cells"].size(), 8u);
   EXPECT_EQ(j["totals"][1]["survived"], 1);
+  ASSERT_EQ(j["by_direction"].size(), 4u);  // 2 magnitudes x 2 directions
+  EXPECT_EQ(j["by_direction"][0]["survived"], 2);
+  EXPECT_EQ(
+      j["by_direction"][2]["survived"].get<int>() + j["by_direction"][3]["survived"].get<int>(), 1);
   EXPECT_EQ(j["cells"][5]["survived"], false);
   EXPECT_NEAR(j["cells"][5]["fall_after"].get<double>(), 0.8, 1e-12);
   write_map(dir, collected);

@@ -89,6 +89,9 @@ struct PushMap {
 
   int survived(double magnitude) const;  // of the finished jobs at that magnitude
   int finished(double magnitude) const;
+  // The same for one push direction (deg, as PushJob::direction_deg) at that magnitude.
+  int survived(double magnitude, double direction_deg) const;
+  int finished(double magnitude, double direction_deg) const;
 };
 
 // The outcome of one job from its run's summary.json content.
@@ -105,7 +108,8 @@ nlohmann::json to_json(const PushMap& map);
 void write_map(const std::filesystem::path& map_dir, const PushMap& map);
 
 // The terminal table: survivals per magnitude, then per magnitude a direction x instant table
-// of "ok" or the fall time after the push (s), "-" for an unfinished job.
+// of "ok" or the fall time after the push (s), "-" for an unfinished job, each direction's row
+// ending with its survivals over the instants.
 std::string format_tables(const PushMap& map);
 
 }  // namespace poise::experiment
