@@ -64,7 +64,7 @@ include(cmake/mujoco.cmake)
 
 # Modules, in dependency order. A module folder that does not exist yet is skipped, so the
 # tree builds at every stage of its growth.
-set(POISE_MODULES hls walk robot sim scenario wbc experiment render)
+set(POISE_MODULES hls walk yaml robot sim scenario wbc experiment render)
 foreach(module IN LISTS POISE_MODULES)
   if(EXISTS ${CMAKE_SOURCE_DIR}/src/${module}/CMakeLists.txt)
     add_subdirectory(src/${module})

@@ -4,93 +4,30 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 
+#include "poise/yaml/reader.hpp"
+
 namespace poise::robot {
 
 namespace {
 
-std::string join(const std::vector<std::string>& items) {
-  std::string out;
-  for (const std::string& s : items)
-    out += (out.empty() ? "" : ", ") + s;
-  return out;
-}
+using yaml::Range;
 
-class Reader {
+// The shared YAML reader (poise/yaml/reader.hpp) plus the two value readers only robot.yaml has.
+class Reader : public yaml::Reader {
  public:
-  explicit Reader(std::string origin) : origin_(std::move(origin)) {}
+  using yaml::Reader::Reader;
 
-  std::string where(const YAML::Node& at, const std::string& field) const {
-    std::ostringstream out;
-    out << origin_;
-    const YAML::Mark mark = at.IsDefined() ? at.Mark() : YAML::Mark::null_mark();
-    if (mark.line >= 0)
-      out << ":" << mark.line + 1;
-    out << ": " << field;
-    return out.str();
-  }
-
-  [[noreturn]] void fail(const YAML::Node& at, const std::string& field,
-                         const std::string& message) const {
-    throw std::invalid_argument(where(at, field.empty() ? "(top level)" : field) + ": " + message);
-  }
-
-  [[noreturn]] void expected(const YAML::Node& at, const std::string& field,
+  // A non-empty text: a name or a file path.
+  std::string non_empty_text(const YAML::Node& node, const std::string& field,
                              const std::string& what) const {
-    fail(at, field, "expected " + what + ", got " + describe(at));
-  }
-
-  static std::string describe(const YAML::Node& node) {
-    if (!node.IsDefined())
-      return "nothing";
-    switch (node.Type()) {
-      case YAML::NodeType::Null:
-        return "an empty value";
-      case YAML::NodeType::Scalar:
-        return "'" + node.Scalar() + "'";
-      case YAML::NodeType::Sequence:
-        return "a list of " + std::to_string(node.size()) + " item(s)";
-      case YAML::NodeType::Map:
-        return "a map";
-      default:
-        return "an undefined value";
-    }
-  }
-
-  void check_keys(const YAML::Node& map, const std::string& field,
-                  const std::vector<std::string>& valid) const {
-    if (!map.IsMap())
-      expected(map, field, "a map with keys " + join(valid));
-    for (const auto& entry : map) {
-      const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : "?";
-      if (std::find(valid.begin(), valid.end(), key) == valid.end()) {
-        fail(entry.first, field.empty() ? key : field + "." + key,
-             "unknown key '" + key + "'; valid keys: " + join(valid));
-      }
-    }
-  }
-
-  std::string text(const YAML::Node& node, const std::string& field,
-                   const std::string& what) const {
     if (!node.IsScalar() || node.Scalar().empty())
       expected(node, field, what);
     return node.Scalar();
-  }
-
-  double number(const YAML::Node& node, const std::string& field, bool positive,
-                const std::string& unit) const {
-    const std::string what = std::string(positive ? "a positive number" : "a number") + unit;
-    double value = 0.0;
-    if (!node.IsScalar() || !YAML::convert<double>::decode(node, value) || !std::isfinite(value))
-      expected(node, field, what);
-    if (positive && !(value > 0.0))
-      expected(node, field, what);
-    return value;
   }
 
   // [a, b] with a <= b (`increasing`), or two positive numbers.
@@ -111,9 +48,6 @@ class Reader {
       expected(node, field, what);
     return v;
   }
-
- private:
-  std::string origin_;
 };
 
 const std::vector<std::string> kRoles = {"left_sole", "right_sole", "right_hand",
@@ -161,24 +95,24 @@ void read_walking(const Reader& r, const YAML::Node& node, Description& d) {
       r.expected(n, field, "[min, max] with 0 <= min < max, m");
     d.origins[field] = r.where(n, field);
   };
-  auto positive = [&](const char* key, std::optional<double>& out, const char* unit) {
+  auto positive = [&](const char* key, std::optional<double>& out, const char* noun) {
     const YAML::Node n = node[key];
     if (!n)
       return;
     const std::string field = std::string("walking.") + key;
-    out = r.number(n, field, true, unit);
+    out = r.number(n, field, Range::kPositive, noun);
     d.origins[field] = r.where(n, field);
   };
-  positive("stance_width", w.stance_width, ", m");
+  positive("stance_width", w.stance_width, "number, m");
   range("step_length_range", w.step_length_range, false);
   range("step_width_range", w.step_width_range, true);
   range("recovery_step_length_range", w.recovery_step_length_range, false);
   range("recovery_step_width_range", w.recovery_step_width_range, true);
-  positive("step_height", w.step_height, ", m");
-  positive("com_height", w.com_height, ", m");
-  positive("step_duration", w.step_duration, ", s");
+  positive("step_height", w.step_height, "number, m");
+  positive("com_height", w.com_height, "number, m");
+  positive("step_duration", w.step_duration, "number, s");
   if (const YAML::Node n = node["double_support"]) {
-    w.double_support = r.number(n, "walking.double_support", false, ", s");
+    w.double_support = r.number(n, "walking.double_support", Range::kAny, "number, s");
     if (*w.double_support < 0.0)
       r.expected(n, "walking.double_support", "a number >= 0, s");
     d.origins["walking.double_support"] = r.where(n, "walking.double_support");
@@ -246,7 +180,7 @@ Description parse_description(const std::string& yaml_text, const std::filesyste
                                 ": not valid YAML: " + e.msg);
   }
   if (!root.IsMap())
-    r.expected(root, "", "a map with keys " + join(description_keys()));
+    r.expected(root, "", "a map with keys " + Reader::join(description_keys()));
   r.check_keys(root, "", description_keys());
 
   Description d;
@@ -255,13 +189,15 @@ Description parse_description(const std::string& yaml_text, const std::filesyste
   const YAML::Node model = root["model"];
   if (!model)
     r.fail(root, "model", "missing: expected the model file (MJCF or URDF), relative to this file");
-  const std::string model_text = r.text(model, "model", "a model file path (MJCF or URDF)");
+  const std::string model_text =
+      r.non_empty_text(model, "model", "a model file path (MJCF or URDF)");
   const std::filesystem::path model_path(model_text);
   d.model = normal(model_path.is_absolute() ? model_path : dir / model_path);
   d.origins["model"] = r.where(model, "model");
   if (is_description_file(d.model))
     r.expected(model, "model", "a model file (.xml MJCF or .urdf), not another description");
-  d.name = root["name"] ? r.text(root["name"], "name", "a robot name") : d.model.stem().string();
+  d.name = root["name"] ? r.non_empty_text(root["name"], "name", "a robot name")
+                        : d.model.stem().string();
 
   if (const YAML::Node sites = root["sites"]) {
     r.check_keys(sites, "sites", kRoles);
@@ -272,20 +208,22 @@ Description parse_description(const std::string& yaml_text, const std::filesyste
         const YAML::Node point = entry.second;
         r.check_keys(point, field, {"body", "offset"});
         BodyPoint bp;
-        bp.body = r.text(point["body"], field + ".body", "the name of a body of the model");
+        bp.body =
+            r.non_empty_text(point["body"], field + ".body", "the name of a body of the model");
         if (point["offset"]) {
           const YAML::Node o = point["offset"];
           if (!o.IsSequence() || o.size() != 3)
             r.expected(o, field + ".offset", "[x, y, z] in the body's frame, m");
           for (int k = 0; k < 3; ++k)
-            bp.offset[k] = r.number(o[k], field + ".offset", false, " (m)");
+            bp.offset[k] = r.number(o[k], field + ".offset", Range::kAny, "number (m)");
         }
         d.site_bodies[role] = bp;
         *role_name(d.sites, role) = "poise_" + role;
         d.origins[field] = r.where(entry.second, field);
         continue;
       }
-      *role_name(d.sites, role) = r.text(entry.second, field, "the name of a site of the model");
+      *role_name(d.sites, role) =
+          r.non_empty_text(entry.second, field, "the name of a site of the model");
       d.origins[field] = r.where(entry.second, field);
     }
   }
@@ -302,7 +240,8 @@ Description parse_description(const std::string& yaml_text, const std::filesyste
       if (s["geom"] && s["size"])
         r.fail(s, field, "expected either geom (a box of the foot) or size, not both");
       if (s["geom"]) {
-        d.soles[i].geom = r.text(s["geom"], field + ".geom", "the name of a box geom of the foot");
+        d.soles[i].geom =
+            r.non_empty_text(s["geom"], field + ".geom", "the name of a box geom of the foot");
         d.origins[field + ".geom"] = r.where(s["geom"], field + ".geom");
       }
       if (s["size"]) {
@@ -314,7 +253,7 @@ Description parse_description(const std::string& yaml_text, const std::filesyste
   }
 
   if (const YAML::Node key = root["keyframe"]) {
-    d.keyframe = r.text(key, "keyframe", "the name of the model's standing keyframe");
+    d.keyframe = r.non_empty_text(key, "keyframe", "the name of the model's standing keyframe");
     d.origins["keyframe"] = r.where(key, "keyframe");
   }
 
@@ -330,7 +269,7 @@ Description parse_description(const std::string& yaml_text, const std::filesyste
       std::vector<std::string>& names = d.joint_groups[group];
       for (std::size_t k = 0; k < entry.second.size(); ++k) {
         const std::string item = field + "[" + std::to_string(k) + "]";
-        const std::string name = r.text(entry.second[k], item, "an actuated joint name");
+        const std::string name = r.non_empty_text(entry.second[k], item, "an actuated joint name");
         const auto [it, fresh] = owner.emplace(name, item);
         if (!fresh) {
           r.fail(entry.second[k], item,
@@ -346,7 +285,8 @@ Description parse_description(const std::string& yaml_text, const std::filesyste
   if (const YAML::Node walking = root["walking"])
     read_walking(r, walking, d);
   if (const YAML::Node fall = root["fall_height"]) {
-    d.fall_height = r.number(fall, "fall_height", true, ", m (root body height of a fall)");
+    d.fall_height =
+        r.number(fall, "fall_height", Range::kPositive, "number, m (root body height of a fall)");
     d.origins["fall_height"] = r.where(fall, "fall_height");
   }
   return d;

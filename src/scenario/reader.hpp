@@ -1,6 +1,7 @@
 // The scenario reader's parts shared by its files (private to src/scenario): the YAML reader
-// that reports every error as "<origin>:<line>: <field>: expected <what>, got <value>", the table
-// of `controller:` keys, and the sections read in files of their own.
+// that reports every error as "<origin>:<line>: <field>: expected <what>, got <value>" (the
+// shared poise::yaml::Reader with the scenario's vector3 and enumerated), the table of
+// `controller:` keys, and the sections read in files of their own.
 //
 //   scenario.cpp            top level, names, hand target, pushes, `base:` chains
 //   controller_section.cpp  `controller:` (its keys, `tasks`, `hierarchy`)
@@ -10,145 +11,23 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <algorithm>
-#include <charconv>
 #include <cmath>
-#include <cstdint>
-#include <sstream>
 #include <stdexcept>
 #include <string>
-#include <utility>
 #include <variant>
 #include <vector>
 
 #include "poise/scenario/scenario.hpp"
+#include "poise/yaml/reader.hpp"
 
 namespace poise::scenario::detail {
 
-enum class Range { kAny, kPositive, kNonNegative };
+using Range = yaml::Range;
 
-// Reads the values of one file; every error reads
-// "<origin>:<line>: <field>: expected <what>, got <value>".
-class Reader {
+// The shared reader plus the two value readers only scenarios have.
+class Reader : public yaml::Reader {
  public:
-  explicit Reader(std::string origin) : origin_(std::move(origin)) {}
-
-  [[noreturn]] void fail(const YAML::Node& at, const std::string& field,
-                         const std::string& message) const {
-    std::ostringstream out;
-    out << origin_;
-    const YAML::Mark mark = at.IsDefined() ? at.Mark() : YAML::Mark::null_mark();
-    if (mark.line >= 0)
-      out << ":" << mark.line + 1;
-    out << ": " << (field.empty() ? std::string("(top level)") : field) << ": " << message;
-    throw std::invalid_argument(out.str());
-  }
-
-  // "<origin>:<line>: <field>", the prefix of this node's errors (for checks made later, e.g.
-  // body names against the model).
-  std::string where(const YAML::Node& at, const std::string& field) const {
-    std::ostringstream out;
-    out << origin_;
-    const YAML::Mark mark = at.IsDefined() ? at.Mark() : YAML::Mark::null_mark();
-    if (mark.line >= 0)
-      out << ":" << mark.line + 1;
-    out << ": " << field;
-    return out.str();
-  }
-
-  [[noreturn]] void expected(const YAML::Node& at, const std::string& field,
-                             const std::string& what) const {
-    fail(at, field, "expected " + what + ", got " + describe(at));
-  }
-
-  static std::string describe(const YAML::Node& node) {
-    if (!node.IsDefined())
-      return "nothing";
-    switch (node.Type()) {
-      case YAML::NodeType::Null:
-        return "an empty value";
-      case YAML::NodeType::Scalar:
-        return "'" + node.Scalar() + "'";
-      case YAML::NodeType::Sequence:
-        return "a list of " + std::to_string(node.size()) + " item(s)";
-      case YAML::NodeType::Map:
-        return "a map";
-      default:
-        return "an undefined value";
-    }
-  }
-
-  // Every key of the map must be one of `valid`.
-  void check_keys(const YAML::Node& map, const std::string& field,
-                  const std::vector<std::string>& valid) const {
-    if (!map.IsMap())
-      expected(map, field, "a map with keys " + join(valid));
-    for (const auto& entry : map) {
-      const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : "?";
-      if (std::find(valid.begin(), valid.end(), key) == valid.end()) {
-        fail(entry.first, join_field(field, key),
-             "unknown key '" + key + "'; valid keys: " + join(valid));
-      }
-    }
-  }
-
-  double number(const YAML::Node& node, const std::string& field, Range range,
-                const std::string& unit) const {
-    const std::string what = range_text(range) + unit;
-    if (!node.IsScalar())
-      expected(node, field, what);
-    double value = 0.0;
-    if (!YAML::convert<double>::decode(node, value) || !std::isfinite(value)) {
-      expected(node, field, what);
-    }
-    if ((range == Range::kPositive && !(value > 0.0)) ||
-        (range == Range::kNonNegative && !(value >= 0.0))) {
-      expected(node, field, what);
-    }
-    return value;
-  }
-
-  int integer(const YAML::Node& node, const std::string& field, Range range) const {
-    const std::string what = range_text(range) + "integer";
-    if (!node.IsScalar())
-      expected(node, field, what);
-    long long value = 0;
-    if (!YAML::convert<long long>::decode(node, value))
-      expected(node, field, what);
-    if (value > 1000000 || value < -1000000)
-      expected(node, field, what + " of sane size");
-    if ((range == Range::kPositive && value <= 0) || (range == Range::kNonNegative && value < 0)) {
-      expected(node, field, what);
-    }
-    return static_cast<int>(value);
-  }
-
-  // A seed: a decimal integer 0 .. 2^64 - 1.
-  std::uint64_t seed(const YAML::Node& node, const std::string& field) const {
-    const std::string what = "a non-negative integer seed (at most 18446744073709551615)";
-    if (!node.IsScalar())
-      expected(node, field, what);
-    const std::string& text = node.Scalar();
-    std::uint64_t value = 0;
-    const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
-    if (error != std::errc() || end != text.data() + text.size() || text.empty())
-      expected(node, field, what);
-    return value;
-  }
-
-  bool boolean(const YAML::Node& node, const std::string& field) const {
-    bool value = false;
-    if (!node.IsScalar() || !YAML::convert<bool>::decode(node, value)) {
-      expected(node, field, "true or false");
-    }
-    return value;
-  }
-
-  std::string text(const YAML::Node& node, const std::string& field) const {
-    if (!node.IsScalar())
-      expected(node, field, "a text");
-    return node.Scalar();
-  }
+  using yaml::Reader::Reader;
 
   Eigen::Vector3d vector3(const YAML::Node& node, const std::string& field,
                           const std::string& unit) const {
@@ -177,31 +56,6 @@ class Reader {
       fail(node, field, e.what());
     }
   }
-
-  static std::string join_field(const std::string& parent, const std::string& key) {
-    return parent.empty() ? key : parent + "." + key;
-  }
-
-  static std::string join(const std::vector<std::string>& names) {
-    std::string out;
-    for (const auto& name : names)
-      out += (out.empty() ? "" : ", ") + name;
-    return out;
-  }
-
- private:
-  static std::string range_text(Range range) {
-    switch (range) {
-      case Range::kPositive:
-        return "a positive ";
-      case Range::kNonNegative:
-        return "a non-negative ";
-      default:
-        return "a ";
-    }
-  }
-
-  std::string origin_;
 };
 
 inline std::string number_unit(const char* unit) {
