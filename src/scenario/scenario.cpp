@@ -14,6 +14,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "poise/yaml/utf8.hpp"
 #include "reader.hpp"
 
 namespace poise::scenario {
@@ -26,6 +27,8 @@ using detail::Range;
 using detail::read_controller;
 using detail::read_simulation;
 using detail::Reader;
+using yaml::first_invalid_character;
+using yaml::require_utf8_scalars;
 
 // ---------------------------------------------------------------------------------------------
 // Names
@@ -180,93 +183,6 @@ const std::vector<std::string>& top_level_keys() {
 namespace {
 
 Scenario load_chain(const std::filesystem::path& file, std::vector<std::filesystem::path>& chain);
-
-// The offset of the first byte that is not part of a well-formed UTF-8 sequence (overlong forms,
-// surrogates and code points beyond U+10FFFF included) or that starts a control character YAML
-// does not allow (C0 other than tab, line feed and carriage return; DEL; C1 other than NEL), or
-// npos; `control` tells which. YAML is printable Unicode text; yaml-cpp passes bad bytes through
-// unchecked (and reads a NUL in a plain scalar as a lone 0xa0 byte), and a scenario holding them
-// could not be written back (to_yaml) as YAML that parses (findings of the scenario fuzz target).
-std::size_t first_invalid_character(const std::string& text, bool& control) {
-  control = false;
-  const auto* bytes = reinterpret_cast<const unsigned char*>(text.data());
-  const std::size_t size = text.size();
-  std::size_t i = 0;
-  while (i < size) {
-    const unsigned char b = bytes[i];
-    int length = 0;
-    std::uint32_t min = 0, code = 0;
-    if (b < 0x80) {
-      if ((b < 0x20 && b != '\t' && b != '\n' && b != '\r') || b == 0x7F) {
-        control = true;
-        return i;
-      }
-      ++i;
-      continue;
-    } else if ((b & 0xE0) == 0xC0) {
-      length = 2, min = 0x80, code = b & 0x1F;
-    } else if ((b & 0xF0) == 0xE0) {
-      length = 3, min = 0x800, code = b & 0x0F;
-    } else if ((b & 0xF8) == 0xF0) {
-      length = 4, min = 0x10000, code = b & 0x07;
-    } else {
-      return i;
-    }
-    if (i + length > size)
-      return i;
-    for (int k = 1; k < length; ++k) {
-      const unsigned char c = bytes[i + k];
-      if ((c & 0xC0) != 0x80)
-        return i;
-      code = (code << 6) | (c & 0x3F);
-    }
-    if (code < min || code > 0x10FFFF || (code >= 0xD800 && code <= 0xDFFF))
-      return i;
-    if (code >= 0x80 && code <= 0x9F && code != 0x85) {
-      control = true;
-      return i;
-    }
-    i += length;
-  }
-  return std::string::npos;
-}
-
-// Every key and scalar of the document is UTF-8 after YAML's escapes too: yaml-cpp decodes the
-// escapes \N and \_ to the single bytes 0x85 and 0xa0 instead of their UTF-8 encodings, which
-// would make texts that no UTF-8 reader (nor this one, given to_yaml's output) takes back.
-void require_utf8_scalars(const YAML::Node& node, const std::string& where) {
-  if (node.IsScalar()) {
-    // Control characters are fine here (an escape wrote them; to_yaml escapes them back).
-    const std::string& text = node.Scalar();
-    bool invalid = false;
-    for (std::size_t from = 0; from < text.size() && !invalid;) {
-      bool control = false;
-      const std::size_t bad = first_invalid_character(text.substr(from), control);
-      if (bad == std::string::npos)
-        break;
-      invalid = !control;
-      // A C1 control character (U+0080-U+009F) is two bytes.
-      from += bad + (static_cast<unsigned char>(text[from + bad]) >= 0x80 ? 2 : 1);
-    }
-    if (invalid) {
-      std::string at = where;
-      if (node.Mark().line >= 0)
-        at += ":" + std::to_string(node.Mark().line + 1);
-      throw std::invalid_argument(
-          at +
-          ": a text that is not UTF-8 after its escapes; write the character itself (the "
-          "escapes \\N and \\_ are not supported)");
-    }
-  } else if (node.IsSequence()) {
-    for (const YAML::Node& item : node)
-      require_utf8_scalars(item, where);
-  } else if (node.IsMap()) {
-    for (const auto& entry : node) {
-      require_utf8_scalars(entry.first, where);
-      require_utf8_scalars(entry.second, where);
-    }
-  }
-}
 
 Scenario parse_chain(const std::string& yaml_text, const std::filesystem::path& origin,
                      std::vector<std::filesystem::path>& chain) {
