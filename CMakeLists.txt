@@ -3,9 +3,9 @@ project(poise VERSION 0.1.0 LANGUAGES CXX)
 
 # Poise: whole-body controller with long-term balance constraints (Sherikov et al. 2014).
 # One library per module under src/<module>; public headers under include/poise/<module>.
-# Dependencies between modules go one way (docs/architecture.md): wbc uses hls, walk and robot;
-# sim uses robot; experiment uses scenario, wbc, sim and hls_io; render only MuJoCo; the poise
-# command uses them all.
+# Dependencies between modules go one way (docs/architecture.md): robot and scenario use yaml;
+# wbc uses hls, walk and robot; sim uses robot; experiment uses scenario, wbc, sim and hls_io;
+# render only MuJoCo; the poise command uses them all.
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -79,7 +79,7 @@ run("configuring tests/install/each_module"
 run("building tests/install/each_module" ${CMAKE_COMMAND} --build ${each})
 file(READ ${each}/modules.txt modules)
 string(REPLACE " " ";" modules "${modules}")
-foreach(module IN ITEMS hls hls_io walk robot sim scenario wbc experiment render)
+foreach(module IN ITEMS hls hls_io walk yaml robot sim scenario wbc experiment render)
   if(NOT module IN_LIST modules)
     message(FATAL_ERROR "the package exports no Poise::${module} (Poise_MODULES: ${modules})")
   endif()

@@ -84,7 +84,7 @@ RunResult run(const scenario::Scenario& scenario, const RunOptions& options = {}
 void write_summary(const std::filesystem::path& path, const Summary& summary);
 
 // The robot site a scenario names: the one conversion between the mirrored site lists
-// (scenario depends on yaml-cpp only, so scenario::SiteName is its own copy of robot::Site).
+// (scenario does not depend on robot, so scenario::SiteName is its own copy of robot::Site).
 robot::Site to_robot_site(scenario::SiteName site);
 
 }  // namespace poise::experiment

@@ -29,7 +29,7 @@ enum class SimulationMode { kPhysics, kIdeal };
 enum class GaitMode { kFixed, kAdaptive };
 
 // The robot sites a scenario may name, spelled like the YAML values. The same set as robot::Site:
-// a copy, because scenario depends on yaml-cpp only (docs/architecture.md) and so cannot name the
+// a copy, because scenario does not depend on robot (docs/architecture.md) and so cannot name the
 // robot module's type. experiment::to_robot_site (experiment/runner.hpp) is the one conversion;
 // tests/experiment/test_runner.cpp checks that both lists and their spellings agree.
 enum class SiteName { kLeftSole, kRightSole, kRightHand, kLeftHand, kTorso, kHead };
