@@ -3,9 +3,9 @@ project(poise VERSION 0.1.0 LANGUAGES CXX)
 
 # Poise: whole-body controller with long-term balance constraints (Sherikov et al. 2014).
 # One library per module under src/<module>; public headers under include/poise/<module>.
-# Dependencies between modules go one way (docs/architecture.md): wbc uses hls, walk and robot;
-# sim uses robot; experiment uses scenario, wbc, sim and hls_io; render only MuJoCo; the poise
-# command uses them all.
+# Dependencies between modules go one way (docs/architecture.md): robot and scenario use yaml;
+# wbc uses hls, walk and robot; sim uses robot; experiment uses scenario, wbc, sim and hls_io;
+# render only MuJoCo; the poise command uses them all.
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -64,7 +64,7 @@ include(cmake/mujoco.cmake)
 
 # Modules, in dependency order. A module folder that does not exist yet is skipped, so the
 # tree builds at every stage of its growth.
-set(POISE_MODULES hls walk robot sim scenario wbc experiment render)
+set(POISE_MODULES hls walk yaml robot sim scenario wbc experiment render)
 foreach(module IN LISTS POISE_MODULES)
   if(EXISTS ${CMAKE_SOURCE_DIR}/src/${module}/CMakeLists.txt)
     add_subdirectory(src/${module})
