@@ -30,7 +30,7 @@ class Reader : public yaml::Reader {
     return node.Scalar();
   }
 
-  // [a, b] with a <= b (`increasing`), or two positive numbers.
+  // [a, b] with a < b; with `positive`, two positive numbers in either order.
   Eigen::Vector2d pair(const YAML::Node& node, const std::string& field, const std::string& what,
                        bool positive) const {
     if (!node.IsSequence() || node.size() != 2)
@@ -208,6 +208,8 @@ Description parse_description(const std::string& yaml_text, const std::filesyste
         const YAML::Node point = entry.second;
         r.check_keys(point, field, {"body", "offset"});
         BodyPoint bp;
+        if (!point["body"])  // an absent key is no node to ask for its type (yaml-cpp throws)
+          r.fail(point, field + ".body", "missing; expected the name of a body of the model");
         bp.body =
             r.non_empty_text(point["body"], field + ".body", "the name of a body of the model");
         if (point["offset"]) {

@@ -192,6 +192,8 @@ TEST(RobotDescription, EveryBadFieldIsNamed) {
                "sites.torso", "has no <body name=\"no_such_body\">", 3);
   expect_error("body_offset_size", "sites: {torso: {body: chest, offset: [0, 0]}}\n",
                "sites.torso.offset", "[x, y, z]");
+  expect_error("body_missing", "sites: {torso: {offset: [0, 0, 0.1]}}\n", "sites.torso.body",
+               "missing; expected the name of a body of the model", 2);
   expect_error("unknown_role", "sites: {tail: x}\n", "sites.tail", "valid keys");
   expect_error("sole_both", "soles: {left: {geom: left_sole, size: [0.2, 0.1]}}\n", "soles.left",
                "either geom");
