@@ -11,6 +11,7 @@
 #include "poise/robot/model.hpp"
 
 #include "load.hpp"
+#include "sole_box.hpp"
 
 namespace poise::robot {
 
@@ -116,13 +117,7 @@ void check_sites(const mjModel* m, const Description& d, std::vector<CheckItem>&
     for (int g = 0; g < m->ngeom && !found; ++g) {
       if (!spec.geom.empty() && spec.geom != name_or(m, mjOBJ_GEOM, g, ""))
         continue;
-      if (m->geom_bodyid[g] != body || m->geom_type[g] != mjGEOM_BOX)
-        continue;
-      const double* pos = m->geom_pos + 3 * g;
-      const double* sp = m->site_pos + 3 * site;
-      found = std::abs(pos[2] - m->geom_size[3 * g + 2] - sp[2]) + std::abs(pos[0] - sp[0]) +
-                  std::abs(pos[1] - sp[1]) <=
-              1e-6;
+      found = detail::bottom_face_offset(m, g, site) <= detail::kSoleSiteTolerance;
     }
     if (!found) {
       out.push_back(

@@ -1,18 +1,18 @@
 #include "poise/robot/model.hpp"
 
-#include <fstream>
-#include <memory>
-#include <regex>
-#include <sstream>
-
-#include "load.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <memory>
+#include <regex>
+#include <sstream>
 #include <stdexcept>
+
+#include "load.hpp"
+#include "sole_box.hpp"
 
 namespace poise::robot {
 
@@ -71,24 +71,11 @@ std::string site_list(const mjModel* m) {
   return out;
 }
 
-// Distance of the box geom's bottom face centre from the site (both in the body frame), or a
-// large number for a geom that is not a box of the site's body.
-double sole_box_distance(const mjModel* m, int g, int site) {
-  if (m->geom_bodyid[g] != m->site_bodyid[site] || m->geom_type[g] != mjGEOM_BOX)
-    return 1e9;
-  const double* pos = m->geom_pos + 3 * g;
-  const double* quat = m->geom_quat + 4 * g;
-  // The box must be axis-aligned in its body: its faces are the sole's.
-  if (std::abs(quat[0]) < 1.0 - 1e-9)
-    return 1e9;
-  const double bottom_z = pos[2] - m->geom_size[3 * g + 2];
-  const double* site_pos = m->site_pos + 3 * site;
-  return std::abs(bottom_z - site_pos[2]) + std::abs(pos[0] - site_pos[0]) +
-         std::abs(pos[1] - site_pos[1]);
-}
-
+// A box of the site's body, axis-aligned in it (its faces are the sole's), whose bottom face is
+// centred on the site.
 bool is_sole_box(const mjModel* m, int g, int site) {
-  return sole_box_distance(m, g, site) <= 1e-6;
+  return std::abs(m->geom_quat[4 * g]) >= 1.0 - 1e-9 &&
+         detail::bottom_face_offset(m, g, site) <= detail::kSoleSiteTolerance;
 }
 
 int sole_box(const mjModel* m, int site) {
@@ -105,20 +92,13 @@ int find_sole_geom(const mjModel* m, int site, const std::string& path) {
   int best = -1;
   double best_distance = 1e9;
   for (int g = 0; g < m->ngeom; ++g) {
-    if (m->geom_bodyid[g] != body || m->geom_type[g] != mjGEOM_BOX)
-      continue;
-    // bottom face centre of the box in the body frame (boxes are axis-aligned in their body)
-    const double* pos = m->geom_pos + 3 * g;
-    const double bottom_z = pos[2] - m->geom_size[3 * g + 2];
-    const double* site_pos = m->site_pos + 3 * site;
-    const double d = std::abs(bottom_z - site_pos[2]) + std::abs(pos[0] - site_pos[0]) +
-                     std::abs(pos[1] - site_pos[1]);
+    const double d = detail::bottom_face_offset(m, g, site);
     if (d < best_distance) {
       best_distance = d;
       best = g;
     }
   }
-  if (best < 0 || best_distance > 1e-6) {
+  if (best < 0 || best_distance > detail::kSoleSiteTolerance) {
     fail(path, std::string("no box geom whose bottom face is centred on sole site '") +
                    mj_id2name(m, mjOBJ_SITE, site) + "' (expected one in body '" +
                    mj_id2name(m, mjOBJ_BODY, body) + "')");
@@ -334,10 +314,6 @@ Eigen::VectorXd Model::keyframe(const std::string& name) const {
   return Eigen::Map<const Eigen::VectorXd>(mj_->key_qpos + key * mj_->nq, mj_->nq);
 }
 
-}  // namespace poise::robot
-
-namespace poise::robot {
-
 bool Walking::is_derived(std::string_view field) const {
   return std::find(derived.begin(), derived.end(), field) != derived.end();
 }
@@ -389,9 +365,7 @@ Walking derive_walking(const WalkingSpec& given, double stance_width, double leg
   return w;
 }
 
-namespace {
-
-bool ancestor_or_self(const mjModel* m, int ancestor, int body) {
+bool is_ancestor_or_self(const mjModel* m, int ancestor, int body) {
   for (int b = body; b > 0; b = m->body_parentid[b]) {
     if (b == ancestor)
       return true;
@@ -399,7 +373,17 @@ bool ancestor_or_self(const mjModel* m, int ancestor, int body) {
   return ancestor == 0;
 }
 
-}  // namespace
+SiteChain chain_below(const mjModel* m, int site, int stop_body) {
+  SiteChain chain;
+  chain.length = Eigen::Map<const Eigen::Vector3d>(m->site_pos + 3 * site).norm();
+  int body = m->site_bodyid[site];
+  while (body > 0 && !is_ancestor_or_self(m, m->body_parentid[body], stop_body)) {
+    chain.length += Eigen::Map<const Eigen::Vector3d>(m->body_pos + 3 * body).norm();
+    body = m->body_parentid[body];
+  }
+  chain.top_body = body;
+  return chain;
+}
 
 Eigen::VectorXd Model::standing_q() const {
   if (keyframe_.empty())
@@ -472,11 +456,13 @@ void Model::resolve_description() {
       if (taken[i])
         continue;
       const int b = m->jnt_bodyid[m->dof_jntid[kBaseDofs + i]];
-      const bool legs = ancestor_or_self(m, b, left_sole) || ancestor_or_self(m, b, right_sole);
-      const bool arms = (ancestor_or_self(m, b, right_hand) || ancestor_or_self(m, b, left_hand)) &&
-                        !ancestor_or_self(m, b, head);
-      const bool neck = ancestor_or_self(m, b, head) && !ancestor_or_self(m, b, torso);
-      const bool trunk = ancestor_or_self(m, b, torso) && !legs;
+      const bool legs =
+          is_ancestor_or_self(m, b, left_sole) || is_ancestor_or_self(m, b, right_sole);
+      const bool arms =
+          (is_ancestor_or_self(m, b, right_hand) || is_ancestor_or_self(m, b, left_hand)) &&
+          !is_ancestor_or_self(m, b, head);
+      const bool neck = is_ancestor_or_self(m, b, head) && !is_ancestor_or_self(m, b, torso);
+      const bool trunk = is_ancestor_or_self(m, b, torso) && !legs;
       if ((group == "legs" && legs) || (group == "arms" && arms && !legs) ||
           (group == "neck" && neck && !legs) || (group == "torso" && trunk))
         out.push_back(i);
@@ -503,17 +489,9 @@ void Model::resolve_description() {
   const double com_height = data->subtree_com[2] - ground;
   fall_height_ = d.fall_height.value_or(0.6 * (data->xpos[3 * root_body_ + 2] - ground));
   mj_deleteData(data);
-  double leg = Eigen::Map<const Eigen::Vector3d>(m->site_pos + 3 * ls).norm();
-  for (int b = m->site_bodyid[ls]; b > 0 && m->body_parentid[b] != root_body_;
-       b = m->body_parentid[b])
-    leg += Eigen::Map<const Eigen::Vector3d>(m->body_pos + 3 * b).norm();
+  const double leg = chain_below(m, ls, root_body_).length;
   walking_ = derive_walking(d.walking, stance, leg, com_height, sole_half_size_, gravity().norm());
-  const int hand = site_id(Site::kRightHand);
-  double arm = Eigen::Map<const Eigen::Vector3d>(m->site_pos + 3 * hand).norm();
-  for (int b = m->site_bodyid[hand]; b > 0 && !ancestor_or_self(m, m->body_parentid[b], head);
-       b = m->body_parentid[b])
-    arm += Eigen::Map<const Eigen::Vector3d>(m->body_pos + 3 * b).norm();
-  walking_.arm_length = arm;
+  walking_.arm_length = chain_below(m, site_id(Site::kRightHand), head).length;
 }
 
 }  // namespace poise::robot

@@ -165,8 +165,7 @@ void Estimators::estimate(const EstimatorInputs& in, const robot::Data& robot, T
         sole_chains_[f] = JointMask::Constant(na, false);
         for (int i = 0; i < na; ++i) {
           const int body = m->jnt_bodyid[m->dof_jntid[robot::kBaseDofs + i]];
-          for (int b = sole_body; b > 0; b = m->body_parentid[b])
-            sole_chains_[f][i] = sole_chains_[f][i] || b == body;
+          sole_chains_[f][i] = robot::is_ancestor_or_self(m, body, sole_body);
         }
       }
       held_ = JointMask::Constant(na, false);

@@ -101,17 +101,6 @@ int TaskContext::joint(const std::string& name, const std::string& field) const 
   throw TaskError("", field, "unknown actuated joint '" + name + "' (see `poise info`)");
 }
 
-namespace {
-// True if `ancestor` is `body` or one of its parents.
-bool is_ancestor_or_self(const mjModel* m, int ancestor, int body) {
-  for (int b = body; b > 0; b = m->body_parentid[b]) {
-    if (b == ancestor)
-      return true;
-  }
-  return ancestor == 0;
-}
-}  // namespace
-
 JointMask TaskContext::chain_below_head(int frame) const {
   const mjModel* m = model->mj();
   const int site_body = m->site_bodyid[robot->frame_site_id(frame)];
@@ -120,7 +109,8 @@ JointMask TaskContext::chain_below_head(int frame) const {
   JointMask mask = JointMask::Constant(na, false);
   for (int i = 0; i < na; ++i) {
     const int body = m->jnt_bodyid[m->dof_jntid[robot::kBaseDofs + i]];
-    mask[i] = is_ancestor_or_self(m, body, site_body) && !is_ancestor_or_self(m, body, head_body);
+    mask[i] = robot::is_ancestor_or_self(m, body, site_body) &&
+              !robot::is_ancestor_or_self(m, body, head_body);
   }
   // A site on an arm (the robot's `arms` joint group, robot::Model::joint_group): its arm's
   // joints only, as the description lists them.
@@ -128,7 +118,7 @@ JointMask TaskContext::chain_below_head(int frame) const {
   bool on_arm = false;
   for (int i : model->joint_group("arms")) {
     const int body = m->jnt_bodyid[m->dof_jntid[robot::kBaseDofs + i]];
-    arm[i] = is_ancestor_or_self(m, body, site_body);
+    arm[i] = robot::is_ancestor_or_self(m, body, site_body);
     on_arm = on_arm || arm[i];
   }
   return on_arm ? arm : mask;
@@ -136,17 +126,8 @@ JointMask TaskContext::chain_below_head(int frame) const {
 
 ReachChain TaskContext::reach_chain(int frame) const {
   const mjModel* m = model->mj();
-  const int head_body = m->site_bodyid[model->site_id(robot::Site::kHead)];
-  const int site_id = robot->frame_site_id(frame);
-  ReachChain chain;
-  chain.length = Eigen::Map<const Eigen::Vector3d>(m->site_pos + 3 * site_id).norm();
-  int body = m->site_bodyid[site_id];
-  while (body > 0 && !is_ancestor_or_self(m, m->body_parentid[body], head_body)) {
-    chain.length += Eigen::Map<const Eigen::Vector3d>(m->body_pos + 3 * body).norm();
-    body = m->body_parentid[body];
-  }
-  chain.top_body = body;
-  return chain;
+  return robot::chain_below(m, robot->frame_site_id(frame),
+                            m->site_bodyid[model->site_id(robot::Site::kHead)]);
 }
 
 void preview_equality(const TickInputs& in, const walk::AffineRows& affine, Rows& rows) {

@@ -44,6 +44,19 @@ struct SoleContacts {
   bool operator==(const SoleContacts&) const = default;
 };
 
+// The kinematic tree of a MuJoCo model (robot, wbc): whether `ancestor` is `body` or one of its
+// parents (the world, body 0, is every body's).
+bool is_ancestor_or_self(const mjModel* m, int ancestor, int body);
+
+// The chain that carries a site: from the site's body up to the first body whose parent carries
+// `stop_body` (is_ancestor_or_self(parent, stop_body)); a hand's arm up to its shoulder with the
+// head's body, a leg up to its hip with the root's.
+struct SiteChain {
+  int top_body = 0;     // MuJoCo body id of its top
+  double length = 0.0;  // m: the site's offset and every body offset up to the top
+};
+SiteChain chain_below(const mjModel* m, int site, int stop_body);
+
 // The walking geometry of a robot as resolved: the description's values, the rest derived from
 // the model in its standing keyframe (docs/robot.md "Walking geometry"). Ranges are (min, max) in
 // the frame of the stance foot: length along x, width = |y| of the landing foot.

@@ -158,10 +158,7 @@ struct WalkRequest {
 };
 
 // The chain that carries a site up to the head's (TaskContext::reach_chain).
-struct ReachChain {
-  int top_body = 0;     // MuJoCo body id of its top (the shoulder of a hand)
-  double length = 0.0;  // m: the site's offset and every body offset up to the top
-};
+using ReachChain = robot::SiteChain;  // top_body: the shoulder of a hand
 
 // What a task may use while it is built: the model, the controller's robot data (to track the
 // sites it reads), the layout and the preview's sizes.

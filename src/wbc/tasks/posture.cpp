@@ -38,11 +38,11 @@ class Posture final : public Task {
     kd_ = Eigen::VectorXd::Constant(na, derivative_gain(p.kp, p.kd));
     // The legs: the robot's `legs` joint group (given by its description, or the joints above
     // a sole).
-    for (int i : model.joint_group("legs")) {
-      if (!p.free_legs)
-        break;
-      kp_[i] = 0.0;
-      kd_[i] = released_kd_;
+    if (p.free_legs) {
+      for (int i : model.joint_group("legs")) {
+        kp_[i] = 0.0;
+        kd_[i] = released_kd_;
+      }
     }
     for (const auto& [joint, kp] : p.joint_kp) {
       const int i = context.joint(joint, "joint_kp." + joint);
