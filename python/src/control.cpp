@@ -282,7 +282,7 @@ void bind_control(py::module_& m) {
           }),
           py::arg("model") = py::none(), py::arg("config") = py::none(),
           "model: a Model, a path or None (the HRP-2-like model); config: a ControllerConfig "
-          "(default: ControllerConfig(model), the paper's hierarchy with the robot's walking "
+          "(default: ControllerConfig(model), the default controller with the robot's walking "
           "geometry)")
       .def("reset", &wbc::Controller::reset, py::arg("t"), py::arg("q"), py::arg("v"),
            "Starts a run at time t from the state (q, v)")
@@ -355,15 +355,12 @@ void bind_control(py::module_& m) {
                              "integration of the controller's accelerations (docs/sim.md)")
       .def(py::init([](const robot::Model& model, const std::string& simulation,
                        double control_period) {
-             sim::SimConfig config;
+             sim::SimConfig config = sim::sim_config_for(model);
              config.mode =
                  scenario::parse_simulation_mode(simulation) == scenario::SimulationMode::kPhysics
                      ? sim::Mode::kPhysics
                      : sim::Mode::kIdeal;
              config.control_period = control_period;
-             if (!model.standing_keyframe().empty())
-               config.start_keyframe = model.standing_keyframe();
-             config.fall_height = model.fall_height();
              return std::make_unique<sim::Simulator>(model, config);
            }),
            py::arg("model"), py::arg("simulation") = "physics",

@@ -90,14 +90,11 @@ sim::SimConfig sim_config_for(const scenario::Scenario& scenario, const robot::M
         "ideal one integrates the controller's accelerations (no masses or torques to get "
         "wrong); use mode: physics");
   }
-  sim::SimConfig config;
+  sim::SimConfig config = sim::sim_config_for(model);
   config.mode =
       mode == scenario::SimulationMode::kPhysics ? sim::Mode::kPhysics : sim::Mode::kIdeal;
   config.model_errors = model_errors(imperfections.model_errors);
   config.seed = seed;
-  if (!model.standing_keyframe().empty())
-    config.start_keyframe = model.standing_keyframe();
-  config.fall_height = model.fall_height();
   return config;
 }
 

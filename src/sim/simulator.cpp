@@ -39,6 +39,14 @@ robot::Model simulated_model(const robot::Model& nominal, const SimConfig& confi
 
 }  // namespace
 
+SimConfig sim_config_for(const robot::Model& model) {
+  SimConfig config;
+  if (!model.standing_keyframe().empty())
+    config.start_keyframe = model.standing_keyframe();
+  config.fall_height = model.fall_height();
+  return config;
+}
+
 Simulator::Simulator(const robot::Model& model, const SimConfig& config)
     : model_(simulated_model(model, config, applied_)), config_(config) {
   const mjModel* m = model_.mj();

@@ -31,6 +31,10 @@ struct SimConfig {
   std::uint64_t seed = 0;  // for the random factors of model_errors (random.hpp)
 };
 
+// The defaults, starting and falling as `model`'s robot does: its standing keyframe (when its
+// description names one) and its fall height.
+SimConfig sim_config_for(const robot::Model& model);
+
 struct FallState {
   bool fell = false;
   double time = 0.0;   // s, first tick at which the fall was seen
