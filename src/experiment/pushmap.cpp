@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
@@ -129,7 +130,7 @@ std::vector<PushJob> make_jobs(const PushGrid& grid) {
   std::vector<PushJob> jobs;
   for (const double magnitude : grid.magnitudes) {
     for (int d = 0; d < grid.directions; ++d) {
-      const double degrees = 360.0 * d / grid.directions;
+      const double degrees = grid.direction_deg(d);
       const double radians = degrees * std::numbers::pi / 180.0;
       for (const double instant : grid.instants) {
         PushJob job;
@@ -263,30 +264,36 @@ std::string shell_command(const std::string& program, const std::vector<std::str
   return line;
 }
 
-int PushMap::survived(double magnitude) const {
+namespace {
+
+// The outcomes at `magnitude` (and, unless NaN, `direction_deg`) whose `flag` is set.
+int count(const std::vector<PushOutcome>& outcomes, double magnitude, double direction_deg,
+          bool PushOutcome::*flag) {
   return static_cast<int>(std::count_if(outcomes.begin(), outcomes.end(), [&](const auto& o) {
-    return std::abs(o.job.magnitude - magnitude) < kSame && o.survived;
+    return std::abs(o.job.magnitude - magnitude) < kSame &&
+           (std::isnan(direction_deg) || std::abs(o.job.direction_deg - direction_deg) < kSame) &&
+           o.*flag;
   }));
+}
+
+constexpr double kAnyDirection = std::numeric_limits<double>::quiet_NaN();
+
+}  // namespace
+
+int PushMap::survived(double magnitude) const {
+  return count(outcomes, magnitude, kAnyDirection, &PushOutcome::survived);
 }
 
 int PushMap::finished(double magnitude) const {
-  return static_cast<int>(std::count_if(outcomes.begin(), outcomes.end(), [&](const auto& o) {
-    return std::abs(o.job.magnitude - magnitude) < kSame && o.finished;
-  }));
+  return count(outcomes, magnitude, kAnyDirection, &PushOutcome::finished);
 }
 
 int PushMap::survived(double magnitude, double direction_deg) const {
-  return static_cast<int>(std::count_if(outcomes.begin(), outcomes.end(), [&](const auto& o) {
-    return std::abs(o.job.magnitude - magnitude) < kSame &&
-           std::abs(o.job.direction_deg - direction_deg) < kSame && o.survived;
-  }));
+  return count(outcomes, magnitude, direction_deg, &PushOutcome::survived);
 }
 
 int PushMap::finished(double magnitude, double direction_deg) const {
-  return static_cast<int>(std::count_if(outcomes.begin(), outcomes.end(), [&](const auto& o) {
-    return std::abs(o.job.magnitude - magnitude) < kSame &&
-           std::abs(o.job.direction_deg - direction_deg) < kSame && o.finished;
-  }));
+  return count(outcomes, magnitude, direction_deg, &PushOutcome::finished);
 }
 
 PushOutcome outcome_from_summary(const PushJob& job, double observe, const json& summary) {
@@ -414,7 +421,7 @@ json to_json(const PushMap& map) {
                       {"finished", map.finished(m)},
                       {"jobs", map.grid.directions * instants}});
     for (int d = 0; d < map.grid.directions; ++d) {
-      const double degrees = 360.0 * d / map.grid.directions;
+      const double degrees = map.grid.direction_deg(d);
       by_direction.push_back({{"magnitude", m},
                               {"direction_deg", degrees},
                               {"survived", map.survived(m, degrees)},
@@ -461,7 +468,7 @@ std::string format_tables(const PushMap& map) {
     }
     out << " | survives\n";
     for (int d = 0; d < map.grid.directions; ++d) {
-      const double degrees = 360.0 * d / map.grid.directions;
+      const double degrees = map.grid.direction_deg(d);
       std::snprintf(cell, sizeof(cell), "%9.1f deg  |", degrees);
       out << cell;
       for (const double t : map.grid.instants) {

@@ -29,6 +29,8 @@ struct PushGrid {
   scenario::SiteName site = scenario::SiteName::kTorso;
   double observe = 5.0;  // s after the push: "survives" = no fall in this window
 
+  // The d-th direction, deg (0 .. directions - 1).
+  double direction_deg(int d) const { return 360.0 * d / directions; }
   // Throws std::invalid_argument naming the field (`what` prefixes the message).
   void validate(const std::string& what = "push grid") const;
 };
