@@ -2,58 +2,46 @@
 # with -march=native (as in src/hls); keep it a warning.
 set(_poise_experiment_no_false_warnings -Wno-error=maybe-uninitialized -Wno-maybe-uninitialized)
 
+# A test executable of the experiment module: SOURCES linked with poise_experiment (and LIBS),
+# the project's scenarios at POISE_SCENARIOS_DIR (scenario_runs.hpp).
+function(poise_experiment_test target)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${target} ${ARG_SOURCES})
+  target_link_libraries(${target} PRIVATE poise_experiment ${ARG_LIBS} poise_warnings
+                                          GTest::gtest_main)
+  target_compile_options(${target} PRIVATE ${_poise_experiment_no_false_warnings})
+  target_compile_definitions(${target} PRIVATE POISE_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
+endfunction()
+
 # Summary metrics on synthetic logs (fast, label experiment).
-add_executable(poise_experiment_tests test_metrics.cpp test_pushmap.cpp)
-target_link_libraries(poise_experiment_tests PRIVATE poise_experiment poise_warnings GTest::gtest_main)
-target_compile_options(poise_experiment_tests PRIVATE ${_poise_experiment_no_false_warnings})
+poise_experiment_test(poise_experiment_tests SOURCES test_metrics.cpp test_pushmap.cpp)
 gtest_discover_tests(poise_experiment_tests PROPERTIES LABELS experiment)
 
 # Closed-loop acceptance tests on the real scenarios (label closedloop). One ctest entry per
 # simulation mode, so each scenario runs once per mode and its result is shared by the tests.
 if(TARGET poise_sim AND TARGET poise_wbc AND TARGET poise_hls_io)
-  add_executable(poise_experiment_closedloop_tests test_closedloop.cpp)
-  target_link_libraries(poise_experiment_closedloop_tests
-                        PRIVATE poise_experiment poise_warnings GTest::gtest_main)
-  target_compile_options(poise_experiment_closedloop_tests
-                         PRIVATE ${_poise_experiment_no_false_warnings})
-  target_compile_definitions(poise_experiment_closedloop_tests
-                             PRIVATE POISE_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
+  poise_experiment_test(poise_experiment_closedloop_tests SOURCES test_closedloop.cpp)
   # Fast: controller keys onto the configuration; a 0.1 s run writing its folder and problems.
-  add_executable(poise_experiment_runner_tests test_runner.cpp test_soak.cpp)
-  target_link_libraries(poise_experiment_runner_tests
-                        PRIVATE poise_experiment poise_hls_io poise_warnings GTest::gtest_main)
-  target_compile_options(poise_experiment_runner_tests PRIVATE ${_poise_experiment_no_false_warnings})
+  poise_experiment_test(poise_experiment_runner_tests SOURCES test_runner.cpp test_soak.cpp
+                        LIBS poise_hls_io)
   gtest_discover_tests(poise_experiment_runner_tests PROPERTIES LABELS experiment)
 
   # Cold = warm = reference on a short recorded run of Test 2 with a push (label hls).
-  add_executable(poise_experiment_solver_replay_tests test_solver_replay.cpp)
-  target_link_libraries(poise_experiment_solver_replay_tests
-                        PRIVATE poise_experiment poise_hls_io poise_warnings GTest::gtest_main)
-  target_compile_options(poise_experiment_solver_replay_tests
-                         PRIVATE ${_poise_experiment_no_false_warnings})
+  poise_experiment_test(poise_experiment_solver_replay_tests SOURCES test_solver_replay.cpp
+                        LIBS poise_hls_io)
   target_include_directories(poise_experiment_solver_replay_tests
                              PRIVATE ${CMAKE_SOURCE_DIR}/tests/hls)
-  target_compile_definitions(poise_experiment_solver_replay_tests
-                             PRIVATE POISE_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
   add_test(NAME hls_solver_replay COMMAND poise_experiment_solver_replay_tests)
   set_tests_properties(hls_solver_replay PROPERTIES LABELS "hls;experiment" TIMEOUT 600)
 
   # Test 2 off the nominal model (scenarios/robust/), physics; label robust.
-  add_executable(poise_experiment_robust_tests test_robust.cpp)
-  target_link_libraries(poise_experiment_robust_tests
-                        PRIVATE poise_experiment poise_warnings GTest::gtest_main)
-  target_compile_options(poise_experiment_robust_tests PRIVATE ${_poise_experiment_no_false_warnings})
-  target_compile_definitions(poise_experiment_robust_tests
-                             PRIVATE POISE_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
+  poise_experiment_test(poise_experiment_robust_tests SOURCES test_robust.cpp)
   add_test(NAME robust_test2 COMMAND poise_experiment_robust_tests)
   set_tests_properties(robust_test2 PROPERTIES LABELS "experiment;closedloop;robust" TIMEOUT 900)
 
   # Controller faults: NaN state, unreachable or infinite targets, a 500 N*s push, a model
   # without sole sites (label experiment).
-  add_executable(poise_experiment_fault_tests test_faults.cpp)
-  target_link_libraries(poise_experiment_fault_tests
-                        PRIVATE poise_experiment poise_warnings GTest::gtest_main)
-  target_compile_options(poise_experiment_fault_tests PRIVATE ${_poise_experiment_no_false_warnings})
+  poise_experiment_test(poise_experiment_fault_tests SOURCES test_faults.cpp)
   gtest_discover_tests(poise_experiment_fault_tests PROPERTIES LABELS experiment)
 
   # The soak run, shortened (make soak runs the full 120 s): random targets and pushes, no fall,
@@ -90,20 +78,10 @@ if(TARGET poise_sim AND TARGET poise_wbc AND TARGET poise_hls_io)
   endif()
 
   # Walking anywhere: the turning scenarios (label closedloop), one ctest entry per mode.
-  add_executable(poise_experiment_turning_tests test_turning.cpp)
-  target_link_libraries(poise_experiment_turning_tests
-                        PRIVATE poise_experiment poise_warnings GTest::gtest_main)
-  target_compile_options(poise_experiment_turning_tests PRIVATE ${_poise_experiment_no_false_warnings})
-  target_compile_definitions(poise_experiment_turning_tests
-                             PRIVATE POISE_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
+  poise_experiment_test(poise_experiment_turning_tests SOURCES test_turning.cpp)
 
   # The other shipped robots: Tests 1 and 2 scaled to each (label closedloop), per mode.
-  add_executable(poise_experiment_robots_tests test_robots.cpp)
-  target_link_libraries(poise_experiment_robots_tests
-                        PRIVATE poise_experiment poise_warnings GTest::gtest_main)
-  target_compile_options(poise_experiment_robots_tests PRIVATE ${_poise_experiment_no_false_warnings})
-  target_compile_definitions(poise_experiment_robots_tests
-                             PRIVATE POISE_SCENARIOS_DIR="${CMAKE_SOURCE_DIR}/scenarios")
+  poise_experiment_test(poise_experiment_robots_tests SOURCES test_robots.cpp)
 
   foreach(mode IN ITEMS Physics Ideal)
     string(TOLOWER ${mode} mode_lower)

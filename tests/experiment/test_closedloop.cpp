@@ -5,11 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <filesystem>
-#include <map>
-#include <sstream>
 #include <string>
-#include <utility>
 
 #include <mujoco/mujoco.h>
 
@@ -22,6 +18,7 @@
 #include "poise/experiment/closed_loop.hpp"
 #include "poise/experiment/runner.hpp"
 #include "poise/scenario/scenario.hpp"
+#include "scenario_runs.hpp"
 
 namespace poise::experiment {
 namespace {
@@ -37,20 +34,11 @@ constexpr double kStepMoved = 0.02;  // m
 constexpr double kStepsDiffer = 0.015;   // m
 constexpr double kWalkInPlaceCom = 0.1;  // m, CoM travel allowed without a hand target
 
-scenario::Scenario scenario_named(const std::string& name) {
-  return scenario::load(std::filesystem::path(POISE_SCENARIOS_DIR) / (name + ".yaml"));
-}
+using testing::describe;
+using testing::scenario_named;
 
 const RunResult& result_of(const std::string& name, SimulationMode mode) {
-  static std::map<std::pair<std::string, SimulationMode>, RunResult> cache;
-  const auto key = std::make_pair(name, mode);
-  auto found = cache.find(key);
-  if (found == cache.end()) {
-    RunOptions options;
-    options.simulation = mode;
-    found = cache.emplace(key, run(scenario_named(name), options)).first;
-  }
-  return found->second;
+  return testing::cached_run(name, mode);
 }
 
 const Summary& summary_of(const std::string& name, SimulationMode mode) {
@@ -63,21 +51,6 @@ const TaskResult* task_named(const Summary& s, const std::string& name) {
       return &t;
   }
   return nullptr;
-}
-
-std::string describe(const Summary& s) {
-  std::ostringstream out;
-  out << s.scenario << " (" << s.simulation << "): fell " << s.fell;
-  if (s.fall_time)
-    out << " at " << *s.fall_time << " s (" << s.fall_reason << ")";
-  out << ", " << s.steps << " steps, CoM moved " << s.com_displacement << " m (max "
-      << s.com_max_displacement << " m), fallback ticks " << s.fallback_ticks << "; targets:";
-  for (const auto& t : s.targets) {
-    out << " [t " << t.t << ": reached "
-        << (t.reached_time ? std::to_string(*t.reached_time) : std::string("never"))
-        << ", min error " << t.min_error << "]";
-  }
-  return out.str();
 }
 
 // The landing of `foot` before `index` in the run's footstep list; the initial foothold if none.

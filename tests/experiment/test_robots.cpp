@@ -3,15 +3,13 @@
 // HRP-2-like's in test_closedloop.cpp. One ctest entry per simulation mode.
 #include <gtest/gtest.h>
 
-#include <filesystem>
-#include <map>
-#include <sstream>
 #include <string>
 #include <tuple>
 
 #include "poise/experiment/closed_loop.hpp"
 #include "poise/experiment/runner.hpp"
 #include "poise/scenario/scenario.hpp"
+#include "scenario_runs.hpp"
 
 namespace poise::experiment {
 namespace {
@@ -20,31 +18,10 @@ using scenario::SimulationMode;
 
 constexpr double kReachDeadline = 5.0;  // s after each waypoint's time, as for the HRP-2-like
 
-const Summary& summary_of(const std::string& name, SimulationMode mode) {
-  static std::map<std::pair<std::string, SimulationMode>, Summary> cache;
-  const auto key = std::make_pair(name, mode);
-  auto found = cache.find(key);
-  if (found == cache.end()) {
-    RunOptions options;
-    options.simulation = mode;
-    const scenario::Scenario s =
-        scenario::load(std::filesystem::path(POISE_SCENARIOS_DIR) / "robots" / (name + ".yaml"));
-    found = cache.emplace(key, run(s, options).summary).first;
-  }
-  return found->second;
-}
+using testing::describe;
 
-std::string describe(const Summary& s) {
-  std::ostringstream out;
-  out << s.scenario << " (" << s.simulation << "): fell " << s.fell;
-  if (s.fall_time)
-    out << " at " << *s.fall_time << " s (" << s.fall_reason << ")";
-  out << ", " << s.steps << " steps, CoM moved " << s.com_displacement << " m; targets:";
-  for (const auto& t : s.targets) {
-    out << " [t " << t.t << ": reached "
-        << (t.reached_time ? std::to_string(*t.reached_time) : std::string("never")) << "]";
-  }
-  return out.str();
+const Summary& summary_of(const std::string& name, SimulationMode mode) {
+  return testing::cached_run("robots/" + name, mode).summary;
 }
 
 void expect_test(const Summary& s, std::size_t pushes) {

@@ -7,40 +7,23 @@
 #include <Eigen/Core>
 
 #include <cmath>
-#include <filesystem>
 #include <numbers>
-#include <sstream>
 #include <string>
 
 #include "poise/experiment/closed_loop.hpp"
 #include "poise/experiment/runner.hpp"
 #include "poise/scenario/scenario.hpp"
+#include "scenario_runs.hpp"
 
 namespace poise::experiment {
 namespace {
 
 using scenario::SimulationMode;
 
-scenario::Scenario scenario_named(const std::string& name) {
-  return scenario::load(std::filesystem::path(POISE_SCENARIOS_DIR) / (name + ".yaml"));
-}
+using testing::describe;
 
-RunResult run_named(const std::string& name, SimulationMode mode) {
-  RunOptions options;
-  options.simulation = mode;
-  return run(scenario_named(name), options);
-}
-
-std::string describe(const Summary& s) {
-  std::ostringstream out;
-  out << s.scenario << " (" << s.simulation << "): fell " << s.fell << ", " << s.steps
-      << " steps, CoM moved " << s.com_displacement << " m; targets:";
-  for (const auto& t : s.targets) {
-    out << " [t " << t.t << ": reached "
-        << (t.reached_time ? std::to_string(*t.reached_time) : std::string("never"))
-        << ", min error " << t.min_error << "]";
-  }
-  return out.str();
+const RunResult& run_named(const std::string& name, SimulationMode mode) {
+  return testing::cached_run(name, mode);
 }
 
 double wrap(double a) {
