@@ -82,13 +82,13 @@ def mirror(rng, side, axis):
     return (-rng[1], -rng[0])
 
 
-class Writer:
-    def __init__(self, robot):
-        self.r = robot
-        self.s = robot.size_scale
+class MjcfWriter:
+    """Indented MJCF lines, and the actuated joints in dof order (also models/hrp2like)."""
+
+    def __init__(self):
         self.lines = []
         self.depth = 0
-        self.joints = []
+        self.joints = []  # (name, effort N·m)
 
     def open(self, text):
         self.lines.append("  " * self.depth + text)
@@ -102,6 +102,7 @@ class Writer:
         self.lines.append("  " * self.depth + text)
 
     def body(self, name, pos, mass, com, box, joint=None):
+        """joint = (name, axis, (lo, hi) degrees, effort N·m, armature kg·m²)."""
         self.open(f'<body name="{name}" pos="{fmt(pos)}">')
         self.line(f'<inertial pos="{fmt(com)}" mass="{mass:.6g}" '
                   f'diaginertia="{fmt(box_inertia(mass, box))}"/>')
@@ -110,6 +111,15 @@ class Writer:
             self.line(f'<joint name="{jname}" axis="{fmt(axis)}" range="{fmt(rng)}" '
                       f'armature="{armature:.6g}"/>')
             self.joints.append((jname, effort))
+
+
+class Writer(MjcfWriter):
+    """An MjcfWriter for one Robot: its sizes scaled, its joints' limits and efforts."""
+
+    def __init__(self, robot):
+        super().__init__()
+        self.r = robot
+        self.s = robot.size_scale
 
     def sized(self, *values):
         return tuple(v * self.s for v in values)

@@ -7,6 +7,11 @@ frame is world-aligned at q = 0, so the joint axes are plain x (roll), y (pitch)
 Run:  python3 models/hrp2like/generate.py > models/hrp2like/hrp2like.xml
 """
 import math
+import os
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from humanoid_mjcf import X, Y, Z, MjcfWriter, box_inertia, fmt, mirror  # noqa: E402
 
 THIGH = 0.300
 SHANK = 0.300
@@ -28,54 +33,6 @@ def waist_height():
     lie at the waist height; thigh and shank tilt by the accumulated pitch angles)."""
     hip, knee = math.radians(HALF_SIT_LEG[2]), math.radians(HALF_SIT_LEG[3])
     return THIGH * math.cos(hip) + SHANK * math.cos(hip + knee) + ANKLE_TO_SOLE
-
-
-def box_inertia(mass, size):
-    a, b, c = size
-    return (mass / 12 * (b * b + c * c), mass / 12 * (a * a + c * c), mass / 12 * (a * a + b * b))
-
-
-def fmt(values, digits=6):
-    return " ".join(f"{v:.{digits}g}" for v in values)
-
-
-class Writer:
-    def __init__(self):
-        self.lines = []
-        self.depth = 0
-        self.joints = []  # (name, range_deg, effort, armature) in dof order
-
-    def open(self, text):
-        self.lines.append("  " * self.depth + text)
-        self.depth += 1
-
-    def close(self, tag):
-        self.depth -= 1
-        self.lines.append("  " * self.depth + f"</{tag}>")
-
-    def line(self, text):
-        self.lines.append("  " * self.depth + text)
-
-    def body(self, name, pos, mass, com, box, joint=None):
-        """joint = (name, axis, (lo, hi) degrees, effort N·m, armature kg·m²)."""
-        self.open(f'<body name="{name}" pos="{fmt(pos)}">')
-        inertia = box_inertia(mass, box)
-        self.line(f'<inertial pos="{fmt(com)}" mass="{mass:.6g}" diaginertia="{fmt(inertia)}"/>')
-        if joint is not None:
-            jname, axis, rng, effort, armature = joint
-            self.line(f'<joint name="{jname}" axis="{fmt(axis)}" range="{fmt(rng)}" '
-                      f'armature="{armature:.6g}"/>')
-            self.joints.append((jname, effort))
-
-
-X, Y, Z = (1, 0, 0), (0, 1, 0), (0, 0, 1)
-
-
-def mirror(rng, side, axis):
-    """Ranges are written for the right side; roll and yaw ranges mirror on the left."""
-    if side == "right" or axis == Y:
-        return rng
-    return (-rng[1], -rng[0])
 
 
 def leg(w, side):
@@ -142,7 +99,7 @@ def arm(w, side):
 
 
 def main():
-    w = Writer()
+    w = MjcfWriter()
     z0 = waist_height()
     w.open('<body name="waist" pos="0 0 %.15g">' % z0)
     w.line('<freejoint name="root"/>')

@@ -21,6 +21,17 @@ if(TARGET poise)
   set_tests_properties(poise_info_check_hrp2like PROPERTIES LABELS robot)
 endif()
 
+# The shipped models are what their generators write (models/<robot>/generate.py, with the
+# shared writer models/humanoid_mjcf.py): an edit of one without the other fails here.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+foreach(robot IN ITEMS hrp2like taloslike icublike)
+  add_test(NAME model_generated_${robot}
+           COMMAND sh -c "\"$0\" \"$1\" | cmp - \"$2\""
+                   ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/models/${robot}/generate.py
+                   ${CMAKE_SOURCE_DIR}/models/${robot}/${robot}.xml)
+  set_tests_properties(model_generated_${robot} PROPERTIES LABELS robot)
+endforeach()
+
 # Hot paths allocate nothing (tests/common/allocation_counter.hpp): its own executable.
 if(TARGET poise_sim)
   add_executable(poise_robot_nomalloc_tests test_no_malloc.cpp)
