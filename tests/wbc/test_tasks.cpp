@@ -565,6 +565,44 @@ TEST(SiteOrientation, RollPitchMaskIgnoresTheHeading) {
   }
 }
 
+// `site: root`: the root body's frame (the free joint's), its angular acceleration against finite
+// differences of its world angular velocity, the PD towards a fixed orientation.
+TEST(SiteOrientation, TheRootBodyIsTheFreeJointsFrame) {
+  const State s = generic_state(44);
+  Bench b(s);
+  const int root = hrp2().root_body_id();
+  auto R_root = [root](const robot::Data& d) {
+    return Eigen::Matrix3d(
+        Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d.mj()->xmat + 9 * root));
+  };
+  auto omega_world = [&](const robot::Data& d) {
+    return Eigen::VectorXd(R_root(d) * d.v().segment<3>(3));
+  };
+  const Eigen::Vector3d rpy(0.1, -0.2, 0.3);
+  const auto task =
+      b.make("site_orientation",
+             {{"site", "root"}, {"reference", {rpy.x(), rpy.y(), rpy.z()}}, {"kp", 20.0}});
+  ASSERT_EQ(task->rows(b.layout, b.preview), 3);
+  const Eigen::Matrix3d R_ref = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
+                                 Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+                                 Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
+                                    .toRotationMatrix();
+  const Eigen::Vector3d error = orientation_error(R_ref, R_root(b.data));
+  ASSERT_GT(error.norm(), 0.05);
+  EXPECT_NEAR(task->status(b.in).error, error.norm(), 1e-9);
+  const auto f = b.fill(task);
+  const Eigen::VectorXd qdd = random_vector(hrp2().nv(), 45, 2.0);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(b.layout.num_variables);
+  x.head(hrp2().nv()) = qdd;
+  const Eigen::VectorXd alpha = fd_acceleration(s, qdd, omega_world);
+  const Eigen::Vector3d wanted =
+      20.0 * error - 2 * std::sqrt(20.0) * Eigen::Vector3d(omega_world(b.data));
+  EXPECT_LT(((f.A * x - f.lower).head<3>() - (alpha - wanted)).norm(), 1e-4 * (1 + alpha.norm()));
+  // Only the free joint's angular dofs move it.
+  EXPECT_EQ(f.A.leftCols(3).norm(), 0.0);
+  EXPECT_EQ(f.A.middleCols(6, b.layout.num_variables - 6).norm(), 0.0);
+}
+
 TEST(SiteOrientation, LookAtTurnsTheAxisTowardsThePoint) {
   const State s = generic_state(42);
   Bench b(s);
