@@ -603,6 +603,35 @@ TEST(SiteOrientation, TheRootBodyIsTheFreeJointsFrame) {
   EXPECT_EQ(f.A.middleCols(6, b.layout.num_variables - 6).norm(), 0.0);
 }
 
+// `tolerance`: the stiffness acts on the error beyond the band only (along the error), the
+// damping always.
+TEST(SiteOrientation, ToleranceIsADeadBandOfTheStiffness) {
+  const State s = generic_state(46);
+  Bench b(s);
+  const robot::Frame& torso = b.data.frame(robot::Site::kTorso);
+  const Eigen::Vector3d rpy(0.2, -0.1, 0.4);
+  const Eigen::Matrix3d R_ref = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
+                                 Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+                                 Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
+                                    .toRotationMatrix();
+  const Eigen::Vector3d error = orientation_error(R_ref, torso.R_world);
+  ASSERT_GT(error.norm(), 0.05);
+  const Eigen::Vector3d damping = -2 * std::sqrt(20.0) * torso.velocity.tail<3>();
+  auto wanted_of = [&](double tolerance) {
+    const auto task = b.make("site_orientation", {{"site", "torso"},
+                                                  {"reference", {rpy.x(), rpy.y(), rpy.z()}},
+                                                  {"kp", 20.0},
+                                                  {"tolerance", tolerance}});
+    const auto f = b.fill(task);
+    // Rows: ω̇ + J̇ω = wanted, so at q̈ = 0 the right-hand side is wanted − J̇ω.
+    return Eigen::Vector3d(f.lower.head<3>() + torso.Jdot_v.tail<3>());
+  };
+  EXPECT_LT((wanted_of(0.0) - (20.0 * error + damping)).norm(), 1e-9);
+  EXPECT_LT((wanted_of(0.5 * error.norm()) - (10.0 * error + damping)).norm(), 1e-9);
+  EXPECT_LT((wanted_of(2.0 * error.norm()) - damping).norm(), 1e-9);
+  EXPECT_THROW(b.make("site_orientation", {{"look_at", {1, 0, 1}}, {"tolerance", 0.1}}), TaskError);
+}
+
 TEST(SiteOrientation, LookAtTurnsTheAxisTowardsThePoint) {
   const State s = generic_state(42);
   Bench b(s);

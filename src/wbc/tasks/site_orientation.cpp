@@ -34,6 +34,7 @@ struct Params {
   double kp = 30.0;             // 1/s²
   double kd = -1.0;             // 1/s; < 0: critically damped
   double recovery_scale = 1.0;  // row factor while no plan is capturable
+  double tolerance = 0.0;       // rad: a dead band of the orientation error
 };
 
 void read_reference(const TaskParams& v, Params& p, const std::string& field) {
@@ -95,7 +96,8 @@ class SiteOrientation final : public Task {
         look_at_(p.look_at),
         kp_(p.kp),
         kd_(derivative_gain(p.kp, p.kd)),
-        recovery_scale_(p.recovery_scale) {
+        recovery_scale_(p.recovery_scale),
+        tolerance_(p.tolerance) {
     if (frame_ < 0) {
       root_body_ = context.model->root_body_id();
       root_.J = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, context.model->nv());
@@ -108,6 +110,8 @@ class SiteOrientation final : public Task {
         throw TaskError("", "axes",
                         "not with look_at (a gaze has 2 rows; the roll about the line of sight "
                         "is free)");
+      if (p.tolerance > 0.0)
+        throw TaskError("", "tolerance", "not with look_at (the gaze has no dead band)");
       if (!(p.axis.norm() > 1e-9))
         throw TaskError("", "axis", "expected a non-zero vector in the site's frame");
       axis_ = p.axis.normalized();
@@ -167,14 +171,14 @@ class SiteOrientation final : public Task {
         return;
     } else if (num_rows_ == 3) {
       // The full orientation, in world rows (eq. 18).
-      wanted = kp_ * orientation_error(R_ref_, f.R_world) - kd_ * f.velocity.tail<3>();
+      wanted = kp_ * dead_band(orientation_error(R_ref_, f.R_world)) - kd_ * f.velocity.tail<3>();
       for (int i = 0; i < 3; ++i) {
         rows.A.row(i).segment(in.layout->qdd.offset, in.layout->qdd.size) = f.J.row(3 + i);
         rows.equal(i, wanted[i] - f.Jdot_v[3 + i]);
       }
       return;
     } else {
-      wanted = kp_ * masked_error(f.R_world) - kd_ * f.velocity.tail<3>();
+      wanted = kp_ * dead_band(masked_error(f.R_world)) - kd_ * f.velocity.tail<3>();
       const Eigen::Matrix3d H = yaw_rotation(yaw_of(f.R_world));
       for (int k = 0; k < num_rows_; ++k)
         basis[k] = axes_[k] == 2 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d(H.col(axes_[k]));
@@ -243,6 +247,13 @@ class SiteOrientation final : public Task {
     return std::atan2(sin_angle, z.dot(z_ref)) / sin_angle * n;
   }
 
+  // The error less `tolerance` along its own direction (zero within it): the stiffness acts on
+  // what lies beyond the band, the damping everywhere.
+  Eigen::Vector3d dead_band(const Eigen::Vector3d& e) const {
+    const double n = e.norm();
+    return n > tolerance_ ? Eigen::Vector3d((1.0 - tolerance_ / n) * e) : Eigen::Vector3d::Zero();
+  }
+
   bool gaze(const TickInputs& in, const robot::Frame& f, Eigen::Vector3d& wanted,
             std::array<Eigen::Vector3d, 3>& basis) const {
     PointReference::Value ref;
@@ -293,7 +304,7 @@ class SiteOrientation final : public Task {
   OrientationReference reference_;
   PointReference look_at_;
   Eigen::Vector3d axis_ = Eigen::Vector3d::UnitX();
-  double kp_, kd_, recovery_scale_;
+  double kp_, kd_, recovery_scale_, tolerance_;
   bool gaze_ = false;
   bool yaw_free_ = true;
   std::array<int, 3> axes_{0, 1, 2};
@@ -326,7 +337,10 @@ void register_site_orientation(TaskRegistry& registry) {
                   "damping, 1/s (negative: critically damped, 2√kp)")
           .number("recovery_scale", &Params::recovery_scale, Range::kNonNegative,
                   "factor on the rows while the step timer finds no capturable plan (adaptive "
-                  "gait; 0: the site is free during a recovery; 1: always the same task)")));
+                  "gait; 0: the site is free during a recovery; 1: always the same task)")
+          .number("tolerance", &Params::tolerance, Range::kNonNegative,
+                  "rad: the stiffness acts only on the error beyond it (a dead band; the "
+                  "damping always acts); not with look_at")));
 }
 
 }  // namespace poise::wbc::tasks
