@@ -3,7 +3,11 @@ the HRP-2-like one: 30 hinges (legs 6 each, chest yaw and pitch, head yaw and pi
 with a gripper), every body frame world-aligned at q = 0, joint axes x (roll), y (pitch),
 z (yaw), actuator order = dof order (right leg, left leg, chest, head, right arm, left arm), the
 same joint and site names, a box sole per foot and a standing keyframe `half_sitting` with both
-soles on z = 0. Each robot's generate.py gives its numbers (`Robot`) and calls `write(robot)`.
+soles on z = 0. Each robot's generate.py gives its numbers (`Robot`) and calls `write(robot)`
+(MJCF), or `write_urdf(robot)` and `write_description(robot, urdf_name)` (a URDF and the robot
+description that completes it: sites, keyframe angles, armature). `tree(robot, out)` writes the
+bodies, joints, geoms and sites once, into an MjcfWriter or a UrdfWriter, so both files hold the
+same robot (tests/robot/test_urdf.cpp compares the two models).
 """
 import math
 from dataclasses import dataclass, field
@@ -112,14 +116,121 @@ class MjcfWriter:
                       f'armature="{armature:.6g}"/>')
             self.joints.append((jname, effort))
 
+    def geom(self, name, kind, size, pos=None, fromto=None, cls=None):
+        """A collision geom: box (half sizes), sphere (radius), capsule (radius, fromto)."""
+        text = f'<geom name="{name}"' + (f' class="{cls}"' if cls else '') + f' type="{kind}"'
+        if fromto is not None:
+            text += f' fromto="{fmt(fromto)}"'
+        text += f' size="{fmt(size)}"'
+        if pos is not None:
+            text += f' pos="{fmt(pos)}"'
+        self.line(text + '/>')
 
-class Writer(MjcfWriter):
-    """An MjcfWriter for one Robot: its sizes scaled, its joints' limits and efforts."""
+    def site(self, name, pos, size):
+        self.line(f'<site name="{name}" pos="{fmt(pos)}" size="{size:.6g}"/>')
 
-    def __init__(self, robot):
-        super().__init__()
+    def root(self, name, z, mass, com, inertia_box):
+        """The floating root body, its origin z above the floor in the standing keyframe."""
+        self.open(f'<body name="{name}" pos="0 0 %.15g">' % z)
+        self.line('<freejoint name="root"/>')
+        self.line(f'<inertial pos="{fmt(com)}" mass="{mass:.6g}" '
+                  f'diaginertia="{fmt(box_inertia(mass, inertia_box))}"/>')
+
+
+class UrdfWriter:
+    """The same calls as MjcfWriter (root, body, geom, site, close), written as URDF links and
+    joints in the order of the tree (so MuJoCo's importer gives the same dof order). A body's
+    frame is its joint's origin; angles in radians; the numbers printed like the MJCF's (6
+    significant digits) so that both files compile to the same model. Sites have no URDF
+    element: they are collected in `sites` (name -> (link, pos)) for the robot description."""
+
+    def __init__(self):
+        self.lines = []
+        self.stack = []
+        self.joints = []   # (name, effort N·m), dof order
+        self.armature = []  # (joint name, armature key)
+        self.sites = {}
+        self.link_open = False
+
+    def _end_link(self):
+        if self.link_open:
+            self.lines.append('  </link>')
+            self.link_open = False
+
+    def _link(self, name, mass, com, box):
+        ixx, iyy, izz = box_inertia(mass, box)
+        self.lines += [f'  <link name="{name}">',
+                       '    <inertial>',
+                       f'      <origin xyz="{fmt(com)}" rpy="0 0 0"/>',
+                       f'      <mass value="{mass:.6g}"/>',
+                       f'      <inertia ixx="{ixx:.6g}" ixy="0" ixz="0" iyy="{iyy:.6g}" '
+                       f'iyz="0" izz="{izz:.6g}"/>',
+                       '    </inertial>']
+        self.link_open = True
+        self.stack.append(name)
+
+    def root(self, name, z, mass, com, inertia_box):
+        self._link(name, mass, com, inertia_box)
+
+    def body(self, name, pos, mass, com, box, joint):
+        jname, axis, rng, effort, armature = joint
+        parent = self.stack[-1]
+        self._end_link()
+        lo, hi = (math.radians(a) for a in rng)
+        self.lines += [f'  <joint name="{jname}" type="revolute">',
+                       f'    <parent link="{parent}"/>',
+                       f'    <child link="{name}"/>',
+                       f'    <origin xyz="{fmt(pos)}" rpy="0 0 0"/>',
+                       f'    <axis xyz="{fmt(axis)}"/>',
+                       f'    <limit lower="{lo:.17g}" upper="{hi:.17g}" effort="{effort:.6g}" '
+                       f'velocity="{VELOCITY_PLACEHOLDER:g}"/>',
+                       '  </joint>']
+        self.joints.append((jname, effort))
+        self._link(name, mass, com, box)
+
+    def geom(self, name, kind, size, pos=None, fromto=None, cls=None):
+        if not self.link_open:
+            raise ValueError(f"geom {name}: write the geoms of a link before its children")
+        if kind == "box":
+            shape = f'<box size="{fmt([2 * v for v in size])}"/>'
+        elif kind == "sphere":
+            shape = f'<sphere radius="{size[0]:.6g}"/>'
+        elif kind == "capsule":  # URDF has no capsule: the cylinder between the two ends
+            a, b = fromto[:3], fromto[3:]
+            if a[0] != b[0] or a[1] != b[1]:
+                raise ValueError(f"geom {name}: only capsules along z become URDF cylinders")
+            pos = (a[0], a[1], (a[2] + b[2]) / 2)
+            shape = f'<cylinder radius="{size[0]:.6g}" length="{abs(b[2] - a[2]):.6g}"/>'
+        else:
+            raise ValueError(f"geom {name}: no URDF shape for {kind}")
+        self.lines += [f'    <collision name="{name}">',
+                       f'      <origin xyz="{fmt(pos or (0, 0, 0))}" rpy="0 0 0"/>',
+                       f'      <geometry>{shape}</geometry>',
+                       '    </collision>']
+
+    def site(self, name, pos, size):
+        self.sites[name] = (self.stack[-1], tuple(pos))
+
+    def close(self, tag="body"):
+        self.stack.pop()
+
+
+# URDF's <limit> requires a velocity; neither MuJoCo nor Poise reads it and no source gives the
+# robot's joint speeds, so every joint gets this placeholder (rad/s).
+VELOCITY_PLACEHOLDER = 10.0
+
+
+class Writer:
+    """One Robot written into `out` (an MjcfWriter or a UrdfWriter): its sizes scaled, its
+    joints' limits, efforts and armature keys."""
+
+    def __init__(self, robot, out):
         self.r = robot
         self.s = robot.size_scale
+        self.out = out
+
+    def __getattr__(self, name):  # root, body, geom, site, close: the output's
+        return getattr(self.out, name)
 
     def sized(self, *values):
         return tuple(v * self.s for v in values)
@@ -140,22 +251,22 @@ def leg(w, side):
            w.joint(side, "hip_roll", X, "legs"))
     w.body(p + "thigh", (0, 0, 0), m["thigh"], (0, 0, -0.4 * r.thigh),
            (0.12 * w.s, 0.12 * w.s, r.thigh), w.joint(side, "hip_pitch", Y, "legs"))
-    w.line(f'<geom name="{p}thigh" type="capsule" fromto="0 0 {-0.03 * w.s:.6g} 0 0 '
-           f'{-r.thigh + 0.03 * w.s:.6g}" size="{0.055 * w.s:.6g}"/>')
+    w.geom(p + "thigh", "capsule", (0.055 * w.s,),
+           fromto=(0, 0, -0.03 * w.s, 0, 0, -r.thigh + 0.03 * w.s))
     w.body(p + "shank", (0, 0, -r.thigh), m["shank"], (0, 0, -0.43 * r.shank),
            (0.1 * w.s, 0.1 * w.s, r.shank), w.joint(side, "knee", Y, "legs"))
-    w.line(f'<geom name="{p}shank" type="capsule" fromto="0 0 {-0.03 * w.s:.6g} 0 0 '
-           f'{-r.shank + 0.05 * w.s:.6g}" size="{0.05 * w.s:.6g}"/>')
+    w.geom(p + "shank", "capsule", (0.05 * w.s,),
+           fromto=(0, 0, -0.03 * w.s, 0, 0, -r.shank + 0.05 * w.s))
     w.body(p + "ankle_link", (0, 0, -r.shank), m["ankle"], (0, 0, 0), w.sized(0.06, 0.06, 0.06),
            w.joint(side, "ankle_pitch", Y, "legs"))
     w.body(p + "foot", (0, 0, 0), m["foot"], (0.01 * w.s, 0, -0.75 * r.ankle_to_sole),
            (sx, sy, 0.05 * w.s), w.joint(side, "ankle_roll", X, "legs"))
-    w.line(f'<geom name="{p}sole" class="sole" type="box" size="{sx / 2:.6g} {sy / 2:.6g} '
-           f'{sz / 2:.6g}" pos="0 0 {-r.ankle_to_sole + sz / 2:.6g}"/>')
+    w.geom(p + "sole", "box", (sx / 2, sy / 2, sz / 2), pos=(0, 0, -r.ankle_to_sole + sz / 2),
+           cls="sole")
     ankle_box = min(0.04 * w.s, 0.4 * (r.ankle_to_sole - sz))
-    w.line(f'<geom name="{p}ankle" type="box" size="{0.05 * w.s:.6g} {0.045 * w.s:.6g} '
-           f'{ankle_box:.6g}" pos="0 0 {-r.ankle_to_sole + sz + ankle_box:.6g}"/>')
-    w.line(f'<site name="{p}sole" pos="0 0 {-r.ankle_to_sole:.6g}" size="0.01"/>')
+    w.geom(p + "ankle", "box", (0.05 * w.s, 0.045 * w.s, ankle_box),
+           pos=(0, 0, -r.ankle_to_sole + sz + ankle_box))
+    w.site(p + "sole", (0, 0, -r.ankle_to_sole), 0.01)
     for _ in range(6):
         w.close()
 
@@ -166,49 +277,42 @@ def arm(w, side):
     sx, sy, sz = r.shoulder_from_chest
     w.body(p + "shoulder_pitch_link", (sx, s * sy, sz), m["shoulder_pitch"], (0, 0, 0),
            w.sized(0.08, 0.08, 0.08), w.joint(side, "shoulder_pitch", Y, "arms"))
-    w.line(f'<geom name="{p}shoulder" type="sphere" size="{0.055 * w.s:.6g}"/>')
+    w.geom(p + "shoulder", "sphere", (0.055 * w.s,))
     w.body(p + "shoulder_roll_link", (0, 0, 0), m["shoulder_roll"], (0, 0, 0),
            w.sized(0.08, 0.08, 0.08), w.joint(side, "shoulder_roll", X, "arms"))
     w.body(p + "upper_arm", (0, 0, 0), m["upper_arm"], (0, 0, -0.48 * r.upper_arm),
            (0.09 * w.s, 0.09 * w.s, r.upper_arm), w.joint(side, "shoulder_yaw", Z, "arms"))
-    w.line(f'<geom name="{p}upper_arm" type="capsule" fromto="0 0 {-0.05 * w.s:.6g} 0 0 '
-           f'{-r.upper_arm + 0.03 * w.s:.6g}" size="{0.045 * w.s:.6g}"/>')
+    w.geom(p + "upper_arm", "capsule", (0.045 * w.s,),
+           fromto=(0, 0, -0.05 * w.s, 0, 0, -r.upper_arm + 0.03 * w.s))
     w.body(p + "forearm", (0, 0, -r.upper_arm), m["forearm"], (0, 0, -0.44 * r.forearm),
            (0.08 * w.s, 0.08 * w.s, r.forearm), w.joint(side, "elbow", Y, "arms"))
-    w.line(f'<geom name="{p}forearm" type="capsule" fromto="0 0 0 0 0 '
-           f'{-r.forearm + 0.04 * w.s:.6g}" size="{0.04 * w.s:.6g}"/>')
+    w.geom(p + "forearm", "capsule", (0.04 * w.s,),
+           fromto=(0, 0, 0, 0, 0, -r.forearm + 0.04 * w.s))
     w.body(p + "wrist_yaw_link", (0, 0, -r.forearm), m["wrist_yaw"], (0, 0, 0),
            w.sized(0.06, 0.06, 0.06), w.joint(side, "wrist_yaw", Z, "arms"))
     w.body(p + "wrist_pitch_link", (0, 0, 0), m["wrist_pitch"], (0, 0, -0.6 * r.wrist_to_hand),
            w.sized(0.05, 0.08, 0.12), w.joint(side, "wrist_pitch", Y, "arms"))
-    w.line(f'<geom name="{p}palm" type="box" size="{fmt(w.sized(0.025, 0.04, 0.06))}" '
-           f'pos="0 0 {-0.6 * r.wrist_to_hand:.6g}"/>')
-    w.line(f'<site name="{p}hand" pos="0 0 {-r.wrist_to_hand:.6g}" size="0.015"/>')
+    w.geom(p + "palm", "box", w.sized(0.025, 0.04, 0.06), pos=(0, 0, -0.6 * r.wrist_to_hand))
+    w.site(p + "hand", (0, 0, -r.wrist_to_hand), 0.015)
     hand = w.joint(side, "hand", X if side == "right" else (-1, 0, 0), "hand")
     w.body(p + "gripper", (0, s * 0.02 * w.s, -0.6 * r.wrist_to_hand), m["gripper"],
            w.sized(0, 0, -0.04), w.sized(0.03, 0.02, 0.08), hand)
-    w.line(f'<geom name="{p}finger" type="box" size="{fmt(w.sized(0.012, 0.01, 0.04))}" '
-           f'pos="0 0 {-0.04 * w.s:.6g}"/>')
+    w.geom(p + "finger", "box", w.sized(0.012, 0.01, 0.04), pos=(0, 0, -0.04 * w.s))
     for _ in range(7):
         w.close()
 
 
-def write(r):
-    """The MJCF text of robot `r`."""
-    w = Writer(r)
+def tree(r, out):
+    """Writes robot `r`'s bodies, joints, geoms and sites into `out`."""
+    w = Writer(r, out)
     m, s = r.masses, r.size_scale
-    z0 = waist_height(r)
-    w.open('<body name="waist" pos="0 0 %.15g">' % z0)
-    w.line('<freejoint name="root"/>')
     waist_box = (0.2 * s, 2 * r.hip_lateral + 0.11 * s, 0.35 * s)
-    w.line(f'<inertial pos="{fmt((-0.01 * s, 0, 0.12 * s))}" mass="{m["waist"]:.6g}" '
-           f'diaginertia="{fmt(box_inertia(m["waist"], waist_box))}"/>')
+    w.root("waist", waist_height(r), m["waist"], (-0.01 * s, 0, 0.12 * s), waist_box)
     # The pelvis box reaches down to the hips when they hang below the pelvis origin.
     waist_half_z = max(0.1 * s, (r.hip_drop + 0.1 * s) / 2)
-    w.line(f'<geom name="waist" type="box" size="{fmt((0.09 * s, r.hip_lateral + 0.045 * s, waist_half_z))}" '
-           f'pos="{fmt((-0.01 * s, 0, 0.07 * s - r.hip_drop / 2))}"/>')
-    w.line(f'<geom name="trunk" type="box" size="{fmt(w.sized(0.08, 0.11, 0.08))}" '
-           f'pos="{fmt((0, 0, 0.25 * s))}"/>')
+    w.geom("waist", "box", (0.09 * s, r.hip_lateral + 0.045 * s, waist_half_z),
+           pos=(-0.01 * s, 0, 0.07 * s - r.hip_drop / 2))
+    w.geom("trunk", "box", w.sized(0.08, 0.11, 0.08), pos=(0, 0, 0.25 * s))
     leg(w, "right")
     leg(w, "left")
     w.body("chest_yaw_link", r.chest_from_waist, m["chest_yaw"], (0, 0, 0),
@@ -217,18 +321,16 @@ def write(r):
     w.body("chest", (0, 0, 0), m["chest"], w.sized(-0.02, 0, 0.13), w.sized(0.25, 0.3, 0.3),
            ("chest_pitch", Y, r.limits["chest_pitch"], r.efforts["chest_pitch"],
             r.armature["chest"]))
-    w.line(f'<geom name="chest" type="box" size="{fmt(w.sized(0.12, 0.15, 0.13))}" '
-           f'pos="{fmt(w.sized(-0.02, 0, 0.13))}"/>')
-    w.line('<site name="torso" pos="0 0 0" size="0.02"/>')
+    w.geom("chest", "box", w.sized(0.12, 0.15, 0.13), pos=w.sized(-0.02, 0, 0.13))
+    w.site("torso", (0, 0, 0), 0.02)
     w.body("head_yaw_link", r.head_from_chest, m["head_yaw"], (0, 0, 0),
            w.sized(0.05, 0.05, 0.05), ("head_yaw", Z, r.limits["head_yaw"], r.efforts["head_yaw"],
                                         r.armature["head"]))
     w.body("head", (0, 0, 0), m["head"], w.sized(0.01, 0, 0.1), w.sized(0.18, 0.16, 0.22),
            ("head_pitch", Y, r.limits["head_pitch"], r.efforts["head_pitch"],
             r.armature["head"]))
-    w.line(f'<geom name="head" type="box" size="{fmt(w.sized(0.1, 0.08, 0.12))}" '
-           f'pos="{fmt(w.sized(0.01, 0, 0.125))}"/>')
-    w.line(f'<site name="head" pos="0 0 {0.1 * s:.6g}" size="0.02"/>')
+    w.geom("head", "box", w.sized(0.1, 0.08, 0.12), pos=w.sized(0.01, 0, 0.125))
+    w.site("head", (0, 0, 0.1 * s), 0.02)
     w.close()
     w.close()
     arm(w, "right")
@@ -237,10 +339,22 @@ def write(r):
     w.close()
     w.close()
 
+
+def half_sitting(r):
+    """The joint angles of the standing keyframe, radians, in dof order."""
     legs = [math.radians(a) for a in r.half_sit_leg]
     rarm = [math.radians(a) for a in r.half_sit_arm] + [r.half_sit_hand]
     larm = [rarm[0], -rarm[1], -rarm[2], rarm[3], -rarm[4], rarm[5], rarm[6]]
-    key = [0, 0, z0, 1, 0, 0, 0] + legs + legs + [0, 0, 0, 0] + rarm + larm
+    return legs + legs + [0, 0, 0, 0] + rarm + larm
+
+
+def write(r):
+    """The MJCF text of robot `r`."""
+    w = MjcfWriter()
+    tree(r, w)
+    s = r.size_scale
+    z0 = waist_height(r)
+    key = [0, 0, z0, 1, 0, 0, 0] + half_sitting(r)
     cam = 3.2 * s
     out = [f'<!-- Generated by models/{r.name}/generate.py: edit that file, not this one. -->',
            f'<mujoco model="{r.name}">',
@@ -280,4 +394,55 @@ def write(r):
     out.append(f'    <key name="half_sitting" qpos="{fmt(key, 15)}"/>')
     out.append('  </keyframe>')
     out.append('</mujoco>')
+    return "\n".join(out)
+
+
+def write_urdf(r):
+    """The URDF text of robot `r`: the links, joints (with their efforts) and collision shapes of
+    write(r)'s MJCF. What URDF cannot say (the free root joint, motors, sites, the standing
+    keyframe, armature, the floor) is in the robot description (write_description)."""
+    w = UrdfWriter()
+    tree(r, w)
+    w._end_link()
+    out = ['<?xml version="1.0"?>',
+           f'<!-- Generated by models/{r.name}/generate.py: edit that file, not this one. -->',
+           f'<robot name="{r.name}">']
+    out += w.lines
+    out.append('</robot>')
+    return "\n".join(out)
+
+
+ARMATURE_GROUPS = {"legs": "legs", "chest": "torso", "head": "neck", "arms": "arms"}
+
+
+def write_description(r, urdf_name):
+    """The robot description (robot.yaml) that completes write_urdf(r): the sites as body and
+    offset, the standing keyframe's joint angles (degrees) and the armature per joint group."""
+    w = UrdfWriter()
+    tree(r, w)
+    angles = dict(zip([name for name, _ in w.joints], half_sitting(r)))
+    out = [f'# Generated by models/{r.name}/generate.py: edit that file, not this one.',
+           f'# The {r.name} robot from its URDF; this description gives what a URDF cannot say',
+           '# (docs/robot.md, "A robot description"). The roles\' sites are points of the links,',
+           '# the soles and joint groups follow from the tree, the walking geometry is derived',
+           f'# (`poise info models/{r.name}/robot.yaml` prints it, `derived`).',
+           f'name: {r.name}',
+           f'model: {urdf_name}',
+           'keyframe: half_sitting',
+           '# The standing keyframe, degrees (joints left out: 0); the root height puts the soles',
+           '# on the floor.',
+           'keyframe_joints:']
+    for name, _ in w.joints:
+        if angles[name] != 0:
+            out.append(f'  {name}: {math.degrees(angles[name]):.15g}')
+    out.append('sites:')
+    for role in ["left_sole", "right_sole", "right_hand", "left_hand", "torso", "head"]:
+        link, pos = w.sites[role]
+        out.append(f'  {role}: {{body: {link}, offset: [{", ".join(f"{v:.6g}" for v in pos)}]}}')
+    out.append('# kg·m², per joint group or joint (URDF has no armature).')
+    out.append('armature:')
+    for key, group in ARMATURE_GROUPS.items():
+        out.append(f'  {group}: {r.armature[key]:.6g}')
+    for side in ["right", "left"]:
+        out.append(f'  {side}_hand: {r.armature["hand"]:.6g}')
     return "\n".join(out)
