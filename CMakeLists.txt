@@ -59,6 +59,9 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
+# tinyxml2 (libtinyxml2-dev, the XML parser MuJoCo 2.2.2 itself links): reading URDFs and
+# completing their MuJoCo import (src/robot/urdf.cpp).
+find_package(tinyxml2 REQUIRED)
 find_package(Threads REQUIRED)
 include(cmake/mujoco.cmake)
 

@@ -235,6 +235,12 @@ std::vector<CheckItem> check_robot(const std::filesystem::path& path) {
     out.push_back({true, e.what(), "correct that field of the description (docs/robot.md)"});
     return out;
   }
+  if (d.model.extension() == ".urdf") {
+    // What the URDF and its description must give for Poise to complete MuJoCo's import.
+    std::vector<CheckItem> missing = detail::urdf_problems(d);
+    if (!missing.empty())
+      return missing;
+  }
   char error[1000] = "";
   std::unique_ptr<mjModel, void (*)(mjModel*)> raw(nullptr, mj_deleteModel);
   try {
@@ -247,15 +253,6 @@ std::vector<CheckItem> check_robot(const std::filesystem::path& path) {
     out.push_back({true, "MuJoCo cannot load '" + d.model.string() + "': " + error,
                    "fix the model file (MJCF, or URDF with a <mujoco> extension)"});
     return out;
-  }
-  if (d.model.extension() == ".urdf") {
-    std::string what = d.model.string();
-    what +=
-        " is a URDF: MuJoCo 2.2.2 imports it without a free root joint, motors, sites or "
-        "keyframes";
-    out.push_back({false, what,
-                   "convert it to MJCF once (MuJoCo's `compile` sample, or mj_saveLastXML after "
-                   "loading it) and add those there; then name the MJCF in the description"});
   }
   check_actuators(raw.get(), out);
   bool sites_ok = false;

@@ -152,7 +152,8 @@ std::string Description::where(const std::string& field) const {
 
 const std::vector<std::string>& description_keys() {
   static const std::vector<std::string> keys = {
-      "name", "model", "sites", "soles", "keyframe", "joint_groups", "walking", "fall_height"};
+      "name",         "model",    "sites",   "soles",      "keyframe", "keyframe_joints",
+      "joint_groups", "armature", "walking", "fall_height"};
   return keys;
 }
 
@@ -212,6 +213,7 @@ Description parse_description(const std::string& yaml_text, const std::filesyste
           r.fail(point, field + ".body", "missing; expected the name of a body of the model");
         bp.body =
             r.non_empty_text(point["body"], field + ".body", "the name of a body of the model");
+        d.origins[field + ".body"] = r.where(point["body"], field + ".body");
         if (point["offset"]) {
           const YAML::Node o = point["offset"];
           if (!o.IsSequence() || o.size() != 3)
@@ -257,6 +259,33 @@ Description parse_description(const std::string& yaml_text, const std::filesyste
   if (const YAML::Node key = root["keyframe"]) {
     d.keyframe = r.non_empty_text(key, "keyframe", "the name of the model's standing keyframe");
     d.origins["keyframe"] = r.where(key, "keyframe");
+  }
+
+  if (const YAML::Node joints = root["keyframe_joints"]) {
+    if (!joints.IsMap()) {
+      r.expected(joints, "keyframe_joints",
+                 "a map of joint name: angle (degrees), e.g. {knee: 40, hip_pitch: -20}");
+    }
+    for (const auto& entry : joints) {
+      const std::string field = "keyframe_joints." + entry.first.Scalar();
+      d.keyframe_joints[entry.first.Scalar()] =
+          r.number(entry.second, field, Range::kAny, "number, degrees (m for a prismatic joint)");
+      d.origins[field] = r.where(entry.second, field);
+    }
+    d.origins["keyframe_joints"] = r.where(joints, "keyframe_joints");
+  }
+
+  if (const YAML::Node armature = root["armature"]) {
+    if (!armature.IsMap()) {
+      r.expected(armature, "armature",
+                 "a map of joint group (legs, arms, torso, neck) or joint name: armature, kg·m²");
+    }
+    for (const auto& entry : armature) {
+      const std::string field = "armature." + entry.first.Scalar();
+      d.armature[entry.first.Scalar()] =
+          r.number(entry.second, field, Range::kNonNegative, "number >= 0, kg·m²");
+      d.origins[field] = r.where(entry.second, field);
+    }
   }
 
   if (const YAML::Node groups = root["joint_groups"]) {

@@ -131,7 +131,38 @@ Model Model::load(const Description& description) {
   mjModel* raw = detail::load_model_file(description, error, sizeof(error));
   if (raw == nullptr)
     fail(path, std::string("cannot load: ") + error);
-  return from_mj(std::shared_ptr<mjModel>(raw, MjModelDeleter{}), path, description);
+  Model model = from_mj(std::shared_ptr<mjModel>(raw, MjModelDeleter{}), path, description);
+  if (description.armature.empty())
+    return model;
+  // Armature by joint group, then by joint (which wins); joints left out keep the model's.
+  const int n = model.num_actuated();
+  std::vector<double> armature(static_cast<std::size_t>(n), -1.0);
+  for (int pass = 0; pass < 2; ++pass) {
+    for (const auto& [key, value] : description.armature) {
+      const bool group =
+          std::find(kJointGroups.begin(), kJointGroups.end(), key) != kJointGroups.end();
+      const auto joint = std::find(model.joint_names_.begin(), model.joint_names_.end(), key);
+      if (!group && joint == model.joint_names_.end()) {
+        throw std::invalid_argument(
+            description.where("armature." + key) +
+            ": expected a joint group (legs, arms, torso, neck) or an actuated joint of the "
+            "model, got '" +
+            key + "' (`poise info` lists both)");
+      }
+      if (pass == 0 && group) {
+        for (int i : model.joint_group(key))
+          armature[static_cast<std::size_t>(i)] = value;
+      } else if (pass == 1 && !group) {
+        armature[static_cast<std::size_t>(joint - model.joint_names_.begin())] = value;
+      }
+    }
+  }
+  return model.edited([&](mjModel* m) {
+    for (int i = 0; i < n; ++i) {
+      if (armature[static_cast<std::size_t>(i)] >= 0.0)
+        m->dof_armature[kBaseDofs + i] = armature[static_cast<std::size_t>(i)];
+    }
+  });
 }
 
 Model Model::edited(const std::function<void(mjModel*)>& edit) const {
@@ -500,15 +531,16 @@ namespace poise::robot::detail {
 
 mjModel* load_model_file(const Description& d, char* error, int error_size) {
   const std::string path = d.model.string();
+  if (d.model.extension() == ".urdf")
+    return load_urdf(d, error, error_size);
+  if (!d.keyframe_joints.empty()) {
+    throw std::invalid_argument(d.where("keyframe_joints") +
+                                ": only for a URDF model (expected the standing keyframe as a "
+                                "<key> of the MJCF '" +
+                                path + "', named in keyframe:)");
+  }
   if (d.site_bodies.empty())
     return mj_loadXML(path.c_str(), nullptr, error, error_size);
-  for (const auto& [role, point] : d.site_bodies) {
-    if (d.model.extension() == ".urdf") {
-      throw std::invalid_argument(d.where("sites." + role) +
-                                  ": a body with an offset needs an MJCF model; with a URDF, "
-                                  "write the site in MJCF (docs/robot.md)");
-    }
-  }
   std::ifstream in(d.model);
   if (!in)
     return mj_loadXML(path.c_str(), nullptr, error, error_size);  // MuJoCo's own message

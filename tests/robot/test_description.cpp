@@ -355,7 +355,8 @@ TEST(RobotCheck, EachBrokenThingIsListedWithItsFix) {
   const auto b = check("both", both);
   EXPECT_TRUE(finds(b, "not a gear-1 motor", "", true) && finds(b, "role head", "", true))
       << list(b);
-  // A URDF: what MuJoCo's importer leaves out, and the conversion to do.
+  // A bare URDF: what Poise cannot complete MuJoCo's import without (the description's sites
+  // and keyframe), each with its fix; its joint has an effort, so no motor is missing.
   const fs::path urdf = write(scratch("urdf") / "r.urdf", R"(<robot name="r">
       <link name="base"><inertial><mass value="10"/><inertia ixx="0.1" ixy="0" ixz="0"
         iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
@@ -365,9 +366,13 @@ TEST(RobotCheck, EachBrokenThingIsListedWithItsFix) {
         <axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="50" velocity="5"/></joint>
     </robot>)");
   const auto u = check_robot(urdf);
-  EXPECT_TRUE(finds(u, "is a URDF", "convert it to MJCF", false)) << list(u);
-  EXPECT_TRUE(finds(u, "not a free joint", "<freejoint/>", true)) << list(u);
-  EXPECT_TRUE(finds(u, "nu = 0 actuators for 1 joints", "<motor", true)) << list(u);
+  EXPECT_TRUE(finds(u, "sites.left_sole: a URDF has no sites: expected {body: LINK",
+                    "a robot.yaml beside the URDF", true))
+      << list(u);
+  EXPECT_TRUE(
+      finds(u, "keyframe_joints: missing: a URDF has no keyframes", "keyframe_joints", true))
+      << list(u);
+  EXPECT_EQ(u.size(), 7u) << list(u);  // six roles and the keyframe
   // A bad description is one item naming the field.
   const fs::path dir = scratch("check_description");
   const auto d = check_robot(hrp2_description(dir, "walking: {step_height: -1}\n"));

@@ -61,7 +61,7 @@ struct WalkingSpec {
 inline constexpr std::array<std::string_view, 4> kJointGroups = {"legs", "arms", "torso", "neck"};
 
 // A role's point given as a body of the model and an offset in its frame: Model::load adds a
-// site `poise_<role>` there (MJCF models; the body must be in the model file itself).
+// site `poise_<role>` there (an MJCF's body must be in the model file itself; a URDF's: a link).
 struct BodyPoint {
   std::string body;
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();
@@ -76,7 +76,16 @@ struct Description {
   std::map<std::string, BodyPoint> site_bodies;  // role -> body + offset (its site: poise_<role>)
   std::array<SoleSpec, 2> soles;                 // left, right
   std::string keyframe;                          // the standing keyframe; empty: the model's first
+  // The standing keyframe's joint angles by joint name, degrees (m for a prismatic joint), for
+  // a model without keyframes (a URDF, which needs it): Model::load adds the keyframe `keyframe`
+  // ("standing" when empty) with these angles, the others at 0 and the root raised until the
+  // soles stand on z = 0.
+  std::map<std::string, double> keyframe_joints;
   std::map<std::string, std::vector<std::string>> joint_groups;  // as given
+  // Joint armature, kg·m², by joint group (kJointGroups) or actuated joint name (a joint's own
+  // value wins); Model::load sets it on the model (a URDF has none). Joints left out keep the
+  // model's.
+  std::map<std::string, double> armature;
   WalkingSpec walking;
   // m: the root body's origin below this height counts as a fall (the simulator's); empty: 0.6
   // of its standing height.
