@@ -1,7 +1,10 @@
 #!/usr/bin/env python3
-"""Writes taloslike.xml: an adult-size humanoid of 95 kg with TALOS's public leg kinematics,
-masses and torque limits (README.md says which numbers are public and which estimated).
-Run:  python3 models/taloslike/generate.py > models/taloslike/taloslike.xml
+"""Writes taloslike.urdf: an adult-size humanoid of 95 kg with TALOS's public leg kinematics,
+masses and torque limits (README.md says which numbers are public and which estimated), and its
+description robot.yaml (what the URDF cannot say). --mjcf writes the same robot as MJCF (the
+tests compare the two; it is generated into the build tree, not stored).
+Run:  python3 models/taloslike/generate.py > models/taloslike/taloslike.urdf
+      python3 models/taloslike/generate.py --description > models/taloslike/robot.yaml
 """
 import os
 import sys
@@ -45,4 +48,11 @@ ROBOT = h.Robot(
 )
 
 if __name__ == "__main__":
-    print(h.write(ROBOT))
+    if sys.argv[1:] == ["--mjcf"]:
+        print(h.write(ROBOT))
+    elif sys.argv[1:] == ["--description"]:
+        print(h.write_description(ROBOT, "taloslike.urdf"))
+    elif not sys.argv[1:]:
+        print(h.write_urdf(ROBOT))
+    else:
+        sys.exit("usage: generate.py [--mjcf | --description]")

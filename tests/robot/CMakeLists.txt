@@ -1,6 +1,23 @@
-add_executable(poise_robot_tests test_robot.cpp test_description.cpp)
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+# The TALOS-like robot as MJCF, written by its generator from the same data as the shipped URDF
+# (test_urdf.cpp compares the two models); generated here, not stored in the repository.
+set(_taloslike_mjcf ${CMAKE_CURRENT_BINARY_DIR}/taloslike_mjcf/taloslike.xml)
+add_custom_command(OUTPUT ${_taloslike_mjcf}
+                   COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/taloslike_mjcf
+                   COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/models/taloslike/generate.py
+                           --mjcf > ${_taloslike_mjcf}
+                   DEPENDS ${CMAKE_SOURCE_DIR}/models/taloslike/generate.py
+                           ${CMAKE_SOURCE_DIR}/models/humanoid_mjcf.py
+                   COMMENT "Generating the TALOS-like robot's MJCF (models/taloslike/generate.py --mjcf)")
+add_custom_target(poise_taloslike_mjcf DEPENDS ${_taloslike_mjcf})
+
+add_executable(poise_robot_tests test_robot.cpp test_description.cpp test_urdf.cpp)
 target_link_libraries(poise_robot_tests PRIVATE poise_robot poise_walk poise_warnings
                       GTest::gtest_main)
+add_dependencies(poise_robot_tests poise_taloslike_mjcf)
+target_compile_definitions(poise_robot_tests PRIVATE
+  POISE_TALOSLIKE_DESCRIPTION="${CMAKE_SOURCE_DIR}/models/taloslike/robot.yaml"
+  POISE_TALOSLIKE_MJCF="${_taloslike_mjcf}")
 # GCC 12 + Eigen's AVX-512 reductions (-march=native): false "may be used uninitialized" inside
 # Eigen's packet code; not our code.
 target_compile_options(poise_robot_tests PRIVATE -Wno-maybe-uninitialized)
@@ -19,18 +36,32 @@ if(TARGET poise)
   add_test(NAME poise_info_check_hrp2like
            COMMAND poise info --check ${CMAKE_SOURCE_DIR}/models/hrp2like/robot.yaml)
   set_tests_properties(poise_info_check_hrp2like PROPERTIES LABELS robot)
+  # The URDF robot: `poise info` reports it, --check finds nothing to fix (exit 0).
+  add_test(NAME poise_info_taloslike_urdf
+           COMMAND poise info ${CMAKE_SOURCE_DIR}/models/taloslike/robot.yaml)
+  set_tests_properties(poise_info_taloslike_urdf PROPERTIES LABELS robot
+                       PASS_REGULAR_EXPRESSION "taloslike.urdf")
+  add_test(NAME poise_info_check_taloslike
+           COMMAND poise info --check ${CMAKE_SOURCE_DIR}/models/taloslike/robot.yaml)
+  set_tests_properties(poise_info_check_taloslike PROPERTIES LABELS robot)
 endif()
 
 # The shipped models are what their generators write (models/<robot>/generate.py, with the
-# shared writer models/humanoid_mjcf.py): an edit of one without the other fails here.
-find_package(Python3 REQUIRED COMPONENTS Interpreter)
-foreach(robot IN ITEMS hrp2like taloslike icublike)
+# shared writer models/humanoid_mjcf.py): an edit of one without the other fails here. The
+# TALOS-like robot ships a URDF and the description that completes it, both generated.
+foreach(robot IN ITEMS hrp2like icublike)
   add_test(NAME model_generated_${robot}
            COMMAND sh -c "\"$0\" \"$1\" | cmp - \"$2\""
                    ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/models/${robot}/generate.py
                    ${CMAKE_SOURCE_DIR}/models/${robot}/${robot}.xml)
   set_tests_properties(model_generated_${robot} PROPERTIES LABELS robot)
 endforeach()
+add_test(NAME model_generated_taloslike
+         COMMAND sh -c "\"$0\" \"$1\" | cmp - \"$2\" && \"$0\" \"$1\" --description | cmp - \"$3\""
+                 ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/models/taloslike/generate.py
+                 ${CMAKE_SOURCE_DIR}/models/taloslike/taloslike.urdf
+                 ${CMAKE_SOURCE_DIR}/models/taloslike/robot.yaml)
+set_tests_properties(model_generated_taloslike PROPERTIES LABELS robot)
 
 # Hot paths allocate nothing (tests/common/allocation_counter.hpp): its own executable.
 if(TARGET poise_sim)
