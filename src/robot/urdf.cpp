@@ -64,6 +64,9 @@ struct ParsedUrdf {
   std::vector<std::string> links;
   std::vector<UrdfJoint> joints;  // actuated ones (revolute, continuous, prismatic)
   std::vector<std::string> roots;
+  // Per link, the names of the elements MuJoCo makes geoms of, in order (collisions, and visuals
+  // unless discarded); MuJoCo 2.2.2 keeps none of them. Empty: unnamed or not unique.
+  std::map<std::string, std::vector<std::string>> geom_names;
 };
 
 // Reads the URDF's links and joints; every problem found goes to `out` (fatal).
@@ -84,8 +87,29 @@ bool parse_urdf(const Description& d, XMLDocument& doc, ParsedUrdf& urdf,
     return false;
   }
   std::set<std::string> children;
-  for (const XMLElement* e = robot->FirstChildElement("link"); e; e = e->NextSiblingElement("link"))
-    urdf.links.push_back(text_of(e->Attribute("name")));
+  const XMLElement* mujoco = robot->FirstChildElement("mujoco");
+  const XMLElement* compiler = mujoco ? mujoco->FirstChildElement("compiler") : nullptr;
+  const bool visuals = compiler && compiler->BoolAttribute("discardvisual", true) == false;
+  std::map<std::string, int> uses;
+  for (const XMLElement* e = robot->FirstChildElement("link"); e;
+       e = e->NextSiblingElement("link")) {
+    const std::string link = text_of(e->Attribute("name"));
+    urdf.links.push_back(link);
+    std::vector<std::string>& names = urdf.geom_names[link];
+    for (const XMLElement* g = e->FirstChildElement(); g; g = g->NextSiblingElement()) {
+      if (std::strcmp(g->Name(), "collision") == 0 ||
+          (visuals && std::strcmp(g->Name(), "visual") == 0)) {
+        names.push_back(text_of(g->Attribute("name")));
+        ++uses[names.back()];
+      }
+    }
+  }
+  for (auto& [link, names] : urdf.geom_names) {
+    for (std::string& name : names) {
+      if (uses[name] > 1 || name == "floor")  // MuJoCo rejects repeated names (the floor: ours)
+        name.clear();
+    }
+  }
   for (const XMLElement* e = robot->FirstChildElement("joint"); e;
        e = e->NextSiblingElement("joint")) {
     const std::string name = text_of(e->Attribute("name"));
@@ -117,7 +141,7 @@ bool parse_urdf(const Description& d, XMLDocument& doc, ParsedUrdf& urdf,
                "': <limit effort>: expected the joint's torque limit (N·m, > 0; Poise's motor "
                "for it gets ctrlrange = -effort effort), " +
                got,
-           "add effort=\"TAU_MAX\" to the <limit> of joint '" + name + "'"});
+           "give joint '" + name + "' <limit effort=\"TAU_MAX\" .../> (N·m; N if prismatic)"});
     } else {
       joint.effort = value;
     }
@@ -273,7 +297,7 @@ int id_of(const mjModel* m, mjtObj type, const XMLElement* e) {
 // from the compiled import (mj_saveLastXML writes 6 significant digits), the robot's contact
 // classes, the actuated joints in dof order, the description's sites.
 void complete_body(XMLDocument& doc, XMLElement* body, const mjModel* raw, const Description& d,
-                   std::vector<std::string>& dof_joints) {
+                   const ParsedUrdf& urdf, std::vector<std::string>& dof_joints) {
   const int b = id_of(raw, mjOBJ_BODY, body);
   if (b >= 0) {
     body->SetAttribute("pos", numbers(raw->body_pos + 3 * b, 3).c_str());
@@ -303,6 +327,10 @@ void complete_body(XMLDocument& doc, XMLElement* body, const mjModel* raw, const
       }
     } else if (tag == "geom") {
       const int g = b >= 0 && geom < raw->body_geomnum[b] ? raw->body_geomadr[b] + geom : -1;
+      const auto names = urdf.geom_names.find(text_of(body->Attribute("name")));
+      if (e->Attribute("name") == nullptr && names != urdf.geom_names.end() &&
+          geom < static_cast<int>(names->second.size()) && !names->second[geom].empty())
+        e->SetAttribute("name", names->second[geom].c_str());
       ++geom;
       if (g >= 0 && raw->geom_type[g] != mjGEOM_MESH) {
         const int n =
@@ -334,7 +362,7 @@ void complete_body(XMLDocument& doc, XMLElement* body, const mjModel* raw, const
     body->InsertEndChild(site);
   }
   for (XMLElement* child : bodies)
-    complete_body(doc, child, raw, d, dof_joints);
+    complete_body(doc, child, raw, d, urdf, dof_joints);
 }
 
 // The keyframe's qpos: the description's angles (degrees) and the root raised until the two
@@ -426,7 +454,7 @@ mjModel* load_urdf(const Description& d, char* error, int error_size) {
 
   // 2. The robot: full-precision numbers, contact classes, sites; a free root joint.
   std::vector<std::string> dof_joints;
-  complete_body(mjcf, root, raw.get(), d, dof_joints);
+  complete_body(mjcf, root, raw.get(), d, urdf, dof_joints);
   XMLElement* free = mjcf.NewElement("freejoint");
   free->SetAttribute("name", "root");
   XMLElement* inertial = root->FirstChildElement("inertial");
@@ -490,6 +518,7 @@ mjModel* load_urdf(const Description& d, char* error, int error_size) {
   floor->SetAttribute("conaffinity", 2);
   floor->SetAttribute("condim", 3);
   floor->SetAttribute("friction", "1 0.005 0.0001");
+  floor->SetAttribute("rgba", "0.75 0.75 0.8 1");  // the shipped MJCF floors' (their default)
   world->InsertFirstChild(floor);
   const char* lights[2][5] = {{"poise_sun", "0 0 4", "0 0 -1", "true", "0.8 0.8 0.8"},
                               {"poise_fill", "2 -2 3", "-1 1 -1", "false", "0.3 0.3 0.3"}};

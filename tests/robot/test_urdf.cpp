@@ -122,13 +122,17 @@ TEST(UrdfRobot, EqualsTheMjcfOfTheSameRobot) {
   for (std::string_view g : kJointGroups)
     EXPECT_EQ(urdf.joint_group(g), mjcf.joint_group(g)) << g;
   // Geoms: the same boxes and spheres; the MJCF's capsules are the URDF's cylinders (URDF has
-  // no capsule) of the same radius. Contact: the robot against the floor only.
+  // no capsule) of the same radius. Contact: the robot against the floor only. Colours: the
+  // URDF's visual materials, which MuJoCo gives the collision shapes.
   ASSERT_EQ(a->ngeom, b->ngeom);
   for (int g = 0; g < b->ngeom; ++g) {
     SCOPED_TRACE("geom " + std::to_string(g));
     EXPECT_EQ(a->geom_bodyid[g], b->geom_bodyid[g]);
+    EXPECT_STREQ(mj_id2name(a, mjOBJ_GEOM, g), mj_id2name(b, mjOBJ_GEOM, g));  // the URDF's
     EXPECT_EQ(a->geom_contype[g], b->geom_contype[g]);
     EXPECT_EQ(a->geom_conaffinity[g], b->geom_conaffinity[g]);
+    for (int k = 0; k < 4; ++k)
+      EXPECT_EQ(a->geom_rgba[4 * g + k], b->geom_rgba[4 * g + k]);  // the URDF's visual colours
     if (b->geom_type[g] == mjGEOM_CAPSULE) {
       EXPECT_EQ(a->geom_type[g], mjGEOM_CYLINDER);
       EXPECT_NEAR(a->geom_size[3 * g], b->geom_size[3 * g], kTight);
@@ -196,10 +200,10 @@ void expect_load_error(const fs::path& description, const std::vector<std::strin
 }
 
 TEST(UrdfRobot, AJointWithoutEffortIsNamedWithItsLine) {
-  // The knee's <limit> without effort (line 84 of the shipped file).
+  // The knee's <limit> without effort (line 87 of the shipped file).
   const fs::path d =
       broken("no_effort", R"((lower="0" upper="2.61[0-9]*") effort="300")", "$1", "", "");
-  expect_load_error(d, {"taloslike.urdf:70: joint 'right_knee': <limit effort>",
+  expect_load_error(d, {"taloslike.urdf:87: joint 'right_knee': <limit effort>",
                         "expected the joint's torque limit (N·m, > 0", "it has none"});
   const fs::path bad = broken("bad_effort", R"(effort="300")", R"(effort="-3")", "", "");
   expect_load_error(bad, {"joint 'right_knee': <limit effort>", "got '-3'"});
