@@ -107,7 +107,9 @@ int run_info(const std::string& model_arg, const std::string& keyframe_name) {
     const auto site = i == 0 ? poise::robot::Site::kLeftSole : poise::robot::Site::kRightSole;
     const int g = model.sole_geom_id(site);
     soles[i == 0 ? "left" : "right"] = {
-        {"geom", g >= 0 ? nlohmann::json(mj_id2name(m, mjOBJ_GEOM, g)) : nlohmann::json()},
+        {"geom", g >= 0 && mj_id2name(m, mjOBJ_GEOM, g)
+                     ? nlohmann::json(mj_id2name(m, mjOBJ_GEOM, g))
+                     : (g >= 0 ? nlohmann::json("#" + std::to_string(g)) : nlohmann::json())},
         {"size", pair(2.0 * model.sole_half_size())},
         {"given", desc.soles[i].size.has_value()}};
   }
@@ -134,7 +136,8 @@ int run_info(const std::string& model_arg, const std::string& keyframe_name) {
     joints.push_back({{"name", model.actuated_joint_names()[i]},
                       {"q_min", model.q_min()[i]},
                       {"q_max", model.q_max()[i]},
-                      {"tau_max", model.tau_max()[i]}});
+                      {"tau_max", model.tau_max()[i]},
+                      {"armature", m->dof_armature[poise::robot::kBaseDofs + i]}});
   }
   out["joints"] = joints;
   std::cout << out.dump(2) << "\n";
