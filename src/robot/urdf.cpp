@@ -187,9 +187,8 @@ void check_description(const Description& d, const ParsedUrdf& urdf, std::vector
     }
     if (!links.count(it->second.body)) {
       out.push_back({true,
-                     d.where("sites." + role) + ": sites." + role +
-                         ".body: the URDF has no link '" + it->second.body +
-                         "' (expected one of its links: " + link_list + ")",
+                     d.where("sites." + role + ".body") + ": the URDF has no link '" +
+                         it->second.body + "' (expected one of its links: " + link_list + ")",
                      "name one of the URDF's links in sites." + role + ".body"});
     }
   }
@@ -400,6 +399,7 @@ void fill_keyframe(mjModel* m, const Description& d) {
   const int body = m->jnt_bodyid[0];
   m->body_pos[3 * body + 2] = m->key_qpos[root + 2];
   m->qpos0[root + 2] = m->key_qpos[root + 2];
+  m->qpos_spring[root + 2] = m->key_qpos[root + 2];
 }
 
 }  // namespace
