@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <mutex>
 #include <regex>
 #include <sstream>
 #include <stdexcept>
@@ -530,6 +531,10 @@ void Model::resolve_description() {
 namespace poise::robot::detail {
 
 mjModel* load_model_file(const Description& d, char* error, int error_size) {
+  // One load at a time: a URDF's completion reads MuJoCo's global "last loaded model" back
+  // (mj_saveLastXML), which a load in another thread would replace.
+  static std::mutex mutex;
+  const std::lock_guard<std::mutex> lock(mutex);
   const std::string path = d.model.string();
   if (d.model.extension() == ".urdf")
     return load_urdf(d, error, error_size);
