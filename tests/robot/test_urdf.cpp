@@ -269,5 +269,29 @@ TEST(UrdfRobot, CheckListsEachMissingPiece) {
   EXPECT_NE(text.find("no link 'left_hoof'"), std::string::npos) << text;
 }
 
+TEST(UrdfRobot, KeyframeJointsAreForAUrdfOnly) {
+  const fs::path dir = scratch("mjcf_keyframe_joints");
+  std::ofstream(dir / "robot.yaml")
+      << "model: " << POISE_HRP2LIKE_MODEL << "\nkeyframe_joints: {right_knee: 40}\n";
+  expect_load_error(dir / "robot.yaml", {"robot.yaml:2: keyframe_joints: only for a URDF model",
+                                         "expected the standing keyframe as a <key> of the MJCF"});
+}
+
+TEST(UrdfRobot, LoadingLeavesNoTemporaryFile) {
+  auto count = [] {
+    int n = 0;
+    for (const auto& entry : fs::directory_iterator(fs::temp_directory_path())) {
+      if (entry.path().filename().string().rfind("poise-urdf-", 0) == 0)
+        ++n;
+    }
+    return n;
+  };
+  const int before = count();
+  const Model model = Model::load(kUrdfDescription.string());
+  EXPECT_EQ(count(), before);
+  // Nor a file beside the URDF (the completed MJCF is loaded from memory).
+  EXPECT_FALSE(fs::exists(kUrdf.parent_path() / "taloslike.poise.xml"));
+}
+
 }  // namespace
 }  // namespace poise::robot
