@@ -269,6 +269,35 @@ TEST(UrdfRobot, CheckListsEachMissingPiece) {
   EXPECT_NE(text.find("no link 'left_hoof'"), std::string::npos) << text;
 }
 
+TEST(UrdfRobot, AFixedLinkStaysABodyASiteCanName) {
+  // A massless frame link on the left foot, fixed at the sole's centre: it stays a body
+  // (fusestatic="false"), and the left sole's site named as that link with no offset is the
+  // same point as the shipped one.
+  const fs::path d = broken("fixed_link", "</robot>",
+                            "  <link name=\"left_sole_frame\"/>\n"
+                            "  <joint name=\"left_sole_fixed\" type=\"fixed\">\n"
+                            "    <parent link=\"left_foot\"/><child link=\"left_sole_frame\"/>\n"
+                            "    <origin xyz=\"0 0 -0.107\" rpy=\"0 0 0\"/>\n"
+                            "  </joint>\n</robot>",
+                            R"(left_sole: \{body: left_foot, offset: \[0, 0, -0.107\]\})",
+                            "left_sole: {body: left_sole_frame}");
+  // The sole box is the foot's, not the frame link's: the sole's size is given.
+  std::string yaml = read(d);
+  yaml = std::regex_replace(yaml, std::regex("\nsites:"),
+                            "\nsoles: {left: {size: [0.21, 0.13]}}\nsites:");
+  std::ofstream(d) << yaml;
+  const Model framed = Model::load(d.string());
+  const Model shipped = Model::load(kUrdfDescription.string());
+  EXPECT_EQ(framed.mj()->nbody, shipped.mj()->nbody + 1);
+  EXPECT_EQ(framed.nv(), shipped.nv());
+  EXPECT_STREQ(mj_id2name(framed.mj(), mjOBJ_BODY, framed.sole_body_id(Site::kLeftSole)),
+               "left_sole_frame");
+  const auto a = site_positions(framed), b = site_positions(shipped);
+  for (std::size_t s = 0; s < a.size(); ++s)
+    EXPECT_LE((a[s] - b[s]).cwiseAbs().maxCoeff(), 1e-12) << site_role_name(kAllSites[s]);
+  EXPECT_NEAR(framed.mass(), shipped.mass(), 1e-12);
+}
+
 TEST(UrdfRobot, KeyframeJointsAreForAUrdfOnly) {
   const fs::path dir = scratch("mjcf_keyframe_joints");
   std::ofstream(dir / "robot.yaml")
