@@ -319,8 +319,15 @@ void complete_body(XMLDocument& doc, XMLElement* body, const mjModel* raw, const
       if (j >= 0) {
         e->SetAttribute("pos", numbers(raw->jnt_pos + 3 * j, 3).c_str());
         e->SetAttribute("axis", numbers(raw->jnt_axis + 3 * j, 3).c_str());
-        if (raw->jnt_limited[j])
+        bool continuous = false;
+        for (const UrdfJoint& u : urdf.joints)
+          continuous = continuous || (u.type == "continuous" && u.name == e->Attribute("name"));
+        if (continuous) {  // URDF ignores a continuous joint's lower and upper; MuJoCo 2.2.2 not
+          e->DeleteAttribute("range");
+          e->SetAttribute("limited", "false");
+        } else if (raw->jnt_limited[j]) {
           e->SetAttribute("range", numbers(raw->jnt_range + 2 * j, 2).c_str());
+        }
         if (raw->jnt_type[j] == mjJNT_HINGE || raw->jnt_type[j] == mjJNT_SLIDE)
           dof_joints.emplace_back(e->Attribute("name"));
       }

@@ -298,6 +298,18 @@ TEST(UrdfRobot, AFixedLinkStaysABodyASiteCanName) {
   EXPECT_NEAR(framed.mass(), shipped.mass(), 1e-12);
 }
 
+TEST(UrdfRobot, AContinuousJointIsUnlimitedWithItsMotor) {
+  const fs::path d = broken("continuous", R"(<joint name="right_hand" type="revolute">)",
+                            R"(<joint name="right_hand" type="continuous">)", "", "");
+  const Model model = Model::load(d.string());
+  const int i = model.actuated_index("right_hand");
+  EXPECT_EQ(model.q_min()[i], -INFINITY);
+  EXPECT_EQ(model.q_max()[i], INFINITY);
+  EXPECT_EQ(model.tau_max()[i], 20.0);
+  EXPECT_EQ(model.actuated_joint_names(),
+            Model::load(kUrdfDescription.string()).actuated_joint_names());
+}
+
 TEST(UrdfRobot, KeyframeJointsAreForAUrdfOnly) {
   const fs::path dir = scratch("mjcf_keyframe_joints");
   std::ofstream(dir / "robot.yaml")
