@@ -47,6 +47,7 @@ StepTimer::StepTimer(const StepTimingConfig& config) : config_(config) {
   require(config.required_margin.y(), "required_margin[1]", false);
   require(config.switch_margin, "switch_margin", false);
   require(config.commit_time, "commit_time", false);
+  require(config.stall_time, "stall_time", false);
   require(config.max_swing_acceleration, "max_swing_acceleration", true);
   require(config.start_delay, "start_delay", false);
   require(config.lift_off_window, "lift_off_window", true);
@@ -96,12 +97,16 @@ void StepTimer::evaluate(double t, Preview& preview, const StepTimingInputs& in,
   c.current = same_plan(plan, current) && reach == preview.reach();
   // The shortfall against the requirement, worst axis (>= 0: met). The current plan's imminent
   // lift-off needs only to stay capturable (commit_time).
-  const double extra = c.current ? 0.0 : config_.switch_margin;
+  // A plan that walks after standing stalled for stall_time: only capturable.
+  const bool stalled = walking_plan && in.walk && config_.stall_time > 0.0 &&
+                       stalled_since_ >= 0.0 &&
+                       t - stalled_since_ >= config_.stall_time - kTimeEpsilon;
+  const double extra = c.current || stalled ? 0.0 : config_.switch_margin;
   const bool committed = c.current && postponements_ > 0 &&
                          preview.phase().kind != Phase::Kind::kSingle &&
                          plan.next_event - t <= config_.commit_time + kTimeEpsilon;
   const Eigen::Vector2d required =
-      committed ? Eigen::Vector2d::Zero() : Eigen::Vector2d(config_.required_margin);
+      committed || stalled ? Eigen::Vector2d::Zero() : Eigen::Vector2d(config_.required_margin);
   c.margin = (c.axis_margin - required - Eigen::Vector2d::Constant(extra)).minCoeff();
   // Steps nobody asked for cost per step in the horizon; standing while asked to walk, once.
   c.cost = extra_cost + config_.recovery_cost * reach.extended();
@@ -251,6 +256,14 @@ const StepTimingDecision& StepTimer::choose(double t, Preview& preview,
   const bool current_walks =
       std::isfinite(current.double_support) &&
       (phase.kind == Phase::Kind::kSingle || std::isfinite(current.next_event));
+  // In double support while walking is asked for: since when (a lift-off postponed again and
+  // again stalls as standing does).
+  if (phase.kind != Phase::Kind::kSingle && in.walk) {
+    if (stalled_since_ < 0.0)
+      stalled_since_ = t;
+  } else {
+    stalled_since_ = -1.0;
+  }
   // The current plan, as it is (its cadence costs what the same cadence costs below).
   double current_cost = 0.0;
   {

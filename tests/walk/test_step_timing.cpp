@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "poise/walk/step_timing.hpp"
 #include "walking_loop.hpp"
@@ -189,6 +190,47 @@ TEST(StepTiming, AFootTouchingDownIsNotPostponed) {
     else
       EXPECT_GT(later, 0) << "sole " << height << " m up";
   }
+}
+
+// Stalled: standing in double support with walking asked for, where standing keeps more margin
+// than any walking plan. With a margin requirement that nothing meets, the timer keeps the plan
+// of most margin, standing, for ever; after stall_time a walking plan needs only to be
+// capturable, and one lifts off.
+TEST(StepTiming, AStallInDoubleSupportEndsWithACapturableWalkingPlan) {
+  auto first_lift_off = [](double stall_time) {
+    GaitConfig gait;
+    gait.adaptive = true;
+    Preview preview(PreviewConfig{}, GaitTimeline(gait));
+    const Footholds feet;  // left (0, 0.095), right (0, -0.095)
+    const Eigen::Vector2d com(0.0, -0.06), velocity = Eigen::Vector2d::Zero();
+    StepTimingInputs in;
+    const double w2 = preview.omega() * preview.omega();
+    const Eigen::Vector2d z_lo(-0.0686, -0.124), z_hi(0.0686, 0.124);  // both soles' boxes
+    in.acc_lower = w2 * (com - z_hi);
+    in.acc_upper = w2 * (com - z_lo);
+    StepTimingConfig config;
+    config.required_margin = Eigen::Vector2d(1.0, 1.0);  // met by no plan
+    config.stall_time = stall_time;
+    StepTimer timer(config);
+    for (int k = 0; k <= 30; ++k) {
+      const double t = 0.1 * k;
+      in.walk = k >= 5;  // standing first, then asked to walk from t = 0.5 s
+      preview.update(t, com, velocity, feet);
+      const StepTimingDecision& d = timer.choose(t, preview, in);
+      if (d.changed)
+        preview.update(t, com, velocity, feet);
+      const StepPlan plan = preview.timeline().plan_at(t);
+      if (in.walk && std::isfinite(plan.next_event) && plan.next_event < t + 0.6 + 1e-9) {
+        EXPECT_GE(d.margin, 0.0);  // capturable, the requirement waived
+        return t;
+      }
+    }
+    return std::numeric_limits<double>::infinity();
+  };
+  EXPECT_TRUE(std::isinf(first_lift_off(0.0)));
+  const double t = first_lift_off(0.5);
+  EXPECT_GE(t, 0.5 + 0.5 - 1e-9);
+  EXPECT_LE(t, 1.1 + 1e-9);
 }
 
 // Recovery reach: a push no plan within the nominal step bounds can catch switches to the

@@ -39,6 +39,11 @@ struct StepTimingConfig {
   // interval, for ever (scenarios/square.yaml in physics: the fourth corner never reached).
   // 0: off.
   double commit_time = 0.1;
+  // s: in double support this long while walking is asked for, a plan that walks needs
+  // only to be capturable (margin >= 0 on both axes), not required_margin and switch_margin.
+  // Standing can keep the required margin where no walking plan does (a wide stance after a
+  // push, the weight on one foot); without this the robot stood there for ever. 0: off.
+  double stall_time = 0.5;
   double max_swing_acceleration = 30.0;  // m/s², per axis, of the swing cubic after re-timing
   double start_delay = 0.2;      // s from the decision to walk to the lift-off of the first step
   double lift_off_window = 0.6;  // s: lift-off candidates up to this far ahead (double support)
@@ -136,6 +141,7 @@ class StepTimer {
   StepTimingConfig config_;
   // Lift-offs moved later in the current double support (commit_time); 0 in single support.
   int postponements_ = 0;
+  double stalled_since_ = -1.0;  // s: since when in double support with walk asked; < 0: not
   GaitTimeline scratch_{GaitConfig{}};
   std::vector<Candidate> candidates_;
   StepTimingDecision decision_;
