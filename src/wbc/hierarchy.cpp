@@ -22,6 +22,13 @@ constexpr double kAdaptiveGaitHandMaxError = 0.25;
 constexpr double kStandardTorsoLevel = 4.0;
 constexpr double kStandardTorsoWeight = 1.0;
 constexpr double kStandardHandKp = 20.0;
+// The pelvis' tilt, weighted below the trunk's so that a push may still pitch both (the hip
+// strategy). Within `tolerance` (a reach leans the pelvis by about 0.1 rad) only the damping
+// acts, lightly, so that it does not slow the reach.
+constexpr double kStandardPelvisKp = 30.0;
+constexpr double kStandardPelvisKd = 3.0;
+constexpr double kStandardPelvisWeight = 0.3;
+constexpr double kStandardPelvisTolerance = 0.1;
 // m/s asked towards a target out of reach: about 0.5 m/s walked in steady state, against the
 // preview's CoP centring at walk_velocity's weight.
 constexpr double kStandardApproachSpeed = 1.0;
@@ -94,6 +101,17 @@ Hierarchy Hierarchy::standard() {
   torso.weight = kStandardTorsoWeight;
   torso.params["reference"] = "heading";
   h.at("hand").params["kp"] = kStandardHandKp;
+  // The pelvis kept level among the weighted objectives: with only the torso site's orientation
+  // held, the chest joints let the pelvis tilt, the hips rise and a knee straighten to its
+  // limit, after which the foot can no longer reach the ground (docs/wbc.md, "The default
+  // controller").
+  h.add("pelvis_orientation", "site_orientation",
+        {{"site", "root"},
+         {"axes", {"roll", "pitch"}},
+         {"kp", kStandardPelvisKp},
+         {"kd", kStandardPelvisKd},
+         {"tolerance", kStandardPelvisTolerance}},
+        kStandardTorsoLevel, kStandardPelvisWeight);
   // Walking by command, and towards a reaching target too far to reach (facing it, with
   // ControllerConfig::turning): the robot goes there at a walking speed instead of being pulled
   // by the hand's saturated PD. Without a command it asks the CoM to stop.

@@ -101,8 +101,8 @@ TEST(Turning, StepsTurnTowardsTheHeadingByAtMostTheLimit) {
   EXPECT_DOUBLE_EQ(preview.planned_yaw(0), 0.1);
   EXPECT_DOUBLE_EQ(preview.planned_yaw(1), 0.1);
 
-  // A heading 1 rad to the left: each step turns by the limit until it gets there.
-  preview.set_heading({true, 1.1, 0.0});
+  // A heading beyond two steps' turn to the left: each step turns by the limit.
+  preview.set_heading({true, 0.1 + 2.5 * max_turn, 0.0});
   preview.update(0.537, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), s.feet, &swing);
   EXPECT_NEAR(preview.planned_yaw(0), 0.1 + max_turn, 1e-12);
   EXPECT_NEAR(preview.planned_yaw(1), 0.1 + 2 * max_turn, 1e-12);

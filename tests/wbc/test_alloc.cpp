@@ -80,7 +80,8 @@ TEST_P(Allocation, TickIsAllocationFreeAfterTheFirst) {
   std::printf("[ info ] hls::Solver allocations during 239 ticks: %ld\n", solver_total);
   EXPECT_GE(c.footstep_record().size(), 3u);
   // Every task type took part (each of its rows was in the problem).
-  EXPECT_EQ(c.num_tasks(), GetParam() ? 30 : 31);  // the default adds angular_momentum
+  // The default adds angular_momentum and pelvis_orientation.
+  EXPECT_EQ(c.num_tasks(), GetParam() ? 30 : 32);
 }
 
 INSTANTIATE_TEST_SUITE_P(Profiles, Allocation, ::testing::Values(false, true),

@@ -56,8 +56,8 @@ TEST(Levels, PapersHierarchyFollowsTheThesisSplit) {
 }
 
 // The default controller (Hierarchy::standard()): the paper's split with the surface torsion on
-// level 1, and the torso's orientation, the angular momentum and the walk task among the
-// weighted objectives.
+// level 1, and the torso's and the pelvis' orientations, the angular momentum and the walk task
+// among the weighted objectives.
 TEST(Levels, DefaultHierarchyIsThePapersWithTheTorsoWeighted) {
   Controller c(hrp2(), ControllerConfig{});
   const hls::Problem& p = c.problem();
@@ -69,9 +69,9 @@ TEST(Levels, DefaultHierarchyIsThePapersWithTheTorsoWeighted) {
   EXPECT_EQ(owners_of_level(c, 2), (std::set<std::string>{"capturability"}));
   EXPECT_EQ(owners_of_level(c, 3), (std::set<std::string>{"swing_orientation"}));
   EXPECT_EQ(owners_of_level(c, 4),
-            (std::set<std::string>{"torso_orientation", "angular_momentum", "hand", "posture",
-                                   "swing_jerk", "cop_centering", "cop_velocity", "contact_forces",
-                                   "walk"}));
+            (std::set<std::string>{"torso_orientation", "pelvis_orientation", "angular_momentum",
+                                   "hand", "posture", "swing_jerk", "cop_centering", "cop_velocity",
+                                   "contact_forces", "walk"}));
   EXPECT_TRUE(c.config().gait.adaptive);
   EXPECT_TRUE(c.config().turning.enabled);
 }
