@@ -92,7 +92,7 @@ struct PreviewConfig {
   // Turning (set_heading()): the largest yaw of a step relative to its stance foot, rad. The
   // lateral step bound grows with the angle so that the turned sole keeps foot_clearance from
   // the stance sole (soles of sole_half_size, the model's).
-  double max_step_turn = 0.6;
+  double max_step_turn = 0.75;
   Eigen::Vector2d sole_half_size{0.1086, 0.069};  // m, half length and half width of a sole
   double foot_clearance = 0.02;                   // m between the soles of a turned step
   // Lower clamp of the remaining time l in the swing cubic: near touchdown (l -> 0) the cubic's
