@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "poise/yaml/reader.hpp"
+#include "roles.hpp"
 
 namespace poise::robot {
 
@@ -50,23 +51,12 @@ class Reader : public yaml::Reader {
   }
 };
 
-const std::vector<std::string> kRoles = {"left_sole", "right_sole", "right_hand",
-                                         "left_hand", "torso",      "head"};
-
-std::string* role_name(SiteMap& sites, const std::string& role) {
-  if (role == "left_sole")
-    return &sites.left_sole;
-  if (role == "right_sole")
-    return &sites.right_sole;
-  if (role == "right_hand")
-    return &sites.right_hand;
-  if (role == "left_hand")
-    return &sites.left_hand;
-  if (role == "torso")
-    return &sites.torso;
-  if (role == "head")
-    return &sites.head;
-  return nullptr;
+// The role names, the keys of `sites:`.
+std::vector<std::string> role_names() {
+  std::vector<std::string> names;
+  for (const Site s : kAllSites)
+    names.emplace_back(site_role_name(s));
+  return names;
 }
 
 bool is_description_file(const std::filesystem::path& path) {
@@ -201,7 +191,7 @@ Description parse_description(const std::string& yaml_text, const std::filesyste
                         : d.model.stem().string();
 
   if (const YAML::Node sites = root["sites"]) {
-    r.check_keys(sites, "sites", kRoles);
+    r.check_keys(sites, "sites", role_names());
     for (const auto& entry : sites) {
       const std::string role = entry.first.Scalar();
       const std::string field = "sites." + role;
@@ -222,11 +212,11 @@ Description parse_description(const std::string& yaml_text, const std::filesyste
             bp.offset[k] = r.number(o[k], field + ".offset", Range::kAny, "number (m)");
         }
         d.site_bodies[role] = bp;
-        *role_name(d.sites, role) = "poise_" + role;
+        detail::site_name(d.sites, *detail::site_of_role(role)) = detail::body_site_name(role);
         d.origins[field] = r.where(entry.second, field);
         continue;
       }
-      *role_name(d.sites, role) =
+      detail::site_name(d.sites, *detail::site_of_role(role)) =
           r.non_empty_text(entry.second, field, "the name of a site of the model");
       d.origins[field] = r.where(entry.second, field);
     }

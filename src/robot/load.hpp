@@ -6,6 +6,8 @@
 
 #include <mujoco/mujoco.h>
 
+#include <filesystem>
+#include <string>
 #include <vector>
 
 #include "poise/robot/description.hpp"
@@ -15,6 +17,11 @@ namespace poise::robot::detail {
 // nullptr with MuJoCo's message in `error` when it cannot load the file; throws
 // std::invalid_argument naming the field for a body that cannot take a site.
 mjModel* load_model_file(const Description& description, char* error, int error_size);
+
+// `text` loaded from memory under `path` (whose folder still resolves the model's assets);
+// nullptr with MuJoCo's message in `error`.
+mjModel* load_text(const std::filesystem::path& path, const std::string& text, char* error,
+                   int error_size);
 
 // A URDF (urdf.cpp): MuJoCo's import completed from the URDF and the description (a free root
 // joint, a motor per moving joint with the URDF's efforts, the sites, the standing keyframe, a

@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "load.hpp"
+#include "roles.hpp"
 #include "sole_box.hpp"
 
 namespace poise::robot {
@@ -40,24 +41,6 @@ void MjModelDeleter::operator()(mjModel* m) const {
 }
 
 namespace {
-
-const std::string& mapped_name(const SiteMap& sites, Site site) {
-  switch (site) {
-    case Site::kLeftSole:
-      return sites.left_sole;
-    case Site::kRightSole:
-      return sites.right_sole;
-    case Site::kRightHand:
-      return sites.right_hand;
-    case Site::kLeftHand:
-      return sites.left_hand;
-    case Site::kTorso:
-      return sites.torso;
-    case Site::kHead:
-      return sites.head;
-  }
-  throw std::invalid_argument("unknown site role");
-}
 
 [[noreturn]] void fail(const std::string& path, const std::string& what) {
   throw std::runtime_error("robot model '" + path + "': " + what);
@@ -242,7 +225,7 @@ Model Model::from_mj(std::shared_ptr<mjModel> mj, const std::string& path,
   }
 
   for (Site site : kAllSites) {
-    const std::string& name = mapped_name(sites, site);
+    const std::string& name = detail::site_name(sites, site);
     const int id = mj_name2id(m, mjOBJ_SITE, name.c_str());
     if (id < 0) {
       if (!description.file.empty()) {
@@ -313,7 +296,7 @@ int Model::site_id(const std::string& name) const {
 }
 
 const std::string& Model::site_name(Site site) const {
-  return mapped_name(sites_, site);
+  return detail::site_name(sites_, site);
 }
 
 int Model::sole_body_id(Site sole) const {
@@ -571,9 +554,8 @@ mjModel* load_model_file(const Description& d, char* error, int error_size) {
     }
     std::ostringstream site;
     site.precision(17);
-    site << "<site name=\""
-         << "poise_" << role << "\" pos=\"" << point.offset.x() << " " << point.offset.y() << " "
-         << point.offset.z() << "\" size=\"0.01\"/>";
+    site << "<site name=\"" << detail::body_site_name(role) << "\" pos=\"" << point.offset.x()
+         << " " << point.offset.y() << " " << point.offset.z() << "\" size=\"0.01\"/>";
     std::string open = match.str();
     const auto at = static_cast<std::size_t>(match.position(0));
     if (open.size() >= 2 && open[open.size() - 2] == '/') {  // <body .../>: give it a body
@@ -583,17 +565,21 @@ mjModel* load_model_file(const Description& d, char* error, int error_size) {
       text.insert(at + match.length(0), site.str());
     }
   }
-  // From memory under the file's own name: MuJoCo strips the folder for the lookup and keeps it
-  // for the model's assets.
+  return load_text(d.model, text, error, error_size);
+}
+
+mjModel* load_text(const std::filesystem::path& path, const std::string& text, char* error,
+                   int error_size) {
+  // MuJoCo strips the folder for the lookup in the VFS and keeps it for the model's assets.
   auto vfs = std::make_unique<mjVFS>();
   mj_defaultVFS(vfs.get());
-  const std::string name = d.model.filename().string();
+  const std::string name = path.filename().string();
   if (mj_makeEmptyFileVFS(vfs.get(), name.c_str(), static_cast<int>(text.size())) != 0) {
     std::snprintf(error, static_cast<std::size_t>(error_size), "cannot stage the model in memory");
     return nullptr;
   }
   std::memcpy(vfs->filedata[vfs->nfile - 1], text.data(), text.size());
-  mjModel* m = mj_loadXML(path.c_str(), vfs.get(), error, error_size);
+  mjModel* m = mj_loadXML(path.string().c_str(), vfs.get(), error, error_size);
   mj_deleteVFS(vfs.get());
   return m;
 }

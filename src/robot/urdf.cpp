@@ -8,7 +8,6 @@
 
 #include <cerrno>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -22,6 +21,7 @@
 #include <vector>
 
 #include "load.hpp"
+#include "roles.hpp"
 
 namespace poise::robot::detail {
 
@@ -29,9 +29,6 @@ namespace {
 
 using tinyxml2::XMLDocument;
 using tinyxml2::XMLElement;
-
-const std::vector<std::string> kRoles = {"left_sole", "right_sole", "right_hand",
-                                         "left_hand", "torso",      "head"};
 
 bool is_actuated_type(const std::string& type) {
   return type == "revolute" || type == "continuous" || type == "prismatic";
@@ -172,7 +169,8 @@ void check_description(const Description& d, const ParsedUrdf& urdf, std::vector
   std::string link_list;
   for (const std::string& l : urdf.links)
     link_list += (link_list.empty() ? "" : ", ") + l;
-  for (const std::string& role : kRoles) {
+  for (const Site s : kAllSites) {
+    const std::string role = site_role_name(s);
     const auto it = d.site_bodies.find(role);
     if (it == d.site_bodies.end()) {
       out.push_back(
@@ -215,6 +213,19 @@ void check_description(const Description& d, const ParsedUrdf& urdf, std::vector
   }
 }
 
+std::string printed(XMLDocument& doc) {
+  tinyxml2::XMLPrinter printer;
+  doc.Print(&printer);
+  return std::string(printer.CStr(), static_cast<std::size_t>(printer.CStrSize() - 1));
+}
+
+// The URDF and the description checked against it: every problem found goes to `out`.
+void read_urdf(const Description& d, XMLDocument& doc, ParsedUrdf& urdf,
+               std::vector<CheckItem>& out) {
+  if (parse_urdf(d, doc, urdf, out))
+    check_description(d, urdf, out);
+}
+
 // The URDF text with <mujoco><compiler fusestatic="false"/></mujoco>: the root link has no
 // joint in the URDF, and MuJoCo would fuse it into the world otherwise (fixed links stay
 // bodies too, so a site may name them).
@@ -227,25 +238,7 @@ std::string staged_urdf(XMLDocument& doc) {
   if (compiler == nullptr)
     compiler = mujoco->InsertFirstChild(doc.NewElement("compiler"))->ToElement();
   compiler->SetAttribute("fusestatic", "false");
-  tinyxml2::XMLPrinter printer;
-  doc.Print(&printer);
-  return std::string(printer.CStr(), static_cast<std::size_t>(printer.CStrSize() - 1));
-}
-
-// Loads `text` from memory under `path` (its folder still resolves the model's assets).
-mjModel* load_text(const std::filesystem::path& path, const std::string& text, char* error,
-                   int error_size) {
-  auto vfs = std::make_unique<mjVFS>();
-  mj_defaultVFS(vfs.get());
-  const std::string name = path.filename().string();
-  if (mj_makeEmptyFileVFS(vfs.get(), name.c_str(), static_cast<int>(text.size())) != 0) {
-    std::snprintf(error, static_cast<std::size_t>(error_size), "cannot stage the model in memory");
-    return nullptr;
-  }
-  std::memcpy(vfs->filedata[vfs->nfile - 1], text.data(), text.size());
-  mjModel* m = mj_loadXML(path.string().c_str(), vfs.get(), error, error_size);
-  mj_deleteVFS(vfs.get());
-  return m;
+  return printed(doc);
 }
 
 // mj_saveLastXML of the model just loaded, as text (through a temporary file, removed).
@@ -362,7 +355,7 @@ void complete_body(XMLDocument& doc, XMLElement* body, const mjModel* raw, const
     if (point.body != text_of(body->Attribute("name")))
       continue;
     XMLElement* site = doc.NewElement("site");
-    site->SetAttribute("name", ("poise_" + role).c_str());
+    site->SetAttribute("name", body_site_name(role).c_str());
     site->SetAttribute("pos", numbers(point.offset.data(), 3).c_str());
     site->SetAttribute("size", "0.01");
     body->InsertEndChild(site);
@@ -415,8 +408,7 @@ std::vector<CheckItem> urdf_problems(const Description& d) {
   std::vector<CheckItem> out;
   XMLDocument doc;
   ParsedUrdf urdf;
-  if (parse_urdf(d, doc, urdf, out))
-    check_description(d, urdf, out);
+  read_urdf(d, doc, urdf, out);
   return out;
 }
 
@@ -425,8 +417,7 @@ mjModel* load_urdf(const Description& d, char* error, int error_size) {
   std::vector<CheckItem> problems;
   XMLDocument doc;
   ParsedUrdf urdf;
-  if (parse_urdf(d, doc, urdf, problems))
-    check_description(d, urdf, problems);
+  read_urdf(d, doc, urdf, problems);
   if (!problems.empty()) {
     std::string message = problems.front().what;
     if (problems.size() > 1) {
@@ -539,9 +530,7 @@ mjModel* load_urdf(const Description& d, char* error, int error_size) {
     world->InsertFirstChild(light);
   }
 
-  tinyxml2::XMLPrinter printer;
-  mjcf.Print(&printer);
-  const std::string text(printer.CStr(), static_cast<std::size_t>(printer.CStrSize() - 1));
+  const std::string text = printed(mjcf);
   // Under a name of its own in the URDF's folder (its mesh files resolve as the URDF's).
   const std::filesystem::path staged =
       d.model.parent_path() / (d.model.stem().string() + ".poise.xml");
