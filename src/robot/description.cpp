@@ -251,32 +251,27 @@ Description parse_description(const std::string& yaml_text, const std::filesyste
     d.origins["keyframe"] = r.where(key, "keyframe");
   }
 
-  if (const YAML::Node joints = root["keyframe_joints"]) {
-    if (!joints.IsMap()) {
-      r.expected(joints, "keyframe_joints",
-                 "a map of joint name: angle (degrees), e.g. {knee: 40, hip_pitch: -20}");
-    }
-    for (const auto& entry : joints) {
-      const std::string field = "keyframe_joints." + entry.first.Scalar();
-      d.keyframe_joints[entry.first.Scalar()] =
-          r.number(entry.second, field, Range::kAny, "number, degrees (m for a prismatic joint)");
+  // A map of name: number, each entry's origin recorded (for the loader's messages).
+  auto number_map = [&](const char* key, const std::string& what, Range range,
+                        const std::string& number_what, std::map<std::string, double>& out) {
+    const YAML::Node map = root[key];
+    if (!map)
+      return;
+    if (!map.IsMap())
+      r.expected(map, key, what);
+    for (const auto& entry : map) {
+      const std::string field = std::string(key) + "." + entry.first.Scalar();
+      out[entry.first.Scalar()] = r.number(entry.second, field, range, number_what);
       d.origins[field] = r.where(entry.second, field);
     }
-    d.origins["keyframe_joints"] = r.where(joints, "keyframe_joints");
-  }
-
-  if (const YAML::Node armature = root["armature"]) {
-    if (!armature.IsMap()) {
-      r.expected(armature, "armature",
-                 "a map of joint group (legs, arms, torso, neck) or joint name: armature, kg·m²");
-    }
-    for (const auto& entry : armature) {
-      const std::string field = "armature." + entry.first.Scalar();
-      d.armature[entry.first.Scalar()] =
-          r.number(entry.second, field, Range::kNonNegative, "number >= 0, kg·m²");
-      d.origins[field] = r.where(entry.second, field);
-    }
-  }
+    d.origins[key] = r.where(map, key);
+  };
+  number_map("keyframe_joints",
+             "a map of joint name: angle (degrees), e.g. {knee: 40, hip_pitch: -20}", Range::kAny,
+             "number, degrees (m for a prismatic joint)", d.keyframe_joints);
+  number_map("armature",
+             "a map of joint group (legs, arms, torso, neck) or joint name: armature, kg·m²",
+             Range::kNonNegative, "number >= 0, kg·m²", d.armature);
 
   if (const YAML::Node groups = root["joint_groups"]) {
     std::vector<std::string> valid(kJointGroups.begin(), kJointGroups.end());
