@@ -72,6 +72,19 @@ int Data::track_site(int site_id) {
   return static_cast<int>(frames_.size()) - 1;
 }
 
+int Data::track_root() {
+  for (std::size_t k = 0; k < frame_site_ids_.size(); ++k) {
+    if (frame_site_ids_[k] == kRootFrame)
+      return static_cast<int>(k);
+  }
+  frames_.emplace_back();
+  frames_.back().J = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, model_.nv());
+  frames_.back().J.topLeftCorner<3, 3>().setIdentity();
+  frame_site_ids_.push_back(kRootFrame);
+  update(q_, v_);
+  return static_cast<int>(frames_.size()) - 1;
+}
+
 void Data::update(const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
   const mjModel* m = model_.mj();
   if (q.size() != m->nq || v.size() != m->nv) {
@@ -109,6 +122,18 @@ void Data::update(const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
   for (std::size_t k = 0; k < frames_.size(); ++k) {
     Frame& f = frames_[k];
     const int id = frame_site_ids_[k];
+    if (id == kRootFrame) {
+      // MuJoCo's free joint velocity is [ṗ world; ω body]: the root's world angular velocity is
+      // R ω, and with v̇ = 0 neither its origin nor its orientation accelerates.
+      const int root = model_.root_body_id();
+      f.p_world = Eigen::Map<const Eigen::Vector3d>(d_->xpos + 3 * root);
+      f.R_world =
+          Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d_->xmat + 9 * root);
+      f.J.block<3, 3>(3, 3) = f.R_world;
+      f.velocity.noalias() = f.J * v_;
+      f.Jdot_v.setZero();
+      continue;
+    }
     f.p_world = Eigen::Map<const Eigen::Vector3d>(d_->site_xpos + 3 * id);
     f.R_world =
         Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d_->site_xmat + 9 * id);

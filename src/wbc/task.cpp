@@ -75,6 +75,8 @@ void Task::fill_bounds(const TickInputs&, BoundRows) const {
 int TaskContext::site(const std::string& name, const std::string& field) const {
   const mjModel* m = model->mj();
   int id = mj_name2id(m, mjOBJ_SITE, name.c_str());
+  if (id < 0 && name == kRootSite)
+    return robot->track_root();
   if (id < 0) {
     for (robot::Site role : robot::kAllSites) {
       if (name == robot::site_role_name(role))
@@ -103,9 +105,11 @@ int TaskContext::joint(const std::string& name, const std::string& field) const 
 
 JointMask TaskContext::chain_below_head(int frame) const {
   const mjModel* m = model->mj();
+  const int na = model->num_actuated();
+  if (robot->frame_site_id(frame) == robot::Data::kRootFrame)
+    return JointMask::Constant(na, false);  // no joint moves the root below the head
   const int site_body = m->site_bodyid[robot->frame_site_id(frame)];
   const int head_body = m->site_bodyid[model->site_id(robot::Site::kHead)];
-  const int na = model->num_actuated();
   JointMask mask = JointMask::Constant(na, false);
   for (int i = 0; i < na; ++i) {
     const int body = m->jnt_bodyid[m->dof_jntid[robot::kBaseDofs + i]];
@@ -126,6 +130,8 @@ JointMask TaskContext::chain_below_head(int frame) const {
 
 ReachChain TaskContext::reach_chain(int frame) const {
   const mjModel* m = model->mj();
+  if (robot->frame_site_id(frame) == robot::Data::kRootFrame)
+    return ReachChain{model->root_body_id(), 0.0};
   return robot::chain_below(m, robot->frame_site_id(frame),
                             m->site_bodyid[model->site_id(robot::Site::kHead)]);
 }

@@ -46,8 +46,13 @@ class Data {
   // 0 .. kSiteCount-1 (frame(static_cast<int>(Site)) == frame(Site)); tracking a site twice
   // returns the same index. Throws std::invalid_argument for an id outside the model.
   int track_site(int site_id);
+  // The root body's frame (the free joint's: J = [I 0; 0 R] on the first six dofs, J̇v = 0) as
+  // one more frame, tracked as a site is; frame_site_id() of it is kRootFrame.
+  int track_root();
+  static constexpr int kRootFrame = -1;
   const Frame& frame(int index) const { return frames_[static_cast<std::size_t>(index)]; }
   int num_frames() const { return static_cast<int>(frames_.size()); }
+  // MuJoCo site id of a frame, or kRootFrame.
   int frame_site_id(int index) const { return frame_site_ids_[static_cast<std::size_t>(index)]; }
   const Eigen::Vector3d& com() const { return com_; }
   const Eigen::Vector3d& com_velocity() const { return com_velocity_; }
@@ -72,7 +77,7 @@ class Data {
   Eigen::MatrixXd M_;
   Eigen::VectorXd h_;
   std::vector<Frame> frames_;        // the roles first, then tracked sites
-  std::vector<int> frame_site_ids_;  // MuJoCo site id of each frame
+  std::vector<int> frame_site_ids_;  // MuJoCo site id of each frame (or kRootFrame)
   Eigen::Vector3d com_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d com_velocity_ = Eigen::Vector3d::Zero();
   Eigen::Matrix<double, 3, Eigen::Dynamic> J_com_;

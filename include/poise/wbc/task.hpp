@@ -168,8 +168,11 @@ struct TaskContext {
   const VariableLayout* layout = nullptr;
   const walk::Preview* preview = nullptr;
 
-  // Frame index (robot::Data::frame(int)) of a site: a model site name, or one of the six role
-  // names of robot::SiteMap. Throws TaskError naming `field` and listing the model's sites.
+  // Frame index (robot::Data::frame(int)) of a site: a model site name, one of the six role
+  // names of robot::SiteMap, or kRootSite (unless the model has a site of that name): the root
+  // body, the free joint's frame (robot::Data::track_root). Throws TaskError naming `field` and
+  // listing the model's sites.
+  static constexpr const char* kRootSite = "root";
   int site(const std::string& name, const std::string& field) const;
   // Index (0 .. num_actuated-1) of an actuated joint by name; throws TaskError naming `field`.
   int joint(const std::string& name, const std::string& field) const;

@@ -12,8 +12,6 @@
 #include <array>
 #include <cmath>
 
-#include <mujoco/mujoco.h>
-
 #include "poise/wbc/registry.hpp"
 
 namespace poise::wbc::tasks {
@@ -81,27 +79,16 @@ Eigen::Matrix3d yaw_rotation(double yaw) {
   return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
 }
 
-// `site: root` (unless the model has a site of that name): the root body, the free joint's frame,
-// whose tilt no site of the six roles measures (the torso site is above the chest joints).
-constexpr const char* kRootSite = "root";
-bool is_root(const std::string& site, const TaskContext& context) {
-  return site == kRootSite && mj_name2id(context.model->mj(), mjOBJ_SITE, kRootSite) < 0;
-}
-
 class SiteOrientation final : public Task {
  public:
   SiteOrientation(const Params& p, const TaskContext& context)
-      : frame_(is_root(p.site, context) ? -1 : context.site(p.site, "site")),
+      : frame_(context.site(p.site, "site")),
         reference_(p.reference),
         look_at_(p.look_at),
         kp_(p.kp),
         kd_(derivative_gain(p.kp, p.kd)),
         recovery_scale_(p.recovery_scale),
         tolerance_(p.tolerance) {
-    if (frame_ < 0) {
-      root_body_ = context.model->root_body_id();
-      root_.J = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, context.model->nv());
-    }
     gaze_ = look_at_.kind != PointReference::Kind::kNone;
     if (gaze_) {
       if (reference_.kind != OrientationReference::Kind::kUnset)
@@ -135,7 +122,7 @@ class SiteOrientation final : public Task {
   int rows(const VariableLayout&, const walk::Preview&) const override { return num_rows_; }
 
   void reset(const TickInputs& in) override {
-    const Eigen::Matrix3d& R = frame(in).R_world;
+    const Eigen::Matrix3d& R = in.robot->frame(frame_).R_world;
     if (reference_.kind == OrientationReference::Kind::kInitialYaw) {
       R_ref_ = yaw_rotation(yaw_of(R));
     } else if (reference_.kind == OrientationReference::Kind::kHeading) {
@@ -163,7 +150,7 @@ class SiteOrientation final : public Task {
   }
 
   void fill_rows(const TickInputs& in, Rows rows) const {
-    const robot::Frame& f = frame(in);
+    const robot::Frame& f = in.robot->frame(frame_);
     Eigen::Vector3d wanted;
     std::array<Eigen::Vector3d, 3> basis;
     if (gaze_) {
@@ -202,7 +189,7 @@ class SiteOrientation final : public Task {
   ErrorKind error_kind() const override { return ErrorKind::kAngle; }
   TaskStatus status(const TickInputs& in) const override {
     TaskStatus s;
-    const robot::Frame& f = frame(in);
+    const robot::Frame& f = in.robot->frame(frame_);
     if (gaze_) {
       PointReference::Value ref;
       if (!look_at_.at(in.t, ref))
@@ -283,24 +270,7 @@ class SiteOrientation final : public Task {
     return true;
   }
 
-  // The tracked frame, or for the root body its frame from the free joint: MuJoCo's free joint
-  // velocity is [ṗ world; ω body], so J = [I 0; 0 R] on the first six dofs and J̇v = 0.
-  const robot::Frame& frame(const TickInputs& in) const {
-    if (frame_ >= 0)
-      return in.robot->frame(frame_);
-    const mjData* d = in.robot->mj();
-    root_.p_world = Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * root_body_);
-    root_.R_world =
-        Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->xmat + 9 * root_body_);
-    root_.J.topLeftCorner<3, 3>().setIdentity();
-    root_.J.block<3, 3>(3, 3) = root_.R_world;
-    root_.velocity.noalias() = root_.J * in.robot->v();
-    return root_;
-  }
-
-  int frame_;  // robot::Data frame; -1: the root body
-  int root_body_ = -1;
-  mutable robot::Frame root_;  // the root body's, refreshed by frame()
+  int frame_;
   OrientationReference reference_;
   PointReference look_at_;
   Eigen::Vector3d axis_ = Eigen::Vector3d::UnitX();
