@@ -97,10 +97,8 @@ void StepTimer::evaluate(double t, Preview& preview, const StepTimingInputs& in,
   c.current = same_plan(plan, current) && reach == preview.reach();
   // The shortfall against the requirement, worst axis (>= 0: met). The current plan's imminent
   // lift-off needs only to stay capturable (commit_time).
-  // A plan that walks after standing stalled for stall_time: only capturable.
-  const bool stalled = walking_plan && in.walk && config_.stall_time > 0.0 &&
-                       stalled_since_ >= 0.0 &&
-                       t - stalled_since_ >= config_.stall_time - kTimeEpsilon;
+  // A plan that walks after a stall of stall_time: only capturable.
+  const bool stalled = walking_plan && stalled_;
   const double extra = c.current || stalled ? 0.0 : config_.switch_margin;
   const bool committed = c.current && postponements_ > 0 &&
                          preview.phase().kind != Phase::Kind::kSingle &&
@@ -244,6 +242,16 @@ const StepTimingDecision& StepTimer::choose(double t, Preview& preview,
     postponements_ = 0;
   if (phase.kind == Phase::Kind::kFinalDouble)
     return decision_;
+  // In double support while walking is asked for: since when (a lift-off postponed again and
+  // again stalls as standing does), and whether that is stall_time already.
+  if (phase.kind != Phase::Kind::kSingle && in.walk) {
+    if (stalled_since_ < 0.0)
+      stalled_since_ = t;
+  } else {
+    stalled_since_ = -1.0;
+  }
+  stalled_ = config_.stall_time > 0.0 && stalled_since_ >= 0.0 &&
+             t - stalled_since_ >= config_.stall_time - kTimeEpsilon;
 
   const double nominal_single = in.nominal_single > 0.0 ? in.nominal_single : gait.single_support;
   const double nominal_double =
@@ -256,14 +264,6 @@ const StepTimingDecision& StepTimer::choose(double t, Preview& preview,
   const bool current_walks =
       std::isfinite(current.double_support) &&
       (phase.kind == Phase::Kind::kSingle || std::isfinite(current.next_event));
-  // In double support while walking is asked for: since when (a lift-off postponed again and
-  // again stalls as standing does).
-  if (phase.kind != Phase::Kind::kSingle && in.walk) {
-    if (stalled_since_ < 0.0)
-      stalled_since_ = t;
-  } else {
-    stalled_since_ = -1.0;
-  }
   // The current plan, as it is (its cadence costs what the same cadence costs below).
   double current_cost = 0.0;
   {

@@ -142,6 +142,7 @@ class StepTimer {
   // Lift-offs moved later in the current double support (commit_time); 0 in single support.
   int postponements_ = 0;
   double stalled_since_ = -1.0;  // s: since when in double support with walk asked; < 0: not
+  bool stalled_ = false;         // this choose(): for stall_time already
   GaitTimeline scratch_{GaitConfig{}};
   std::vector<Candidate> candidates_;
   StepTimingDecision decision_;
