@@ -33,17 +33,17 @@ if(TARGET poise)
            COMMAND poise info ${CMAKE_SOURCE_DIR}/models/hrp2like/robot.yaml)
   set_tests_properties(poise_info_description PROPERTIES LABELS robot
                        PASS_REGULAR_EXPRESSION "\"from_model\"")
-  add_test(NAME poise_info_check_hrp2like
-           COMMAND poise info --check ${CMAKE_SOURCE_DIR}/models/hrp2like/robot.yaml)
-  set_tests_properties(poise_info_check_hrp2like PROPERTIES LABELS robot)
-  # The URDF robot: `poise info` reports it, --check finds nothing to fix (exit 0).
+  # The URDF robot: `poise info` reports it.
   add_test(NAME poise_info_taloslike_urdf
            COMMAND poise info ${CMAKE_SOURCE_DIR}/models/taloslike/robot.yaml)
   set_tests_properties(poise_info_taloslike_urdf PROPERTIES LABELS robot
                        PASS_REGULAR_EXPRESSION "taloslike.urdf")
-  add_test(NAME poise_info_check_taloslike
-           COMMAND poise info --check ${CMAKE_SOURCE_DIR}/models/taloslike/robot.yaml)
-  set_tests_properties(poise_info_check_taloslike PROPERTIES LABELS robot)
+  # --check finds nothing to fix (exit 0) on the MJCF robot and on the URDF one.
+  foreach(robot IN ITEMS hrp2like taloslike)
+    add_test(NAME poise_info_check_${robot}
+             COMMAND poise info --check ${CMAKE_SOURCE_DIR}/models/${robot}/robot.yaml)
+    set_tests_properties(poise_info_check_${robot} PROPERTIES LABELS robot)
+  endforeach()
 endif()
 
 # The shipped models are what their generators write (models/<robot>/generate.py, with the
