@@ -62,22 +62,48 @@ void require_multiple(double duration, double interval, const char* field) {
   }
 }
 
-// The box spanning the sole boxes (half sizes `half`) at `a` (yaw a_yaw, the box's frame) and
-// `b` (yaw b_yaw), in a's frame and relative to the midpoint; false if the feet are not aligned
-// (yaws further apart than `tolerance`, or no overlap along x). A yaw difference ε moves b's
-// boundary by at most ε·|half| from the aligned box's: shrunk by that, the box is inside the
-// hull of the two soles.
+// The support spanning the sole boxes (half sizes `half`) at `a` (yaw a_yaw) and `b` (yaw b_yaw),
+// relative to their midpoint, in a's frame sheared along the line between the two centres: a
+// point is mid + R(a_yaw) S ẑ, S = [1 s; 0 1], ẑ in [lower, upper]; false if the feet are not
+// aligned (yaws further apart than `tolerance`) or nothing of width remains. With d = R^T(a−b)/2
+// and the feet apart across (|d.y| > half.y), the shear s = d.x/d.y puts both centres on the
+// ẑ_x = 0 line and the box is ẑ_y in ±(|d.y| + half.y), ẑ_x in ±(half.x − |d.x| half.y/|d.y|):
+// the widest parallelogram of that height inside the hull of the soles (its corners touch
+// their outer edges). Otherwise the box without shear, ẑ_x in ±(half.x − |d.x|), the two boxes'
+// overlap along x. Staggered feet (a step length apart) keep most of a sole's length this way;
+// the box alone kept half.x − |d.x|, 3 mm for a standing stance 6.6 cm staggered. A yaw
+// difference ε moves b's boundary by at most ε·|half| from the aligned hull's: every side moves
+// in by that (the slanted sides along ẑ_x by that times √(1 + s²)), inside the true hull.
 bool spanning_box(const Eigen::Vector2d& a, double a_yaw, const Eigen::Vector2d& b, double b_yaw,
                   const Eigen::Vector2d& half, double tolerance, Eigen::Vector2d& lower,
-                  Eigen::Vector2d& upper) {
+                  Eigen::Vector2d& upper, double& shear) {
   const double eps = std::abs(wrap_angle(a_yaw - b_yaw));
   const double shrink = eps * half.norm();
   const Eigen::Vector2d d = yaw_rotation(a_yaw).transpose() * (0.5 * (a - b));
-  if (eps > tolerance || std::abs(d.x()) > half.x() - shrink)
+  if (eps > tolerance)
     return false;
-  lower = Eigen::Vector2d(std::abs(d.x()) - half.x(), -std::abs(d.y()) - half.y()).array() + shrink;
-  upper = Eigen::Vector2d(half.x() - std::abs(d.x()), std::abs(d.y()) + half.y()).array() - shrink;
+  const double across = std::abs(d.y()) + half.y();
+  double width = 0.0;
+  if (std::abs(d.y()) > half.y()) {
+    shear = d.x() / d.y();
+    width = half.x() - std::abs(d.x()) * half.y() / std::abs(d.y()) -
+            shrink * std::sqrt(1.0 + shear * shear);
+  } else {
+    shear = 0.0;
+    width = half.x() - std::abs(d.x()) - shrink;
+  }
+  if (width <= 0.0)
+    return false;
+  lower = Eigen::Vector2d(-width, -across + shrink);
+  upper = Eigen::Vector2d(width, across - shrink);
   return true;
+}
+
+// R(yaw) S with S = [1 shear; 0 1]: the support frame of spanning_box.
+Eigen::Matrix2d sheared_frame(double yaw, double shear) {
+  Eigen::Matrix2d S;
+  S << 1.0, shear, 0.0, 1.0;
+  return yaw_rotation(yaw) * S;
 }
 
 }  // namespace
@@ -438,7 +464,7 @@ void Preview::assign_cop_supports(const GaitTimeline& plan, const Footholds& fee
     const Footstep& step = feet.of(foot);
     support.footstep = -1;
     support.origin_world = step.p_world;
-    support.R_world_support = step.R_world_foot();
+    support.world_from_support = step.R_world_foot();
     single_box(support);
   };
   // Both feet on the ground and known: the box spanning both when they are aligned (same yaw,
@@ -448,20 +474,21 @@ void Preview::assign_cop_supports(const GaitTimeline& plan, const Footholds& fee
     const Footstep& r = feet.right;
     const Eigen::Vector2d mid = 0.5 * (l.p_world + r.p_world);
     Eigen::Vector2d lower, upper;
-    if (!spanning_box(l.p_world, l.yaw, r.p_world, r.yaw, half, tolerance, lower, upper)) {
+    double shear = 0.0;
+    if (!spanning_box(l.p_world, l.yaw, r.p_world, r.yaw, half, tolerance, lower, upper, shear)) {
       fixed_foot(support, fallback);
       return;
     }
     support.footstep = -1;
     support.origin_world = mid;
-    support.R_world_support = l.R_world_foot();
+    support.world_from_support = sheared_frame(l.yaw, shear);
     support.lower = lower;
     support.upper = upper;
   };
   auto variable_foot = [&](CopSupport& support, int j) {
     support.footstep = j;
     support.origin_world = out.reference_foot.p_world;  // plus steps_A[j] Δp̂
-    support.R_world_support = yaw_rotation(out.step_yaw[j]);
+    support.world_from_support = yaw_rotation(out.step_yaw[j]);
     single_box(support);
   };
   // Where `foot` stands before step `step` lifts off: its latest landing before that step if
@@ -504,12 +531,16 @@ void Preview::assign_cop_supports(const GaitTimeline& plan, const Footholds& fee
       const Foot landing = out.step_foot[last - first];
       const Footstep& other_foot = feet.of(other(landing));
       Eigen::Vector2d lower, upper;
+      double shear = 0.0;
       if (last == first && touchdown_ && now.kind == Phase::Kind::kSingle && now.swing == landing &&
           spanning_box(touchdown_point_, out.step_yaw[0], other_foot.p_world, other_foot.yaw, half,
-                       tolerance, lower, upper)) {
-        // Relative to the landing point: the midpoint is at R^T (other − p) / 2 from it.
-        const Eigen::Vector2d to_mid = yaw_rotation(out.step_yaw[0]).transpose() *
-                                       (0.5 * (other_foot.p_world - touchdown_point_));
+                       tolerance, lower, upper, shear)) {
+        // Relative to the landing point: the midpoint is at (other − p) / 2 from it, in the
+        // sheared frame's coordinates.
+        support.world_from_support = sheared_frame(out.step_yaw[0], shear);
+        const Eigen::Vector2d rotated = yaw_rotation(out.step_yaw[0]).transpose() *
+                                        (0.5 * (other_foot.p_world - touchdown_point_));
+        const Eigen::Vector2d to_mid(rotated.x() - shear * rotated.y(), rotated.y());  // S⁻¹
         support.lower = lower + to_mid;
         support.upper = upper + to_mid;
       }
@@ -555,7 +586,7 @@ void Preview::compute_cop_maps() {
     rows.A.setZero();
     for (int k = 0; k < n; ++k) {
       const CopSupport& support = layout_.supports[k];
-      rows.A.block<1, 2>(k, cop_index(k)) = support.R_world_support.row(axis);
+      rows.A.block<1, 2>(k, cop_index(k)) = support.world_from_support.row(axis);
       rows.b[k] = support.origin_world[axis];
       if (support.footstep >= 0) {
         rows.A.block(k, step_index(0), 1, 2 * max_steps_) =
@@ -665,7 +696,7 @@ CaptureRange Preview::capture_range(const GaitTimeline& candidate, const Eigen::
       const double g = capture_gain_[k];
       lo += g * u.dot(support.origin_world);
       hi += g * u.dot(support.origin_world);
-      const Eigen::RowVector2d along = u.transpose() * support.R_world_support;
+      const Eigen::RowVector2d along = u.transpose() * support.world_from_support;
       for (int c = 0; c < 2; ++c)
         add_range(g * along[c], support.lower[c], support.upper[c], lo, hi);
       if (support.footstep >= 0) {

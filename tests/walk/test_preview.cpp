@@ -3,9 +3,11 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <stdexcept>
+#include <vector>
 
 #include "poise/walk/preview.hpp"
 #include "preview_fixture.hpp"
@@ -216,27 +218,132 @@ TEST(Preview, CopFramesFollowTheFootstepChain) {
       w.segment(preview.cop_index(0), 2 * preview.intervals())));
 }
 
-// Feet whose yaws differ a little (as measured in physics) still span one box, shrunk by the
-// angle times the sole box's half diagonal; beyond aligned_yaw_tolerance, one foot's box.
-TEST(Preview, NearlyAlignedFeetSpanAShrunkBox) {
+// Feet whose yaws differ a little (as measured in physics) still span one support, shrunk by
+// the angle times the sole box's half diagonal; beyond aligned_yaw_tolerance, one foot's box.
+TEST(Preview, NearlyAlignedFeetSpanAShrunkSupport) {
   PreviewConfig config;
   Footholds feet;  // (0, ±0.095)
   feet.left.yaw = 0.01;
   Preview preview(config, GaitTimeline(GaitConfig{}));
   preview.update(0.1, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet);
   const double shrink = 0.01 * config.cop_half_size.norm();
-  // Half the offset between the feet in the left foot's frame (the box's).
+  // Half the offset between the feet in the left foot's frame; the support is sheared by
+  // dx/dy so that both centres lie on its axis.
   const double dx = 0.095 * std::sin(0.01), dy = 0.095 * std::cos(0.01);
+  const double shear = dx / dy;
+  const double width = 0.0686 - dx * 0.029 / dy - shrink * std::sqrt(1.0 + shear * shear);
   const int k = 0;
-  EXPECT_TRUE(preview.cop_support(k).origin_world.isZero());
-  EXPECT_NEAR(preview.lower()[preview.cop_index(k)], dx - 0.0686 + shrink, 1e-12);
-  EXPECT_NEAR(preview.upper()[preview.cop_index(k)], 0.0686 - dx - shrink, 1e-12);
+  const CopSupport& support = preview.cop_support(k);
+  EXPECT_TRUE(support.origin_world.isZero());
+  EXPECT_TRUE(support.world_from_support.isApprox(
+      yaw_rotation(0.01) * (Eigen::Matrix2d() << 1, shear, 0, 1).finished()));
+  EXPECT_NEAR(preview.lower()[preview.cop_index(k)], -width, 1e-12);
+  EXPECT_NEAR(preview.upper()[preview.cop_index(k)], width, 1e-12);
   EXPECT_NEAR(preview.upper()[preview.cop_index(k) + 1], dy + 0.029 - shrink, 1e-12);
   EXPECT_NEAR(preview.lower()[preview.cop_index(k) + 1], -dy - 0.029 + shrink, 1e-12);
   feet.left.yaw = 0.1;  // > 0.05 rad: not aligned
   preview.update(0.1, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet);
   EXPECT_TRUE(preview.cop_support(k).origin_world.isApprox(feet.right.p_world));
   EXPECT_NEAR(preview.upper()[preview.cop_index(k) + 1], 0.029, 1e-12);
+}
+
+namespace {
+
+// The convex hull of `points` (counter-clockwise, Andrew's monotone chain).
+std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> points) {
+  std::sort(points.begin(), points.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+  };
+  std::vector<Eigen::Vector2d> hull(2 * points.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], points[i]) <= 0)
+      --k;
+    hull[k++] = points[i];
+  }
+  for (std::size_t i = points.size() - 1, t = k + 1; i-- > 0;) {
+    while (k >= t && cross(hull[k - 2], hull[k - 1], points[i]) <= 0)
+      --k;
+    hull[k++] = points[i];
+  }
+  hull.resize(k - 1);
+  return hull;
+}
+
+// Signed distance of p inside the counter-clockwise convex polygon (negative: outside).
+double inside_distance(const std::vector<Eigen::Vector2d>& polygon, const Eigen::Vector2d& p) {
+  double distance = 1e9;
+  for (std::size_t i = 0; i < polygon.size(); ++i) {
+    const Eigen::Vector2d& a = polygon[i];
+    const Eigen::Vector2d e = polygon[(i + 1) % polygon.size()] - a;
+    distance = std::min(distance, (e.x() * (p - a).y() - e.y() * (p - a).x()) / e.norm());
+  }
+  return distance;
+}
+
+}  // namespace
+
+// Standing stances of every kind (staggered by up to a step, wide and narrow, turned, yaws a
+// little apart): the double-support region lies inside the hull of the two CoP boxes, contains
+// the segment between the feet's centres, and keeps the CoP's room along the feet (the box
+// without shear kept half.x − |d.x| there: nothing at a stagger of one box length).
+TEST(Preview, DoubleSupportBetweenStaggeredFeetStaysInTheirHull) {
+  PreviewConfig config;
+  const Eigen::Vector2d half = config.cop_half_size;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> stagger(-0.3, 0.3), width(0.12, 0.35), yaw(-3.0, 3.0),
+      mismatch(-0.04, 0.04);
+  int spanned = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    Footholds feet;
+    const double base_yaw = yaw(rng);
+    const Eigen::Matrix2d R = yaw_rotation(base_yaw);
+    feet.right.yaw = base_yaw;
+    feet.left.yaw = base_yaw + mismatch(rng);
+    feet.right.p_world = Eigen::Vector2d(0.3, -0.2);
+    feet.left.p_world = feet.right.p_world + R * Eigen::Vector2d(stagger(rng), width(rng));
+    Preview preview(config, GaitTimeline(GaitConfig{}));
+    preview.update(0.1, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet);
+    const CopSupport& support = preview.cop_support(0);
+    if (support.footstep != -1 || support.origin_world.isApprox(feet.right.p_world))
+      continue;  // one foot's box: too staggered to span
+    ++spanned;
+    std::vector<Eigen::Vector2d> corners;
+    for (const Footstep* foot : {&feet.left, &feet.right})
+      for (const double sx : {-1.0, 1.0})
+        for (const double sy : {-1.0, 1.0})
+          corners.push_back(foot->p_world + yaw_rotation(foot->yaw) *
+                                                Eigen::Vector2d(sx * half.x(), sy * half.y()));
+    const std::vector<Eigen::Vector2d> hull = convex_hull(corners);
+    const Eigen::Vector2d lo = support.lower, hi = support.upper;
+    for (const Eigen::Vector2d& z :
+         {Eigen::Vector2d(lo.x(), lo.y()), Eigen::Vector2d(lo.x(), hi.y()),
+          Eigen::Vector2d(hi.x(), lo.y()), Eigen::Vector2d(hi.x(), hi.y())})
+      EXPECT_GE(inside_distance(hull, support.origin_world + support.world_from_support * z),
+                -1e-12)
+          << "trial " << trial;
+    // Both centres inside the support: ẑ of each within the bounds.
+    for (const Footstep* foot : {&feet.left, &feet.right}) {
+      const Eigen::Vector2d z =
+          support.world_from_support.inverse() * (foot->p_world - support.origin_world);
+      EXPECT_TRUE((z.array() >= lo.array() - 1e-12).all() &&
+                  (z.array() <= hi.array() + 1e-12).all())
+          << "trial " << trial << ": ẑ " << z.transpose();
+    }
+    // Along the feet: what the sole box leaves beside the line between the centres (half.x −
+    // |d.x| half.y/|d.y|, more than the unsheared overlap half.x − |d.x|), less the shrink.
+    const Eigen::Vector2d d =
+        0.5 * yaw_rotation(feet.left.yaw).transpose() * (feet.left.p_world - feet.right.p_world);
+    const double shrink = std::abs(feet.left.yaw - feet.right.yaw) * half.norm();
+    const double slant = std::sqrt(1.0 + (d.x() / d.y()) * (d.x() / d.y()));
+    EXPECT_GE(hi.x(),
+              half.x() - std::abs(d.x()) * half.y() / std::abs(d.y()) - shrink * slant - 1e-12)
+        << "trial " << trial;
+  }
+  EXPECT_GT(spanned, 200);
 }
 
 // Initial DS: aligned feet give the box spanning both, centred between them; a slot without a step
@@ -274,8 +381,15 @@ TEST(Preview, InitialDoubleSupportBoxAndUnusedStepSlot) {
   EXPECT_FALSE(preview.swing_active());
   EXPECT_TRUE(preview.swing_acceleration().A.isZero(0.0));
 
-  // Feet shifted along x by more than the CoP box: fall back to the next stance foot's box.
+  // Feet staggered by more than the CoP box's length: the support is sheared along the line
+  // between the centres (the overlap along x would be empty).
   feet.left.p_world.x() = 0.2;
+  preview.update(0.1, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet);
+  EXPECT_TRUE(preview.cop_support(0).origin_world.isApprox(Eigen::Vector2d(0.1, 0.0)));
+  EXPECT_NEAR(preview.upper()[preview.cop_index(0)], 0.0686 - 0.1 * 0.029 / 0.095, 1e-12);
+  EXPECT_NEAR(preview.upper()[preview.cop_index(0) + 1], 0.095 + 0.029, 1e-12);
+  // Staggered so far that no width is left beside the line: the next stance foot's box.
+  feet.left.p_world.x() = 0.5;
   preview.update(0.1, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet);
   EXPECT_TRUE(preview.cop_support(0).origin_world.isApprox(feet.right.p_world));
   EXPECT_NEAR(preview.upper()[preview.cop_index(0) + 1], 0.029, 1e-12);
@@ -332,8 +446,9 @@ TEST(Preview, FinalDoubleSupportBounds) {
     const CopSupport& support = preview.cop_support(k);
     EXPECT_EQ(support.footstep, -1);
     EXPECT_TRUE(support.origin_world.isApprox(Eigen::Vector2d(0.225, 0.0)));
-    EXPECT_NEAR(support.lower.x(), 0.025 - 0.0686, 1e-12);
-    EXPECT_NEAR(support.upper.x(), 0.0686 - 0.025, 1e-12);
+    // Sheared by dx/dy = -0.025/0.1: the width beside the line is 0.0686 - 0.025 * 0.029/0.1.
+    EXPECT_NEAR(support.lower.x(), 0.025 * 0.29 - 0.0686, 1e-12);
+    EXPECT_NEAR(support.upper.x(), 0.0686 - 0.025 * 0.29, 1e-12);
     EXPECT_NEAR(support.upper.y(), 0.1 + 0.029, 1e-12);
   }
   // No variable footstep: every step slot is fixed at zero.

@@ -147,8 +147,10 @@ struct CopSupport {
   Phase::Kind phase = Phase::Kind::kSingle;
   int footstep = -1;  // >= 0: the origin is variable footstep j (its current value); -1: fixed
   Eigen::Vector2d origin_world = Eigen::Vector2d::Zero();  // when footstep == -1
-  Eigen::Matrix2d R_world_support = Eigen::Matrix2d::Identity();
-  Eigen::Vector2d lower = Eigen::Vector2d::Zero();  // bounds of ẑ in the support frame
+  // World offsets from the support's coordinates: the foot's rotation, times a shear for the
+  // support spanning two staggered feet (docs/walk.md, "Which support bounds ẑ_k").
+  Eigen::Matrix2d world_from_support = Eigen::Matrix2d::Identity();
+  Eigen::Vector2d lower = Eigen::Vector2d::Zero();  // bounds of ẑ in the support's coordinates
   Eigen::Vector2d upper = Eigen::Vector2d::Zero();
 };
 
