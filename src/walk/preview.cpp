@@ -63,28 +63,28 @@ void require_multiple(double duration, double interval, const char* field) {
 }
 
 // The support spanning the sole boxes (half sizes `half`) at `a` (yaw a_yaw) and `b` (yaw b_yaw),
-// relative to their midpoint, in a's frame sheared along the line between the two centres: a
-// point is mid + R(a_yaw) S ẑ, S = [1 s; 0 1], ẑ in [lower, upper]; false if the feet are not
-// aligned (yaws further apart than `tolerance`) or nothing of width remains. With d = R^T(a−b)/2
+// relative to their midpoint: a point is mid + R(a_yaw) S ẑ, S = [1 s; 0 1], ẑ in
+// [lower, upper]; false if the feet are not aligned (yaws further apart than `tolerance`) or not
+// side by side (staggered by more than the boxes' length). With d = R^T(a−b)/2, `allow_shear`
 // and the feet apart across (|d.y| > half.y), the shear s = d.x/d.y puts both centres on the
 // ẑ_x = 0 line and the box is ẑ_y in ±(|d.y| + half.y), ẑ_x in ±(half.x − |d.x| half.y/|d.y|):
-// the widest parallelogram of that height inside the hull of the soles (its corners touch
-// their outer edges). Otherwise the box without shear, ẑ_x in ±(half.x − |d.x|), the two boxes'
-// overlap along x. Staggered feet (a step length apart) keep most of a sole's length this way;
-// the box alone kept half.x − |d.x|, 3 mm for a standing stance 6.6 cm staggered. A yaw
-// difference ε moves b's boundary by at most ε·|half| from the aligned hull's: every side moves
-// in by that (the slanted sides along ẑ_x by that times √(1 + s²)), inside the true hull.
+// the widest parallelogram of that height inside the hull of the soles (its corners touch their
+// outer edges). Otherwise the box without shear, ẑ_x in ±(half.x − |d.x|), the two boxes'
+// overlap along x. A stance 6.6 cm staggered keeps 85 % of the box's length sheared; the overlap
+// alone keeps ±3 mm. A yaw difference ε moves b's boundary by at most ε·|half| from the aligned
+// hull's: every side moves in by that (the slanted sides along ẑ_x by that times √(1 + s²)),
+// inside the true hull.
 bool spanning_box(const Eigen::Vector2d& a, double a_yaw, const Eigen::Vector2d& b, double b_yaw,
                   const Eigen::Vector2d& half, double tolerance, Eigen::Vector2d& lower,
-                  Eigen::Vector2d& upper, double& shear) {
+                  Eigen::Vector2d& upper, double& shear, bool allow_shear) {
   const double eps = std::abs(wrap_angle(a_yaw - b_yaw));
   const double shrink = eps * half.norm();
   const Eigen::Vector2d d = yaw_rotation(a_yaw).transpose() * (0.5 * (a - b));
-  if (eps > tolerance)
+  if (eps > tolerance || std::abs(d.x()) > half.x() - shrink)
     return false;
   const double across = std::abs(d.y()) + half.y();
   double width = 0.0;
-  if (std::abs(d.y()) > half.y()) {
+  if (allow_shear && std::abs(d.y()) > half.y()) {
     shear = d.x() / d.y();
     width = half.x() - std::abs(d.x()) * half.y() / std::abs(d.y()) -
             shrink * std::sqrt(1.0 + shear * shear);
@@ -475,7 +475,10 @@ void Preview::assign_cop_supports(const GaitTimeline& plan, const Footholds& fee
     const Eigen::Vector2d mid = 0.5 * (l.p_world + r.p_world);
     Eigen::Vector2d lower, upper;
     double shear = 0.0;
-    if (!spanning_box(l.p_world, l.yaw, r.p_world, r.yaw, half, tolerance, lower, upper, shear)) {
+    // Sheared only while standing (no step in the horizon): between steps the CoP goes to the
+    // feet of the plan, and the room along the line let it stay back on the foot about to lift.
+    if (!spanning_box(l.p_world, l.yaw, r.p_world, r.yaw, half, tolerance, lower, upper, shear,
+                      out.steps_in_horizon == 0)) {
       fixed_foot(support, fallback);
       return;
     }
@@ -534,7 +537,7 @@ void Preview::assign_cop_supports(const GaitTimeline& plan, const Footholds& fee
       double shear = 0.0;
       if (last == first && touchdown_ && now.kind == Phase::Kind::kSingle && now.swing == landing &&
           spanning_box(touchdown_point_, out.step_yaw[0], other_foot.p_world, other_foot.yaw, half,
-                       tolerance, lower, upper, shear)) {
+                       tolerance, lower, upper, shear, out.steps_in_horizon == 1)) {
         // Relative to the landing point: the midpoint is at (other − p) / 2 from it, in the
         // sheared frame's coordinates.
         support.world_from_support = sheared_frame(out.step_yaw[0], shear);

@@ -218,13 +218,22 @@ TEST(Preview, CopFramesFollowTheFootstepChain) {
       w.segment(preview.cop_index(0), 2 * preview.intervals())));
 }
 
+// A timeline without steps: standing in double support for ever.
+GaitConfig standing_gait() {
+  GaitConfig gait;
+  gait.num_steps = 0;
+  return gait;
+}
+
 // Feet whose yaws differ a little (as measured in physics) still span one support, shrunk by
 // the angle times the sole box's half diagonal; beyond aligned_yaw_tolerance, one foot's box.
+// Standing, the support is sheared along the line between the centres; with a step coming, the
+// box without shear.
 TEST(Preview, NearlyAlignedFeetSpanAShrunkSupport) {
   PreviewConfig config;
   Footholds feet;  // (0, ±0.095)
   feet.left.yaw = 0.01;
-  Preview preview(config, GaitTimeline(GaitConfig{}));
+  Preview preview(config, GaitTimeline(standing_gait()));
   preview.update(0.1, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet);
   const double shrink = 0.01 * config.cop_half_size.norm();
   // Half the offset between the feet in the left foot's frame; the support is sheared by
@@ -241,6 +250,12 @@ TEST(Preview, NearlyAlignedFeetSpanAShrunkSupport) {
   EXPECT_NEAR(preview.upper()[preview.cop_index(k)], width, 1e-12);
   EXPECT_NEAR(preview.upper()[preview.cop_index(k) + 1], dy + 0.029 - shrink, 1e-12);
   EXPECT_NEAR(preview.lower()[preview.cop_index(k) + 1], -dy - 0.029 + shrink, 1e-12);
+  Preview walking(config, GaitTimeline(GaitConfig{}));
+  walking.update(0.1, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet);
+  ASSERT_GT(walking.steps_in_horizon(), 0);
+  EXPECT_TRUE(walking.cop_support(k).world_from_support.isApprox(yaw_rotation(0.01)));
+  EXPECT_NEAR(walking.upper()[walking.cop_index(k)], 0.0686 - dx - shrink, 1e-12);
+  EXPECT_NEAR(walking.upper()[walking.cop_index(k) + 1], dy + 0.029 - shrink, 1e-12);
   feet.left.yaw = 0.1;  // > 0.05 rad: not aligned
   preview.update(0.1, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet);
   EXPECT_TRUE(preview.cop_support(k).origin_world.isApprox(feet.right.p_world));
@@ -286,15 +301,15 @@ double inside_distance(const std::vector<Eigen::Vector2d>& polygon, const Eigen:
 
 }  // namespace
 
-// Standing stances of every kind (staggered by up to a step, wide and narrow, turned, yaws a
-// little apart): the double-support region lies inside the hull of the two CoP boxes, contains
-// the segment between the feet's centres, and keeps the CoP's room along the feet (the box
-// without shear kept half.x − |d.x| there: nothing at a stagger of one box length).
+// Standing stances of every kind (no step planned; staggered up to the CoP box's length, wide and
+// narrow, turned, yaws a little apart): the double-support region lies inside the hull of the two
+// CoP boxes, contains the segment between the feet's centres, and keeps the CoP's room along the
+// feet (the box without shear kept half.x − |d.x| there: nothing at a stagger of one box length).
 TEST(Preview, DoubleSupportBetweenStaggeredFeetStaysInTheirHull) {
   PreviewConfig config;
   const Eigen::Vector2d half = config.cop_half_size;
   std::mt19937 rng(7);
-  std::uniform_real_distribution<double> stagger(-0.3, 0.3), width(0.12, 0.35), yaw(-3.0, 3.0),
+  std::uniform_real_distribution<double> stagger(-0.15, 0.15), width(0.12, 0.35), yaw(-3.0, 3.0),
       mismatch(-0.04, 0.04);
   int spanned = 0;
   for (int trial = 0; trial < 300; ++trial) {
@@ -305,11 +320,11 @@ TEST(Preview, DoubleSupportBetweenStaggeredFeetStaysInTheirHull) {
     feet.left.yaw = base_yaw + mismatch(rng);
     feet.right.p_world = Eigen::Vector2d(0.3, -0.2);
     feet.left.p_world = feet.right.p_world + R * Eigen::Vector2d(stagger(rng), width(rng));
-    Preview preview(config, GaitTimeline(GaitConfig{}));
+    Preview preview(config, GaitTimeline(standing_gait()));
     preview.update(0.1, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet);
     const CopSupport& support = preview.cop_support(0);
     if (support.footstep != -1 || support.origin_world.isApprox(feet.right.p_world))
-      continue;  // one foot's box: too staggered to span
+      continue;  // one foot's box: staggered by more than the box's length
     ++spanned;
     std::vector<Eigen::Vector2d> corners;
     for (const Footstep* foot : {&feet.left, &feet.right})
@@ -343,7 +358,7 @@ TEST(Preview, DoubleSupportBetweenStaggeredFeetStaysInTheirHull) {
               half.x() - std::abs(d.x()) * half.y() / std::abs(d.y()) - shrink * slant - 1e-12)
         << "trial " << trial;
   }
-  EXPECT_GT(spanned, 200);
+  EXPECT_GT(spanned, 180);
 }
 
 // Initial DS: aligned feet give the box spanning both, centred between them; a slot without a step
@@ -381,15 +396,15 @@ TEST(Preview, InitialDoubleSupportBoxAndUnusedStepSlot) {
   EXPECT_FALSE(preview.swing_active());
   EXPECT_TRUE(preview.swing_acceleration().A.isZero(0.0));
 
-  // Feet staggered by more than the CoP box's length: the support is sheared along the line
-  // between the centres (the overlap along x would be empty).
-  feet.left.p_world.x() = 0.2;
+  // Feet staggered within the CoP box's length, a step coming: the box of their overlap along x,
+  // unsheared (0.0686 - 0.06).
+  feet.left.p_world.x() = 0.12;
   preview.update(0.1, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet);
-  EXPECT_TRUE(preview.cop_support(0).origin_world.isApprox(Eigen::Vector2d(0.1, 0.0)));
-  EXPECT_NEAR(preview.upper()[preview.cop_index(0)], 0.0686 - 0.1 * 0.029 / 0.095, 1e-12);
+  EXPECT_TRUE(preview.cop_support(0).origin_world.isApprox(Eigen::Vector2d(0.06, 0.0)));
+  EXPECT_NEAR(preview.upper()[preview.cop_index(0)], 0.0686 - 0.06, 1e-12);
   EXPECT_NEAR(preview.upper()[preview.cop_index(0) + 1], 0.095 + 0.029, 1e-12);
-  // Staggered so far that no width is left beside the line: the next stance foot's box.
-  feet.left.p_world.x() = 0.5;
+  // Staggered by more (a step apart): the next stance foot's box.
+  feet.left.p_world.x() = 0.2;
   preview.update(0.1, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet);
   EXPECT_TRUE(preview.cop_support(0).origin_world.isApprox(feet.right.p_world));
   EXPECT_NEAR(preview.upper()[preview.cop_index(0) + 1], 0.029, 1e-12);
