@@ -202,6 +202,47 @@ TEST(GaitDriver, AdaptiveGaitAsksForStepsOnlyForAFarTarget) {
   }
 }
 
+// With turning, what is left to walk for a far target is the reach origin's way to one
+// hysteresis inside where the target stops turning the robot (distance − 2 hysteresis from it,
+// so that the walk crosses that point at a walking speed), along the direction from the CoM. A
+// target beside the CoM on the other hand's side is far from the shoulder, but walking the CoM
+// onto it would not bring the shoulder nearer: the walk asked is only what the shoulder still
+// has to go (before: the whole way from the CoM, and the robot circled such a target).
+TEST(GaitDriver, TheWalkToAFarTargetEndsWhereTheTurningDoes) {
+  GaitDriverConfig config;
+  config.gait.adaptive = true;
+  config.turning.enabled = true;
+  const double stop = config.turning.distance - 2.0 * config.turning.hysteresis;
+  Standing s(config);
+  const Eigen::Vector3d com = s.data.com();
+  const Eigen::Vector3d shoulder = com + Eigen::Vector3d(0.0, -0.2, 0.5);
+  for (const Eigen::Vector3d& offset :
+       {Eigen::Vector3d(2.0, 0.0, 0.0), Eigen::Vector3d(-1.5, 0.8, 0.0),
+        Eigen::Vector3d(0.0, 0.32, 0.0)}) {
+    WalkRequest r = request_at(2.0);
+    r.reach_origin = shoulder;
+    r.target = com + offset + Eigen::Vector3d(0.0, 0.0, 0.3);
+    s.update(0.0, r);
+    const double from_shoulder = (r.target - shoulder).head<2>().norm();
+    ASSERT_GT(from_shoulder, config.turning.distance) << offset.transpose();
+    const Eigen::Vector2d to_target = (r.target - com).head<2>();
+    ASSERT_TRUE(s.in.walk_target.allFinite()) << offset.transpose();
+    EXPECT_NEAR(s.in.walk_target.norm(), from_shoulder - stop, 1e-9) << offset.transpose();
+    EXPECT_NEAR(s.in.walk_target.normalized().dot(to_target.normalized()), 1.0, 1e-12);
+  }
+  // The target 0.32 m to the left of the CoM is 0.52 m from the right shoulder: 22 cm to walk,
+  // not the CoM's 0.32 m.
+  EXPECT_LT(s.in.walk_target.norm(), 0.23);
+  // Within the hysteresis band of a target being faced (0.45 m from the shoulder): still
+  // facing, 0.15 m left to walk, so the walk goes on past the band's end (0.4 m).
+  WalkRequest r = request_at(2.0);
+  r.reach_origin = shoulder;
+  r.target = shoulder + Eigen::Vector3d(stop + 0.15, 0.0, -0.2);
+  s.update(0.0, r);
+  ASSERT_TRUE(s.in.walk_target.allFinite());
+  EXPECT_NEAR(s.in.walk_target.norm(), 0.15, 1e-9);
+}
+
 TEST(SitePosition, RequestsStepsFromTheTopOfItsChain) {
   const robot::Model& model = hrp2();
   robot::Data data(model);

@@ -67,9 +67,11 @@ struct TickInputs {
   // The way the feet face now (rad, world): the mean of the two soles' measured yaws, continuous
   // through a swing (the torso's `heading` reference, velocity commands' frame).
   double heading = 0.0;
-  // With ControllerConfig::turning: the horizontal offset (m, world) from the CoM to a reaching
-  // target too far to reach without walking (the farthest beyond ControllerConfig::turning's
-  // distance from the top of its chain); NaN when there is none.
+  // With ControllerConfig::turning, for a reaching target too far to reach without walking (the
+  // farthest beyond ControllerConfig::turning's distance from the top of its chain): what is
+  // left to walk (m, world, horizontal), along the direction from the CoM to the target, as far
+  // as the top of the chain still is from where the target stops turning the robot (distance -
+  // hysteresis); zero once there, NaN when there is no such target.
   Eigen::Vector2d walk_target = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
   // Estimated constant disturbance of the horizontal CoM acceleration (m/s², world; zero unless
   // ControllerConfig::com_disturbance is on): com_coupling asks the model for c̈₀ − this.

@@ -113,7 +113,7 @@ class WalkVelocity final : public Task {
   void reset(const TickInputs&) override { override_.reset(); }
 
   const VelocityCommand* velocity_command(const TickInputs& in) const override {
-    if (approach_speed_ > 0.0 && in.walk_target.allFinite()) {
+    if (approach_speed_ > 0.0 && in.walk_target.allFinite() && !in.walk_target.isZero(0.0)) {
       // Towards the far target at approach_speed, slower within slow_down and while the robot
       // does not face it yet (none beyond 90 degrees: it turns first), in the heading frame.
       const Eigen::Vector2d& d = in.walk_target;
