@@ -2,8 +2,9 @@
 // name, and the site a description adds for a role it gives as a body and an offset.
 #pragma once
 
+#include <array>
+#include <cstddef>
 #include <optional>
-#include <stdexcept>
 #include <string>
 #include <string_view>
 
@@ -12,26 +13,17 @@
 
 namespace poise::robot::detail {
 
+// The SiteMap entry of each role, in the order of Site.
+inline constexpr std::array<std::string SiteMap::*, kSiteCount> kSiteMapEntries = {
+    &SiteMap::left_sole, &SiteMap::right_sole, &SiteMap::right_hand,
+    &SiteMap::left_hand, &SiteMap::torso,      &SiteMap::head};
+
 inline std::string& site_name(SiteMap& sites, Site site) {
-  switch (site) {
-    case Site::kLeftSole:
-      return sites.left_sole;
-    case Site::kRightSole:
-      return sites.right_sole;
-    case Site::kRightHand:
-      return sites.right_hand;
-    case Site::kLeftHand:
-      return sites.left_hand;
-    case Site::kTorso:
-      return sites.torso;
-    case Site::kHead:
-      return sites.head;
-  }
-  throw std::invalid_argument("unknown site role");
+  return sites.*kSiteMapEntries[static_cast<std::size_t>(site)];
 }
 
 inline const std::string& site_name(const SiteMap& sites, Site site) {
-  return site_name(const_cast<SiteMap&>(sites), site);
+  return sites.*kSiteMapEntries[static_cast<std::size_t>(site)];
 }
 
 // The role named `role` (site_role_name), if any.

@@ -270,14 +270,13 @@ void GaitDriver::decide_heading(double t_rel, std::span<const WalkRequest> reque
       const Eigen::Vector2d to_target = (q.target - in.robot->com()).head<2>();
       const Eigen::Vector2d origin = (q.reach_origin - in.robot->com()).head<2>();
       aim = aimed_heading(to_target, origin, in.heading, turning.aim_offset);
-      // What is left to walk, towards the target: the reach origin's way to where the target
-      // stops turning the robot (distance - hysteresis from it), not the CoM's way to the
-      // target itself. A target nearer the CoM than the reach origin is (beside the body, on
-      // the other hand's side) is then turned towards, not walked round: walking the CoM onto
-      // it kept the shoulder as far, and the robot circled it.
-      // The walk aims one hysteresis inside the end of the turning, so that it crosses it at a
-      // walking speed: aimed at the end itself, the approach (slower the less is left) crept
-      // towards it for ever and the robot kept stepping beside a target it had reached.
+      // What is left to walk, towards the target: the reach origin's way to one hysteresis
+      // inside where the target stops turning the robot, not the CoM's way to the target. A
+      // target nearer the CoM than the reach origin (beside the body, on the other hand's side)
+      // is then turned towards, not walked round: walking the CoM onto it kept the shoulder as
+      // far, and the robot circled it. One hysteresis inside, so that the walk crosses the
+      // turning's end at a walking speed: aimed at the end itself, the approach (slower the less
+      // is left) crept towards it for ever and the robot kept stepping beside a reached target.
       const double still = std::max(0.0, d - (turning.distance - 2.0 * turning.hysteresis));
       const double to_target_norm = to_target.norm();
       in.walk_target = to_target_norm > 0.0 ? Eigen::Vector2d((still / to_target_norm) * to_target)

@@ -208,7 +208,7 @@ TEST(GaitDriver, AdaptiveGaitAsksForStepsOnlyForAFarTarget) {
 // target beside the CoM on the other hand's side is far from the shoulder, but walking the CoM
 // onto it would not bring the shoulder nearer: the walk asked is only what the shoulder still
 // has to go (before: the whole way from the CoM, and the robot circled such a target).
-TEST(GaitDriver, TheWalkToAFarTargetEndsWhereTheTurningDoes) {
+TEST(GaitDriver, TheWalkToAFarTargetEndsInsideWhereTheTurningDoes) {
   GaitDriverConfig config;
   config.gait.adaptive = true;
   config.turning.enabled = true;

@@ -70,8 +70,9 @@ struct TickInputs {
   // With ControllerConfig::turning, for a reaching target too far to reach without walking (the
   // farthest beyond ControllerConfig::turning's distance from the top of its chain): what is
   // left to walk (m, world, horizontal), along the direction from the CoM to the target, as far
-  // as the top of the chain still is from where the target stops turning the robot (distance -
-  // hysteresis); zero once there, NaN when there is no such target.
+  // as the top of the chain still is from one hysteresis inside where the target stops turning
+  // the robot (distance - 2 hysteresis; so at least one hysteresis while the target is faced);
+  // zero for a target straight above the CoM, NaN when there is no such target.
   Eigen::Vector2d walk_target = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
   // Estimated constant disturbance of the horizontal CoM acceleration (m/s², world; zero unless
   // ControllerConfig::com_disturbance is on): com_coupling asks the model for c̈₀ − this.
