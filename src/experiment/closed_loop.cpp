@@ -371,6 +371,7 @@ void ClosedLoop::record(double t, int waypoint, const wbc::TickReport& report, d
   sample.right_sole_world = right.p_world;
   sample.left_sole_yaw = yaw_of(left.R_world);
   sample.right_sole_yaw = yaw_of(right.R_world);
+  sample.torso_yaw = yaw_of(data.frame(robot::Site::kTorso).R_world);
   sample.solve_ms = report.solve_ms;
   sample.tick_ms = tick_ms;
   sample.solve_cpu_ms = report.solve_cpu_ms;

@@ -104,12 +104,12 @@ bool SteppingOnDemand::update(double t, std::span<const WalkRequest> requests) {
     Slot& r = slots_[i];
     if (!q.active || !q.target.allFinite()) {
       r.last_error = r.last_t = r.stalled_since = -1.0;
-      r.latched = false;
+      r.latched = r.arrived = false;
       continue;
     }
     if (q.waypoint != r.waypoint) {
       r.waypoint = q.waypoint;
-      r.latched = false;
+      r.latched = r.arrived = false;
     }
     const Eigen::Vector3d d = q.target - q.reach_origin;
     const double reach = st.reach_fraction * q.reach_length;
@@ -118,6 +118,7 @@ bool SteppingOnDemand::update(double t, std::span<const WalkRequest> requests) {
     const double hysteresis = walking_ ? -st.hysteresis : st.hysteresis;
     const bool out_of_reach = d.head<2>().norm() > horizontal_reach + hysteresis;
     const double error = (q.target - q.point).norm();
+    r.arrived = error <= st.reached || (r.arrived && error <= 2.0 * st.reached);
     // Stall: the error shrinks slower than stall_speed.
     if (r.last_error >= 0.0 && t > r.last_t) {
       const double closing = (r.last_error - error) / (t - r.last_t);
@@ -187,7 +188,7 @@ void GaitDriver::reset(const robot::Data& robot, TickInputs& in) {
   in.heading = feet_heading(robot);
   demand_.reset();
   contacts_ = robot::SoleContacts{};
-  heading_target_ = walk::HeadingTarget{};
+  heading_target_ = faced_heading_ = walk::HeadingTarget{};
   facing_target_ = false;
   turn_sign_ = 0;
   recovering_ = false;
@@ -249,6 +250,7 @@ void GaitDriver::decide_heading(double t_rel, std::span<const WalkRequest> reque
                                 const VelocityCommand* command, TickInputs& in) {
   heading_target_ = walk::HeadingTarget{};
   in.walk_target.setConstant(std::numeric_limits<double>::quiet_NaN());
+  in.walk_arrived = false;
   const Turning& turning = config_.turning;
   if (!turning.enabled) {
     preview_->set_heading(heading_target_);
@@ -258,11 +260,20 @@ void GaitDriver::decide_heading(double t_rel, std::span<const WalkRequest> reque
   // reach origin (a hand's shoulder), carried round the CoM with the body, looks straight at the
   // target: a right hand's target slightly to the right is reached without turning, one behind
   // is walked to facing it.
+  // A request whose point is at its target neither turns nor walks the robot: its shoulder may
+  // still be beyond `distance` (an arm stretched down to a low target), and walking on moved the
+  // hand off a target it held.
   double farthest = 0.0, aim = 0.0;
-  for (const WalkRequest& q : requests) {
+  bool arrived = false;
+  for (std::size_t i = 0; i < requests.size(); ++i) {
+    const WalkRequest& q = requests[i];
     if (!q.active || !q.target.allFinite())
       continue;
     const double d = (q.target - q.reach_origin).head<2>().norm();
+    if (demand_.arrived(i)) {
+      arrived = arrived || d > turning.distance - turning.hysteresis;
+      continue;
+    }
     const double threshold =
         facing_target_ ? turning.distance - turning.hysteresis : turning.distance;
     if (d > threshold && d > farthest) {
@@ -284,6 +295,7 @@ void GaitDriver::decide_heading(double t_rel, std::span<const WalkRequest> reque
     }
   }
   facing_target_ = farthest > 0.0;
+  in.walk_arrived = arrived && !facing_target_;
   if (facing_target_) {
     double relative = walk::wrap_angle(aim - in.heading);
     const double limit = std::numbers::pi - turning.behind;
@@ -296,6 +308,12 @@ void GaitDriver::decide_heading(double t_rel, std::span<const WalkRequest> reque
       turn_sign_ = 0;
     }
     heading_target_ = {true, in.heading + relative, 0.0};
+    faced_heading_ = heading_target_;
+  } else if (in.walk_arrived) {
+    // The heading faced last, held: dropped at once, the swing foot's planned yaw jumped by up to
+    // a step's turn and its orientation task spun the body about the stance foot.
+    turn_sign_ = 0;
+    heading_target_ = faced_heading_;
   } else if (command != nullptr) {
     // The latest landed foot's yaw carried on at the commanded rate (for at most one nominal
     // step, so that a command given after standing starts from the feet).

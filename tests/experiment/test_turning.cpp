@@ -46,21 +46,28 @@ TEST_P(Turning, ATargetBehindIsReachedFacingIt) {
   ASSERT_EQ(s.targets.size(), 1u);
   ASSERT_TRUE(s.targets[0].reached_time.has_value()) << describe(s);
   EXPECT_LE(*s.targets[0].reached_time, 10.0) << describe(s);
-  // On arrival the feet (and the torso, which follows them) face the way to the target: its
-  // bearing from where the robot started, within 0.4 rad (0.39 rad measured in the ideal
-  // simulation, 0.3 asked by the issue): the heading aims the right shoulder at the target,
-  // up to turning.aim_offset = 0.2 rad off the direction from the CoM. Not the direction from
-  // the CoM on arrival: a right hand's target at arm's length is 0.4-0.5 rad to the right of
-  // that whichever way the body turned.
+  // On arrival the torso faces the way to the target: its bearing from where the robot started,
+  // within 0.3 rad (the issue's figure; 0.26-0.27 rad measured in both modes). The heading aims
+  // the right shoulder at the target, up to turning.aim_offset = 0.2 rad off the direction from
+  // the CoM, and the torso turns ahead of the feet's bisector, which lags by about 0.1 rad more.
+  // Not the direction from the CoM on arrival: a right hand's target at arm's length lies to
+  // the right of that whichever way the body turned.
   const double arrival = *s.targets[0].reached_time;
   const Eigen::Vector2d d = s.targets[0].position_world.head<2>() - s.com_initial_world.head<2>();
+  const double bearing = std::atan2(d.y(), d.x());
   for (const TickSample& t : r.ticks) {
     if (t.t + 1e-9 < arrival)
       continue;
-    EXPECT_LT(std::abs(wrap(feet_heading(t) - std::atan2(d.y(), d.x()))), 0.4)
+    EXPECT_LT(std::abs(wrap(t.torso_yaw - bearing)), 0.3) << "at " << t.t << " s; " << describe(s);
+    EXPECT_LT(std::abs(wrap(feet_heading(t) - bearing)), 0.45)
         << "at " << t.t << " s; " << describe(s);
     break;
   }
+  // Then it stands: a hand at its target neither turns nor walks the robot on (before, the
+  // shoulder was still beyond turning.distance of the low target and it stepped on for 2.5 s,
+  // the hand 7 cm off the target it had reached).
+  for (const Footstep& f : s.footsteps)
+    EXPECT_LE(f.t, arrival + 0.8) << "a step landed at " << f.t << " s; " << describe(s);
   // It turned: the feet's heading changed by more than pi/2 from the start.
   EXPECT_GT(std::abs(wrap(feet_heading(r.ticks.back()) - feet_heading(r.ticks.front()))),
             0.5 * std::numbers::pi);

@@ -95,6 +95,40 @@ TEST(SteppingOnDemand, AStallStartsAWalkThatOnlyReachingStops) {
   EXPECT_FALSE(demand(s, k++ * kDt, near));
 }
 
+// A point at its target has arrived (it then neither turns nor walks the robot) until it is
+// twice `reached` off, or the waypoint changes.
+TEST(SteppingOnDemand, APointAtItsTargetHasArrivedWithHysteresis) {
+  SteppingOnDemand s;
+  s.resize(1);
+  auto off_by = [](double error, int waypoint = 0) {
+    WalkRequest r = request_at(0.6);
+    r.waypoint = waypoint;
+    r.point = r.target - Eigen::Vector3d(error, 0.0, 0.0);
+    return r;
+  };
+  int k = 0;
+  demand(s, k++ * kDt, off_by(0.03));
+  EXPECT_FALSE(s.arrived(0));
+  demand(s, k++ * kDt, off_by(0.019));
+  EXPECT_TRUE(s.arrived(0));
+  demand(s, k++ * kDt, off_by(0.039));  // within 2 x 0.02: still there
+  EXPECT_TRUE(s.arrived(0));
+  demand(s, k++ * kDt, off_by(0.041));
+  EXPECT_FALSE(s.arrived(0));
+  demand(s, k++ * kDt, off_by(0.03));  // coming back: not there before `reached`
+  EXPECT_FALSE(s.arrived(0));
+  demand(s, k++ * kDt, off_by(0.01));
+  EXPECT_TRUE(s.arrived(0));
+  demand(s, k++ * kDt, off_by(0.03, 1));  // a new waypoint at the same distance
+  EXPECT_FALSE(s.arrived(0));
+  WalkRequest none = off_by(0.0);
+  none.active = false;
+  demand(s, k++ * kDt, off_by(0.0, 1));
+  demand(s, k++ * kDt, none);
+  EXPECT_FALSE(s.arrived(0));
+  EXPECT_FALSE(s.arrived(1));  // no such slot
+}
+
 TEST(SteppingOnDemand, AnyRequestAsksAndSlotsAreSeparate) {
   SteppingOnDemand s;
   const std::vector<WalkRequest> requests = {WalkRequest{}, request_at(0.5), request_at(1.2)};
@@ -241,6 +275,53 @@ TEST(GaitDriver, TheWalkToAFarTargetEndsInsideWhereTheTurningDoes) {
   s.update(0.0, r);
   ASSERT_TRUE(s.in.walk_target.allFinite());
   EXPECT_NEAR(s.in.walk_target.norm(), 0.15, 1e-9);
+}
+
+// A far target that the hand has reached (its shoulder still beyond distance - hysteresis, an
+// arm stretched down to a low target): the walk stops (walk_arrived, no walk target, no steps
+// asked) and the heading it was faced with is held; a nearer reached target asks nothing.
+TEST(GaitDriver, AReachedFarTargetStopsTheWalkAndHoldsItsHeading) {
+  GaitDriverConfig config;
+  config.gait.adaptive = true;
+  config.turning.enabled = true;
+  Standing s(config);
+  const Eigen::Vector3d shoulder = s.data.com() + Eigen::Vector3d(0.0, -0.2, 0.5);
+  WalkRequest r = request_at(2.0);
+  r.reach_origin = shoulder;
+  r.target = shoulder + Eigen::Vector3d(0.5, 0.3, -0.4);  // 0.58 m from the shoulder: faced
+  r.point = r.target + Eigen::Vector3d(0.2, 0.0, 0.0);
+  s.update(0.0, r);
+  ASSERT_TRUE(s.gait->heading_target().active);
+  r.target = shoulder + Eigen::Vector3d(0.33, 0.3, -0.4);  // 0.45 m: still faced (hysteresis)
+  r.point = r.target + Eigen::Vector3d(0.2, 0.0, 0.0);
+  s.update(0.5 * kDt, r);
+  ASSERT_TRUE(s.gait->heading_target().active) << "0.45 m is beyond the 0.4 m faced";
+  ASSERT_TRUE(s.in.walk_target.allFinite());
+  EXPECT_FALSE(s.in.walk_arrived);
+  const double faced = s.gait->heading_target().yaw;
+  EXPECT_GT(faced, 0.1) << "the target is to the left";
+  r.point = r.target + Eigen::Vector3d(0.01, 0.0, 0.0);  // on it
+  s.update(kDt, r);
+  EXPECT_TRUE(s.in.walk_arrived);
+  EXPECT_FALSE(s.in.walk_target.allFinite());
+  EXPECT_FALSE(s.gait->walk_demand());
+  ASSERT_TRUE(s.gait->heading_target().active);
+  EXPECT_EQ(s.gait->heading_target().yaw, faced);
+  // Off it by more than twice `reached`: no longer there, and 0.45 m is not beyond the 0.5 m at
+  // which a target not faced is turned to (the hand reached it from here) ...
+  r.point = r.target + Eigen::Vector3d(0.05, 0.0, 0.0);
+  s.update(2 * kDt, r);
+  EXPECT_FALSE(s.in.walk_arrived);
+  EXPECT_FALSE(s.in.walk_target.allFinite());
+  // ... but 0.58 m is, and is walked to again.
+  r.target = shoulder + Eigen::Vector3d(0.5, 0.3, -0.4);
+  s.update(2.5 * kDt, r);
+  EXPECT_TRUE(s.in.walk_target.allFinite());
+  // Reached within distance - hysteresis of the shoulder: nothing to stop.
+  r.target = shoulder + Eigen::Vector3d(0.3, 0.0, -0.4);
+  r.point = r.target;
+  s.update(3 * kDt, r);
+  EXPECT_FALSE(s.in.walk_arrived);
 }
 
 TEST(SitePosition, RequestsStepsFromTheTopOfItsChain) {

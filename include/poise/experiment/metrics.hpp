@@ -37,6 +37,7 @@ struct TickSample {
   Eigen::Vector3d right_sole_world = Eigen::Vector3d::Zero();
   double left_sole_yaw = 0.0;  // rad, about world z
   double right_sole_yaw = 0.0;
+  double torso_yaw = 0.0;  // rad, of the torso site's x axis about world z
   // Solver and tick costs.
   double solve_ms = 0.0;
   double tick_ms = 0.0;  // whole control tick: robot update + controller tick

@@ -47,7 +47,9 @@ struct Stepping {
 // target; it is also TickInputs::walk_target, which walk_velocity may walk towards): the
 // heading at which the reach origin looks straight at the target, within `aim_offset` of the
 // direction from the CoM. Otherwise a velocity command (walk_velocity) turns the steps at its yaw
-// rate. With neither, each step lands parallel to its stance foot. A target within `behind` rad of
+// rate. With neither, each step lands parallel to its stance foot. A faced target whose point is
+// on it (SteppingOnDemand::arrived) stops the walk (TickInputs::walk_arrived) and its last
+// heading is held. A target within `behind` rad of
 // straight behind is turned towards the way first chosen as long as it stays there, so that noise
 // never flips the direction of the turn.
 struct Turning {
@@ -76,11 +78,15 @@ class SteppingOnDemand {
   // from the slots' resizes them, which allocates): true while some request asks for steps.
   bool update(double t, std::span<const WalkRequest> requests);
   bool walking() const { return walking_; }
+  // Whether request i's point is at its target: within `reached` of it, until it is twice as far
+  // or the waypoint changes (false for a slot that update() has not seen).
+  bool arrived(std::size_t i) const { return i < slots_.size() && slots_[i].arrived; }
 
  private:
   struct Slot {
     double last_error = -1.0, last_t = -1.0, stalled_since = -1.0;
     bool latched = false;  // stalled once: walks until the target is reached (or changes)
+    bool arrived = false;  // within `reached` (hysteresis: until twice as far)
     int waypoint = -1;
   };
   Stepping config_;
@@ -188,9 +194,10 @@ class GaitDriver {
   bool walk_demand_ = false;
   walk::StepTimingDecision timing_;
   walk::HeadingTarget heading_target_;
-  bool facing_target_ = false;  // turning: a far target is being faced (hysteresis)
-  int turn_sign_ = 0;           // the way round chosen for a target behind: +1 left, -1 right
-  bool recovering_ = false;     // the last tick's step timing found no capturable plan
+  bool facing_target_ = false;         // turning: a far target is being faced (hysteresis)
+  walk::HeadingTarget faced_heading_;  // the last heading a far target was faced with
+  int turn_sign_ = 0;        // the way round chosen for a target behind: +1 left, -1 right
+  bool recovering_ = false;  // the last tick's step timing found no capturable plan
 };
 
 }  // namespace poise::wbc

@@ -74,6 +74,11 @@ struct TickInputs {
   // the robot (distance - 2 hysteresis; so at least one hysteresis while the target is faced);
   // zero for a target straight above the CoM, NaN when there is no such target.
   Eigen::Vector2d walk_target = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  // With turning: no target is left to walk to, and one that was beyond distance - hysteresis
+  // of its chain's top has its point on it (SteppingOnDemand::arrived): the walk that brought it
+  // there stops (walk_velocity asks the CoM to stand still) rather than going idle, in which the
+  // CoM ran on with the last step's momentum and the robot trod over a low target.
+  bool walk_arrived = false;
   // Estimated constant disturbance of the horizontal CoM acceleration (m/s², world; zero unless
   // ControllerConfig::com_disturbance is on): com_coupling asks the model for c̈₀ − this.
   Eigen::Vector2d com_disturbance = Eigen::Vector2d::Zero();

@@ -8,7 +8,8 @@
 // robot comes to stand. The command is a constant, a timeline of commands, or set at run time
 // (Controller::set_velocity_command). With approach_speed, a reaching target too far to reach
 // (TickInputs::walk_target) replaces the command: the robot walks towards it, facing it, and the
-// reaching task does the rest. With neither (a zero constant, no timeline entry in force, nothing
+// reaching task does the rest, and once that task's point is on the target the robot stops (a zero
+// command). With neither (a zero constant, no timeline entry in force, nothing
 // set) the task is idle: its rows are inert.
 #include <algorithm>
 #include <cmath>
@@ -130,6 +131,9 @@ class WalkVelocity final : public Task {
       approach_.yaw_rate = 0.0;
       return &approach_;
     }
+    // At the target the approach brought a point to: stop there (see TickInputs::walk_arrived).
+    if (approach_speed_ > 0.0 && in.walk_arrived)
+      return &stop_;
     if (override_)
       return &*override_;
     const VelocityCommand* command = constant_.moving() ? &constant_ : nullptr;
@@ -193,6 +197,7 @@ class WalkVelocity final : public Task {
   std::optional<VelocityCommand> override_;
   double approach_speed_, slow_down_, recovery_scale_;
   mutable VelocityCommand approach_;  // this tick's command towards the walk target
+  const VelocityCommand stop_;        // zero: the CoM stands still
 };
 
 }  // namespace
