@@ -47,8 +47,8 @@ TEST_P(Turning, ATargetBehindIsReachedFacingIt) {
   ASSERT_TRUE(s.targets[0].reached_time.has_value()) << describe(s);
   EXPECT_LE(*s.targets[0].reached_time, 10.0) << describe(s);
   // On arrival the torso faces the way to the target: its bearing from where the robot started,
-  // within 0.3 rad (the figure; 0.26-0.27 rad measured in both modes). The heading aims
-  // the right shoulder at the target, up to turning.aim_offset = 0.2 rad off the direction from
+  // within 0.3 rad (the figure; 0.15 rad measured in both modes). The heading aims
+  // the right shoulder at the target, up to turning.aim_offset = 0.5 rad off the direction from
   // the CoM, and the torso turns ahead of the feet's bisector, which lags by about 0.1 rad more.
   // Not the direction from the CoM on arrival: a right hand's target at arm's length lies to
   // the right of that whichever way the body turned.
@@ -71,6 +71,27 @@ TEST_P(Turning, ATargetBehindIsReachedFacingIt) {
   // It turned: the feet's heading changed by more than pi/2 from the start.
   EXPECT_GT(std::abs(wrap(feet_heading(r.ticks.back()) - feet_heading(r.ticks.front()))),
             0.5 * std::numbers::pi);
+}
+
+// A high target ahead and to the right after a walk (two of a soak's targets, seed 4): the
+// turning ends 0.4 m from the shoulder with the shoulder looking at the target. With the turn
+// held to 0.2 rad off the direction from the CoM the target stayed in front of the CoM, across
+// the body from the right shoulder; the arm stopped at its limits (shoulder roll 0.17 rad,
+// elbow straight, wrist pitch 1.05 rad) and the hand stayed 6-10 cm short for 7 s.
+TEST_P(Turning, AHighTargetAfterAWalkIsReachedByTheShoulderFacingIt) {
+  scenario::Scenario sc = testing::scenario_named("turn_around");
+  sc.name = "high_after_walk";
+  sc.duration = 16.7;
+  sc.hand_target->waypoints = {{0.0, Eigen::Vector3d(-1.319, -1.202, 0.709)},
+                               {9.0, Eigen::Vector3d(0.220, -2.253, 0.993)}};
+  RunOptions options;
+  options.simulation = GetParam();
+  const Summary s = run(sc, options).summary;
+  ASSERT_FALSE(s.fell) << describe(s);
+  ASSERT_EQ(s.targets.size(), 2u);
+  EXPECT_TRUE(s.targets[0].reached_time.has_value()) << describe(s);
+  ASSERT_TRUE(s.targets[1].reached_time.has_value()) << describe(s);
+  EXPECT_LE(*s.targets[1].reached_time, 9.0 + 7.0) << describe(s);
 }
 
 // A target 3 m to the left: the robot turns to face it and walks there.

@@ -58,8 +58,11 @@ struct Turning {
   double hysteresis = 0.1;  // m
   double behind = 0.3;      // rad
   // rad: at most this between the heading and the direction from the CoM to the target, the
-  // turn that makes the reaching chain's top (a shoulder) look straight at it.
-  double aim_offset = 0.2;
+  // turn that makes the reaching chain's top (a shoulder) look straight at it. At 0.2 a target
+  // where the turning ended (0.4 m from the shoulder) stayed in front of the CoM, across the body
+  // from the reaching shoulder, where the arm could not go (shoulder roll and elbow at their
+  // limits): the robot stepped beside it and the hand stayed 4-9 cm short (docs/wbc.md).
+  double aim_offset = 0.5;
   // Throws std::invalid_argument naming `where`.field.
   void validate(const std::string& where) const;
 };
