@@ -5,7 +5,8 @@
 
 Reads MAP_DIR/map.json (docs/experiment.md, "Push maps") and writes into MAP_DIR:
   pushmap_<magnitude>.png  per magnitude: push direction (rows) x push instant (columns), the
-                           colour is the fall time after the push, survivors green with "ok"
+                           colour is the fall time after the push, survivors green with "ok",
+                           those that took N >= 2 recovery steps light green with "okN"
   pushmap.png              all magnitudes side by side (the README figure)
 --figure FILE also copies the combined figure to FILE.
 Exit codes: 0 done, 1 bad input, 3 matplotlib/numpy missing.
@@ -16,6 +17,9 @@ import json
 import os
 import shutil
 import sys
+
+# Recovery steps from which a survival is marked (poise::experiment::kMultiStepRecovery).
+MULTI_STEP = 2
 
 
 def load_map(path):
@@ -32,8 +36,8 @@ def load_map(path):
 
 
 def cell_grid(data, magnitude):
-    """Rows: directions, columns: instants. Values: fall time after the push, None survived,
-    'x' not finished."""
+    """Rows: directions, columns: instants. Values: (kind, number): ("fell", fall time after the
+    push), ("ok", None), ("okN", N recovery steps >= 2), ("x", None) not finished."""
     grid = data["grid"]
     directions = [360.0 * d / grid["directions"] for d in range(grid["directions"])]
     instants = grid["instants"]
@@ -46,7 +50,11 @@ def cell_grid(data, magnitude):
         if not cell["finished"]:
             values[row][col] = ("x", None)
         elif cell["survived"]:
-            values[row][col] = ("ok", None)
+            steps = cell.get("recovery_steps")
+            if steps is not None and steps >= MULTI_STEP:
+                values[row][col] = ("okN", steps)
+            else:
+                values[row][col] = ("ok", None)
         else:
             values[row][col] = ("fell", cell.get("fall_after") or 0.0)
     return directions, instants, values
@@ -67,7 +75,12 @@ def draw(ax, plt, data, magnitude, show_colorbar):
                      aspect="auto", origin="lower")
     for r, row in enumerate(values):
         for c, (kind, fall) in enumerate(row):
-            text = "ok" if kind == "ok" else "?" if kind == "x" else f"{fall:.1f}"
+            if kind == "okN":
+                ax.add_patch(plt.Rectangle((c - 0.5, r - 0.5), 1.0, 1.0, color="#c8ecc8",
+                                           linewidth=0))
+                text = f"ok{fall}"
+            else:
+                text = "ok" if kind == "ok" else "?" if kind == "x" else f"{fall:.1f}"
             colour = "black" if kind != "fell" or fall > 0.6 * observe else "white"
             ax.text(c, r, text, ha="center", va="center", fontsize=7, color=colour)
     ax.set_xticks(range(len(instants)))
@@ -78,11 +91,13 @@ def draw(ax, plt, data, magnitude, show_colorbar):
     ax.set_ylabel("push direction (0° = +x, CCW)", fontsize=8)
     total = next((t for t in data["totals"] if abs(t["magnitude"] - magnitude) < 1e-9), None)
     survived = f"{total['survived']}/{total['jobs']}" if total else "?"
-    ax.set_title(f"{magnitude:g} N·s: {survived} survive", fontsize=9)
+    multi = f", {total['multi_step']} in ≥ {MULTI_STEP} steps" if total and "multi_step" in total \
+        else ""
+    ax.set_title(f"{magnitude:g} N·s: {survived} survive{multi}", fontsize=9)
     if show_colorbar:
         bar = plt.colorbar(mesh, ax=ax)
-        bar.set_label(f"fall time after the push (s); green: no fall within {observe:g} s",
-                      fontsize=7)
+        bar.set_label(f"fall time after the push (s); green: no fall within {observe:g} s "
+                      f"(okN: after N recovery steps)", fontsize=7)
         bar.ax.tick_params(labelsize=7)
     return mesh
 
@@ -134,8 +149,8 @@ def main(argv):
     for ax in axes[0][1:]:
         ax.set_ylabel("")
     bar = fig.colorbar(mesh, ax=list(axes[0]), fraction=0.02, pad=0.01)
-    bar.set_label(f"fall time after push (s); green: no fall in {data['grid']['observe']:g} s",
-                  fontsize=7)
+    bar.set_label(f"fall time after push (s); green: no fall in {data['grid']['observe']:g} s "
+                  f"(okN: after N recovery steps)", fontsize=7)
     bar.ax.tick_params(labelsize=7)
     fig.suptitle(title, fontsize=10)
     combined = os.path.join(args.map_dir, "pushmap.png")

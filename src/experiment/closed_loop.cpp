@@ -276,7 +276,7 @@ void ClosedLoop::build() {
   pushes_.clear();
   for (const auto& push : scenario_.pushes)
     pushes_.push_back({push.t, -1.0, push.impulse_world, scenario::to_string(push.site),
-                       std::nullopt, std::nullopt});
+                       std::nullopt, std::nullopt, std::nullopt, 0});
   samples_.clear();
   if (options_.keep_samples)
     samples_.reserve(static_cast<std::size_t>(num_ticks_) + 1);
@@ -383,6 +383,10 @@ void ClosedLoop::record(double t, int waypoint, const wbc::TickReport& report, d
   sample.equalities = report.equalities;
   sample.inequalities = report.inequalities;
   sample.controller_ok = report.ok;
+  if (report.timing.candidates > 0) {
+    sample.timing_margin = report.timing.margin;
+    sample.recovery_reach = report.timing.reach.along || report.timing.reach.across;
+  }
   if (options_.keep_samples)
     samples_.push_back(sample);
   for (std::size_t j = 0; j < tracks_.size(); ++j) {

@@ -148,6 +148,47 @@ void hand_recovery(const std::vector<TickSample>& ticks, const scenario::HandTar
   }
 }
 
+void step_recovery(const std::vector<TickSample>& ticks, const std::vector<Footstep>& footsteps,
+                   std::vector<PushRecord>& pushes) {
+  for (PushRecord& push : pushes) {
+    push.recovered_time.reset();
+    push.recovery_steps = 0;
+    if (push.applied_t < 0.0)
+      continue;
+    std::size_t i = 0;
+    while (i < ticks.size() && ticks[i].t < push.applied_t - walk::kTimeEpsilon)
+      ++i;
+    // Scan for the first tick of a stretch of kRecoveredHold with a nominal, capturable plan.
+    bool timed = false;
+    std::optional<double> since;
+    for (std::size_t j = i; j < ticks.size(); ++j) {
+      const TickSample& tick = ticks[j];
+      if (std::isnan(tick.timing_margin)) {
+        since.reset();
+        continue;
+      }
+      timed = true;
+      if (tick.timing_margin >= 0.0 && !tick.recovery_reach) {
+        if (!since)
+          since = tick.t;
+        if (tick.t - *since >= kRecoveredHold - walk::kTimeEpsilon) {
+          push.recovered_time = since;
+          break;
+        }
+      } else {
+        since.reset();
+      }
+    }
+    if (!timed || !push.recovered_time)
+      continue;
+    for (const Footstep& f : footsteps) {
+      if (f.t > push.applied_t + walk::kTimeEpsilon &&
+          f.t <= *push.recovered_time + walk::kTimeEpsilon)
+        ++push.recovery_steps;
+    }
+  }
+}
+
 TaskResult task_result(const std::vector<TickSample>& ticks, const TaskTrack& track) {
   TaskResult r;
   r.name = track.name;
@@ -273,6 +314,7 @@ Summary summarize(const std::vector<TickSample>& ticks, const scenario::Scenario
 
   s.footsteps = detect_footsteps(ticks);
   s.steps = static_cast<int>(s.footsteps.size());
+  step_recovery(ticks, s.footsteps, s.pushes);
 
   if (scenario.hand_target) {
     s.targets = target_results(ticks, *scenario.hand_target);
@@ -403,12 +445,15 @@ nlohmann::json to_json(const Summary& s) {
                 {"outside_feet_time", optional_json(s.com_outside_feet_time)}};
   json pushes = json::array();
   for (const PushRecord& p : s.pushes) {
-    pushes.push_back({{"t", p.t},
-                      {"applied_t", p.applied_t >= 0.0 ? json(p.applied_t) : json(nullptr)},
-                      {"impulse", vec(p.impulse_world)},
-                      {"site", p.site},
-                      {"hand_error_at_push", optional_json(p.hand_error_at_push)},
-                      {"hand_back_time", optional_json(p.hand_back_time)}});
+    pushes.push_back(
+        {{"t", p.t},
+         {"applied_t", p.applied_t >= 0.0 ? json(p.applied_t) : json(nullptr)},
+         {"impulse", vec(p.impulse_world)},
+         {"site", p.site},
+         {"hand_error_at_push", optional_json(p.hand_error_at_push)},
+         {"hand_back_time", optional_json(p.hand_back_time)},
+         {"recovered_time", optional_json(p.recovered_time)},
+         {"recovery_steps", p.recovered_time ? json(p.recovery_steps) : json(nullptr)}});
   }
   out["pushes"] = pushes;
   json tasks = json::array();

@@ -284,6 +284,17 @@ int PushMap::survived(double magnitude) const {
   return count(outcomes, magnitude, kAnyDirection, &PushOutcome::survived);
 }
 
+bool PushOutcome::multi_step() const {
+  return survived && recovery_steps && *recovery_steps >= kMultiStepRecovery;
+}
+
+int PushMap::multi_step(double magnitude) const {
+  int n = 0;
+  for (const PushOutcome& o : outcomes)
+    n += std::abs(o.job.magnitude - magnitude) < kSame && o.multi_step() ? 1 : 0;
+  return n;
+}
+
 int PushMap::finished(double magnitude) const {
   return count(outcomes, magnitude, kAnyDirection, &PushOutcome::finished);
 }
@@ -322,6 +333,12 @@ PushOutcome outcome_from_summary(const PushJob& job, double observe, const json&
     const std::optional<double> applied = optional_number(p, "applied_t");
     if (back && applied)
       o.hand_back_after = *back - *applied;
+    const std::optional<double> recovered = optional_number(p, "recovered_time");
+    const std::optional<double> steps = optional_number(p, "recovery_steps");
+    if (recovered && steps && applied) {
+      o.recovered_after = *recovered - *applied;
+      o.recovery_steps = static_cast<int>(*steps);
+    }
   }
   return o;
 }
@@ -410,6 +427,8 @@ json to_json(const PushMap& map) {
                      {"hand_error_at_push", optional_json(o.hand_error_at_push)},
                      {"hand_back_after", optional_json(o.hand_back_after)},
                      {"steps", o.steps},
+                     {"recovery_steps", o.recovery_steps ? json(*o.recovery_steps) : json(nullptr)},
+                     {"recovered_after", optional_json(o.recovered_after)},
                      {"dir", o.job.dir}});
   }
   json totals = json::array();
@@ -419,6 +438,7 @@ json to_json(const PushMap& map) {
     totals.push_back({{"magnitude", m},
                       {"survived", map.survived(m)},
                       {"finished", map.finished(m)},
+                      {"multi_step", map.multi_step(m)},
                       {"jobs", map.grid.directions * instants}});
     for (int d = 0; d < map.grid.directions; ++d) {
       const double degrees = map.grid.direction_deg(d);
@@ -450,17 +470,21 @@ std::string format_tables(const PushMap& map) {
       << (map.simulation ? scenario::to_string(*map.simulation) : "scenario's simulation")
       << "), site " << scenario::to_string(map.grid.site) << ", survives = no fall within "
       << number(map.grid.observe) << " s\n\n";
-  out << "| impulse | survives |\n|---|---|\n";
+  out << "| impulse | survives | of which with >= " << kMultiStepRecovery
+      << " recovery steps |\n|---|---|---|\n";
   for (const double m : map.grid.magnitudes) {
     out << "| " << number(m) << " N*s | " << map.survived(m) << "/" << per_magnitude;
     const int finished = map.finished(m);
     if (finished < per_magnitude)
       out << " (" << per_magnitude - finished << " not finished)";
-    out << " |\n";
+    out << " | " << map.multi_step(m) << " |\n";
   }
   char cell[32];
   for (const double m : map.grid.magnitudes) {
-    out << "\n" << number(m) << " N*s: fall time after the push (s), ok = no fall\n";
+    out << "\n"
+        << number(m)
+        << " N*s: fall time after the push (s), ok = no fall, okN = no fall after N recovery "
+           "steps\n";
     out << "direction \\ t |";
     for (const double t : map.grid.instants) {
       std::snprintf(cell, sizeof(cell), " %5.2f", t);
@@ -480,6 +504,10 @@ std::string format_tables(const PushMap& map) {
             });
         if (found == map.outcomes.end() || !found->finished) {
           out << "     -";
+        } else if (found->multi_step()) {
+          std::snprintf(cell, sizeof(cell), " %5s",
+                        ("ok" + std::to_string(std::min(*found->recovery_steps, 9))).c_str());
+          out << cell;
         } else if (found->survived) {
           out << "    ok";
         } else {

@@ -416,6 +416,14 @@ TEST_P(ClosedLoop, DefaultSurvivesPushesTheFixedGaitFallsUnder) {
     fixed_falls += fixed.fell ? 1 : 0;
     EXPECT_FALSE(timed.fell) << "push " << c.direction_deg << " deg at " << c.t
                              << " s: " << describe(timed);
+    // The step timer's recovery is reported for the adaptive gait only: back to a nominal,
+    // capturable plan within the 5 s, after a few steps (what `poise pushmap` marks).
+    ASSERT_EQ(timed.pushes.size(), 1u);
+    ASSERT_TRUE(timed.pushes[0].recovered_time.has_value()) << describe(timed);
+    EXPECT_GE(*timed.pushes[0].recovered_time, c.t - 1e-9);
+    EXPECT_LE(timed.pushes[0].recovery_steps, 4);
+    ASSERT_EQ(fixed.pushes.size(), 1u);
+    EXPECT_FALSE(fixed.pushes[0].recovered_time.has_value());
   }
   // With the joint disturbance estimate and the hand's integral (docs/wbc.md) the fixed gait
   // falls under 2 of the 4 (3 or 4 before).

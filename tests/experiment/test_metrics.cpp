@@ -208,6 +208,57 @@ TEST(HandRecovery, TimeBackWithinToleranceAfterEachPush) {
   EXPECT_DOUBLE_EQ(*pushes[1].hand_back_time, 4.0);
 }
 
+// The step timer's recovery after a push: from the push, the first tick of a stretch of
+// kRecoveredHold with a nominal, capturable plan (margin >= 0, no recovery reach), and the
+// touchdowns after the push up to it. A shorter stretch (a lift-off's brief margin) is not the
+// end; with no timer (NaN margins, the fixed gait) nothing is said.
+TEST(StepRecovery, TouchdownsUntilTheTimerIsNominalAgain) {
+  std::vector<TickSample> ticks;
+  for (int k = 0; k <= 1000; ++k) {
+    TickSample tick;
+    tick.t = k * kDt;
+    const double t = tick.t;
+    // Push at 1 s: no capturable plan until 1.4 s, a nominal one for 0.1 s, the recovery
+    // reach until 1.9 s, then nominal for good. A second push at 3 s costs nothing.
+    tick.timing_margin = (t >= 1.0 - 1e-9 && t < 1.4 - 1e-9) ? -0.05 : 0.01;
+    tick.recovery_reach = t >= 1.5 - 1e-9 && t < 1.9 - 1e-9;
+    ticks.push_back(tick);
+  }
+  const auto step = [](double t) {
+    Footstep f;
+    f.t = t;
+    return f;
+  };
+  const std::vector<Footstep> footsteps = {step(0.8), step(1.2), step(1.7),
+                                           step(1.9), step(2.6), step(3.4)};
+  std::vector<PushRecord> pushes(3);
+  pushes[0].t = pushes[0].applied_t = 1.0;
+  pushes[1].t = pushes[1].applied_t = 3.0;
+  pushes[2].t = 9.0;
+  pushes[2].applied_t = -1.0;  // never applied
+  step_recovery(ticks, footsteps, pushes);
+  ASSERT_TRUE(pushes[0].recovered_time.has_value());
+  EXPECT_NEAR(*pushes[0].recovered_time, 1.9, 1e-9);
+  EXPECT_EQ(pushes[0].recovery_steps, 3);  // 1.2, 1.7 and 1.9 s; not the one before the push
+  ASSERT_TRUE(pushes[1].recovered_time.has_value());
+  EXPECT_NEAR(*pushes[1].recovered_time, 3.0, 1e-9);
+  EXPECT_EQ(pushes[1].recovery_steps, 0);
+  EXPECT_FALSE(pushes[2].recovered_time.has_value());
+
+  // Never nominal for kRecoveredHold after the push (a fall): no recovery.
+  std::vector<TickSample> falling(ticks.begin(), ticks.begin() + 290);
+  step_recovery(falling, footsteps, pushes);
+  EXPECT_FALSE(pushes[0].recovered_time.has_value());
+  EXPECT_EQ(pushes[0].recovery_steps, 0);
+
+  // The fixed gait: no margin at any tick.
+  for (TickSample& tick : ticks)
+    tick.timing_margin = std::numeric_limits<double>::quiet_NaN();
+  step_recovery(ticks, footsteps, pushes);
+  EXPECT_FALSE(pushes[0].recovered_time.has_value());
+  EXPECT_FALSE(pushes[1].recovered_time.has_value());
+}
+
 TEST(Summary, CombinesTimingProblemSizeAndCom) {
   auto ticks = walking_log(3);
   const int n = static_cast<int>(ticks.size());

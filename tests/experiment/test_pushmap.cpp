@@ -153,7 +153,9 @@ json summary_json(bool fell, double fall_time, double push_t, const Eigen::Vecto
              {"impulse", {impulse.x(), impulse.y(), impulse.z()}},
              {"site", "torso"},
              {"hand_error_at_push", 0.01},
-             {"hand_back_time", push_t + 1.502}}}}};
+             {"hand_back_time", push_t + 1.502},
+             {"recovered_time", fell ? json(nullptr) : json(push_t + 0.902)},
+             {"recovery_steps", fell ? json(nullptr) : json(2)}}}}};
 }
 
 TEST(PushOutcome, FromSummary) {
@@ -178,6 +180,13 @@ TEST(PushOutcome, FromSummary) {
       outcome_from_summary(jobs[1], 5.0, summary_json(false, 0, 2.5, jobs[1].push.impulse_world));
   EXPECT_TRUE(stood.survived);
   EXPECT_FALSE(stood.fall_after);
+  // Its recovery from the summary's push record: two steps, 0.9 s after the push was applied.
+  ASSERT_TRUE(stood.recovery_steps.has_value());
+  EXPECT_EQ(*stood.recovery_steps, 2);
+  EXPECT_NEAR(*stood.recovered_after, 0.9, 1e-12);
+  EXPECT_TRUE(stood.multi_step());
+  EXPECT_FALSE(fell.recovery_steps.has_value());
+  EXPECT_FALSE(fell.multi_step());
   // A summary whose push is another one says nothing about the hand after ours.
   const PushOutcome other =
       outcome_from_summary(jobs[1], 5.0, summary_json(false, 0, 2.5, jobs[0].push.impulse_world));
@@ -221,8 +230,11 @@ TEST(PushMapFolder, CollectReadsTheManifestAndTheSummaries) {
   EXPECT_FALSE(collected.outcomes[7].finished);
 
   const std::string tables = format_tables(collected);
-  EXPECT_NE(tables.find("| 15 N*s | 4/4 |"), std::string::npos) << tables;
-  EXPECT_NE(tables.find("| 30 N*s | 1/4 (1 not finished) |"), std::string::npos) << tables;
+  // Every survivor recovered in two steps (summary_json): counted, and marked "ok2".
+  EXPECT_EQ(collected.multi_step(15.0), 4);
+  EXPECT_NE(tables.find("| 15 N*s | 4/4 | 4 |"), std::string::npos) << tables;
+  EXPECT_NE(tables.find("| 30 N*s | 1/4 (1 not finished) | 1 |"), std::string::npos) << tables;
+  EXPECT_NE(tables.find("   ok2"), std::string::npos) << tables;
   EXPECT_NE(tables.find("  0.80"), std::string::npos) << tables;  // fall times after the push
   // Each direction's row ends with its survivals: at 30 N*s the job that stood is one
   // direction's, the unfinished one the other's.

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -52,6 +53,10 @@ struct TickSample {
   int equalities = 0;
   int inequalities = 0;
   bool controller_ok = true;  // false: the controller fell back (no valid solve)
+  // The step timer's choice this tick (adaptive gait; NaN margin with the fixed gait): its plan's
+  // capturability margin (m) and whether that plan needs the recovery step bounds.
+  double timing_margin = std::numeric_limits<double>::quiet_NaN();
+  bool recovery_reach = false;
 };
 
 // A foot that touched down: a completed step.
@@ -128,7 +133,23 @@ struct PushRecord {
   // waypoint changed first).
   std::optional<double> hand_error_at_push;
   std::optional<double> hand_back_time;
+  // Filled by summarize() with the adaptive gait (empty otherwise, or if never applied): the
+  // first tick at or after the push from which the step timer's plan is capturable within the
+  // nominal step bounds (margin >= 0, no recovery reach) for kRecoveredHold, and the touchdowns
+  // after the push up to that tick (0: the push needed no step it would not have taken anyway).
+  std::optional<double> recovered_time = std::nullopt;
+  int recovery_steps = 0;
 };
+
+// How long the step timer's plan must stay capturable within the nominal bounds for a push to
+// count as recovered (PushRecord::recovered_time): the margin across dips to a few mm at each
+// lift-off, so an instant of margin >= 0 in the middle of a recovery is not its end.
+inline constexpr double kRecoveredHold = 0.3;  // s
+
+// Fills each push's recovered_time and recovery_steps (see PushRecord) from the ticks and the
+// touchdowns; leaves them empty where no tick has a step-timer margin (the fixed gait).
+void step_recovery(const std::vector<TickSample>& ticks, const std::vector<Footstep>& footsteps,
+                   std::vector<PushRecord>& pushes);
 
 // Fills each push's hand_error_at_push and hand_back_time (see PushRecord) from the ticks.
 void hand_recovery(const std::vector<TickSample>& ticks, const scenario::HandTarget& target,

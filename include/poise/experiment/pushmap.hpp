@@ -80,7 +80,17 @@ struct PushOutcome {
   std::optional<double> hand_error_at_push;  // m, no value without a hand target
   std::optional<double> hand_back_after;     // s after the push, see PushRecord::hand_back_time
   int steps = 0;                             // touchdowns in the whole run
+  // The step timer's recovery (adaptive gait; see PushRecord::recovered_time): the touchdowns
+  // from the push until its plan is capturable within the nominal step bounds again, and when
+  // (s after the push). Empty with the fixed gait or when it never recovered.
+  std::optional<int> recovery_steps;
+  std::optional<double> recovered_after;
+  // A survival that took at least two recovery steps (kMultiStepRecovery).
+  bool multi_step() const;
 };
+
+// Recovery steps from which a survival is a multi-step (two-step or more) recovery.
+inline constexpr int kMultiStepRecovery = 2;
 
 struct PushMap {
   std::string scenario;                                // name
@@ -89,7 +99,8 @@ struct PushMap {
   PushGrid grid;
   std::vector<PushOutcome> outcomes;  // in job order
 
-  int survived(double magnitude) const;  // of the finished jobs at that magnitude
+  int survived(double magnitude) const;    // of the finished jobs at that magnitude
+  int multi_step(double magnitude) const;  // survivals with >= kMultiStepRecovery recovery steps
   int finished(double magnitude) const;
   // The same for one push direction (deg, as PushJob::direction_deg) at that magnitude.
   int survived(double magnitude, double direction_deg) const;
@@ -109,9 +120,10 @@ nlohmann::json to_json(const PushMap& map);
 // Writes map_dir/map.json; throws std::runtime_error naming the path on failure.
 void write_map(const std::filesystem::path& map_dir, const PushMap& map);
 
-// The terminal table: survivals per magnitude, then per magnitude a direction x instant table
-// of "ok" or the fall time after the push (s), "-" for an unfinished job, each direction's row
-// ending with its survivals over the instants.
+// The terminal table: survivals (and multi-step recoveries) per magnitude, then per magnitude a
+// direction x instant table of "ok" ("okN": survived with N >= 2 recovery steps) or the fall
+// time after the push (s), "-" for an unfinished job, each direction's row ending with its
+// survivals over the instants.
 std::string format_tables(const PushMap& map);
 
 }  // namespace poise::experiment
