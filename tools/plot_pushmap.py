@@ -6,7 +6,8 @@
 Reads MAP_DIR/map.json (docs/experiment.md, "Push maps") and writes into MAP_DIR:
   pushmap_<magnitude>.png  per magnitude: push direction (rows) x push instant (columns), the
                            colour is the fall time after the push, survivors green with "ok",
-                           those that took N >= 2 recovery steps light green with "okN"
+                           those that took N recovery steps (N >= map.json's
+                           multi_step_recovery) light green with "okN"
   pushmap.png              all magnitudes side by side (the README figure)
 --figure FILE also copies the combined figure to FILE.
 Exit codes: 0 done, 1 bad input, 3 matplotlib/numpy missing.
@@ -17,9 +18,6 @@ import json
 import os
 import shutil
 import sys
-
-# Recovery steps from which a survival is marked (poise::experiment::kMultiStepRecovery).
-MULTI_STEP = 2
 
 
 def load_map(path):
@@ -50,9 +48,8 @@ def cell_grid(data, magnitude):
         if not cell["finished"]:
             values[row][col] = ("x", None)
         elif cell["survived"]:
-            steps = cell.get("recovery_steps")
-            if steps is not None and steps >= MULTI_STEP:
-                values[row][col] = ("okN", steps)
+            if cell.get("multi_step"):
+                values[row][col] = ("okN", cell["recovery_steps"])
             else:
                 values[row][col] = ("ok", None)
         else:
@@ -91,8 +88,8 @@ def draw(ax, plt, data, magnitude, show_colorbar):
     ax.set_ylabel("push direction (0° = +x, CCW)", fontsize=8)
     total = next((t for t in data["totals"] if abs(t["magnitude"] - magnitude) < 1e-9), None)
     survived = f"{total['survived']}/{total['jobs']}" if total else "?"
-    multi = f", {total['multi_step']} in ≥ {MULTI_STEP} steps" if total and "multi_step" in total \
-        else ""
+    multi = f", {total['multi_step']} in ≥ {data['multi_step_recovery']} steps" \
+        if total and "multi_step" in total and "multi_step_recovery" in data else ""
     ax.set_title(f"{magnitude:g} N·s: {survived} survive{multi}", fontsize=9)
     if show_colorbar:
         bar = plt.colorbar(mesh, ax=ax)

@@ -276,7 +276,7 @@ void ClosedLoop::build() {
   pushes_.clear();
   for (const auto& push : scenario_.pushes)
     pushes_.push_back({push.t, -1.0, push.impulse_world, scenario::to_string(push.site),
-                       std::nullopt, std::nullopt, std::nullopt, 0});
+                       std::nullopt, std::nullopt});
   samples_.clear();
   if (options_.keep_samples)
     samples_.reserve(static_cast<std::size_t>(num_ticks_) + 1);

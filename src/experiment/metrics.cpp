@@ -118,6 +118,18 @@ std::vector<TargetResult> target_results(const std::vector<TickSample>& ticks,
   return results;
 }
 
+namespace {
+
+// The index of the first tick at or after time t (ticks.size() if none).
+std::size_t first_tick_at(const std::vector<TickSample>& ticks, double t) {
+  std::size_t i = 0;
+  while (i < ticks.size() && ticks[i].t < t - walk::kTimeEpsilon)
+    ++i;
+  return i;
+}
+
+}  // namespace
+
 void hand_recovery(const std::vector<TickSample>& ticks, const scenario::HandTarget& target,
                    std::vector<PushRecord>& pushes) {
   for (PushRecord& push : pushes) {
@@ -125,9 +137,7 @@ void hand_recovery(const std::vector<TickSample>& ticks, const scenario::HandTar
     push.hand_back_time.reset();
     if (push.applied_t < 0.0)
       continue;
-    std::size_t i = 0;
-    while (i < ticks.size() && ticks[i].t < push.applied_t - walk::kTimeEpsilon)
-      ++i;
+    const std::size_t i = first_tick_at(ticks, push.applied_t);
     if (i == ticks.size() || ticks[i].waypoint < 0)
       continue;
     const int waypoint = ticks[i].waypoint;
@@ -155,19 +165,11 @@ void step_recovery(const std::vector<TickSample>& ticks, const std::vector<Foots
     push.recovery_steps = 0;
     if (push.applied_t < 0.0)
       continue;
-    std::size_t i = 0;
-    while (i < ticks.size() && ticks[i].t < push.applied_t - walk::kTimeEpsilon)
-      ++i;
-    // Scan for the first tick of a stretch of kRecoveredHold with a nominal, capturable plan.
-    bool timed = false;
+    // The first tick of a stretch of kRecoveredHold with a nominal, capturable plan (a NaN
+    // margin, no step timer, is none).
     std::optional<double> since;
-    for (std::size_t j = i; j < ticks.size(); ++j) {
+    for (std::size_t j = first_tick_at(ticks, push.applied_t); j < ticks.size(); ++j) {
       const TickSample& tick = ticks[j];
-      if (std::isnan(tick.timing_margin)) {
-        since.reset();
-        continue;
-      }
-      timed = true;
       if (tick.timing_margin >= 0.0 && !tick.recovery_reach) {
         if (!since)
           since = tick.t;
@@ -179,7 +181,7 @@ void step_recovery(const std::vector<TickSample>& ticks, const std::vector<Foots
         since.reset();
       }
     }
-    if (!timed || !push.recovered_time)
+    if (!push.recovered_time)
       continue;
     for (const Footstep& f : footsteps) {
       if (f.t > push.applied_t + walk::kTimeEpsilon &&

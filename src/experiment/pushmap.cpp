@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <numbers>
 #include <sstream>
@@ -267,12 +268,13 @@ std::string shell_command(const std::string& program, const std::vector<std::str
 namespace {
 
 // The outcomes at `magnitude` (and, unless NaN, `direction_deg`) whose `flag` is set.
+// `flag`: a bool member or a bool member function of PushOutcome.
 int count(const std::vector<PushOutcome>& outcomes, double magnitude, double direction_deg,
-          bool PushOutcome::*flag) {
+          auto flag) {
   return static_cast<int>(std::count_if(outcomes.begin(), outcomes.end(), [&](const auto& o) {
     return std::abs(o.job.magnitude - magnitude) < kSame &&
            (std::isnan(direction_deg) || std::abs(o.job.direction_deg - direction_deg) < kSame) &&
-           o.*flag;
+           std::invoke(flag, o);
   }));
 }
 
@@ -289,10 +291,7 @@ bool PushOutcome::multi_step() const {
 }
 
 int PushMap::multi_step(double magnitude) const {
-  int n = 0;
-  for (const PushOutcome& o : outcomes)
-    n += std::abs(o.job.magnitude - magnitude) < kSame && o.multi_step() ? 1 : 0;
-  return n;
+  return count(outcomes, magnitude, kAnyDirection, &PushOutcome::multi_step);
 }
 
 int PushMap::finished(double magnitude) const {
@@ -429,6 +428,7 @@ json to_json(const PushMap& map) {
                      {"steps", o.steps},
                      {"recovery_steps", o.recovery_steps ? json(*o.recovery_steps) : json(nullptr)},
                      {"recovered_after", optional_json(o.recovered_after)},
+                     {"multi_step", o.multi_step()},
                      {"dir", o.job.dir}});
   }
   json totals = json::array();
@@ -455,6 +455,7 @@ json to_json(const PushMap& map) {
       {"simulation", map.simulation ? json(scenario::to_string(*map.simulation)) : json(nullptr)},
       {"grid", grid_json(map.grid)},
       {"totals", totals},
+      {"multi_step_recovery", kMultiStepRecovery},
       {"by_direction", by_direction},
       {"cells", cells}};
 }
@@ -506,7 +507,7 @@ std::string format_tables(const PushMap& map) {
           out << "     -";
         } else if (found->multi_step()) {
           std::snprintf(cell, sizeof(cell), " %5s",
-                        ("ok" + std::to_string(std::min(*found->recovery_steps, 9))).c_str());
+                        ("ok" + std::to_string(*found->recovery_steps)).c_str());
           out << cell;
         } else if (found->survived) {
           out << "    ok";

@@ -61,7 +61,7 @@ struct Turning {
   // turn that makes the reaching chain's top (a shoulder) look straight at it. At 0.2 a target
   // where the turning ended (0.4 m from the shoulder) stayed in front of the CoM, across the body
   // from the reaching shoulder, where the arm could not go (shoulder roll and elbow at their
-  // limits): the robot stepped beside it and the hand stayed 4-9 cm short (docs/wbc.md).
+  // limits): the robot stepped beside it and the hand stayed 4-10 cm short (docs/wbc.md).
   double aim_offset = 0.5;
   // Throws std::invalid_argument naming `where`.field.
   void validate(const std::string& where) const;
