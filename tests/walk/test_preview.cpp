@@ -256,10 +256,37 @@ TEST(Preview, NearlyAlignedFeetSpanAShrunkSupport) {
   EXPECT_TRUE(walking.cop_support(k).world_from_support.isApprox(yaw_rotation(0.01)));
   EXPECT_NEAR(walking.upper()[walking.cop_index(k)], 0.0686 - dx - shrink, 1e-12);
   EXPECT_NEAR(walking.upper()[walking.cop_index(k) + 1], dy + 0.029 - shrink, 1e-12);
-  feet.left.yaw = 0.1;  // > 0.05 rad: not aligned
+  feet.left.yaw = config.aligned_yaw_tolerance + 0.01;  // not aligned
   preview.update(0.1, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet);
   EXPECT_TRUE(preview.cop_support(k).origin_world.isApprox(feet.right.p_world));
   EXPECT_NEAR(preview.upper()[preview.cop_index(k) + 1], 0.029, 1e-12);
+}
+
+// After a turning walk the feet stand about 0.1 rad apart (the child-size robot's Test 2: 0.098
+// rad). Standing there, the support must still span both feet: with one foot's box the CoP stayed
+// on that foot in double support, and a push towards it put the capture point beyond it.
+TEST(Preview, FeetATurnApartStillSpanOneSupport) {
+  PreviewConfig config;
+  Footholds feet;  // (0, ±0.095)
+  feet.left.yaw = -0.1;
+  feet.right.yaw = 0.0;
+  Preview preview(config, GaitTimeline(standing_gait()));
+  preview.update(0.1, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), feet);
+  for (int k = 0; k < preview.intervals(); ++k) {
+    const CopSupport& support = preview.cop_support(k);
+    const Eigen::Vector2d lo(preview.lower()[preview.cop_index(k)],
+                             preview.lower()[preview.cop_index(k) + 1]);
+    const Eigen::Vector2d hi(preview.upper()[preview.cop_index(k)],
+                             preview.upper()[preview.cop_index(k) + 1]);
+    for (const Footstep* foot : {&feet.left, &feet.right}) {
+      const Eigen::Vector2d z =
+          support.world_from_support.inverse() * (foot->p_world - support.origin_world);
+      EXPECT_TRUE((z.array() >= lo.array() - 1e-12).all() &&
+                  (z.array() <= hi.array() + 1e-12).all())
+          << "interval " << k << ": the centre of the " << (foot == &feet.left ? "left" : "right")
+          << " foot is outside the support";
+    }
+  }
 }
 
 namespace {
@@ -302,15 +329,16 @@ double inside_distance(const std::vector<Eigen::Vector2d>& polygon, const Eigen:
 }  // namespace
 
 // Standing stances of every kind (no step planned; staggered up to the CoP box's length, wide and
-// narrow, turned, yaws a little apart): the double-support region lies inside the hull of the two
-// CoP boxes, contains the segment between the feet's centres, and keeps the CoP's room along the
-// feet (the box without shear kept half.x − |d.x| there: nothing at a stagger of one box length).
+// narrow, turned, yaws up to 0.3 rad apart): the double-support region lies inside the hull of the
+// two CoP boxes, contains the segment between the feet's centres, and keeps the CoP's room along
+// the feet (the box without shear kept half.x − |d.x| there: nothing at a stagger of one box
+// length).
 TEST(Preview, DoubleSupportBetweenStaggeredFeetStaysInTheirHull) {
   PreviewConfig config;
   const Eigen::Vector2d half = config.cop_half_size;
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> stagger(-0.15, 0.15), width(0.12, 0.35), yaw(-3.0, 3.0),
-      mismatch(-0.04, 0.04);
+      mismatch(-0.3, 0.3);
   int spanned = 0;
   for (int trial = 0; trial < 300; ++trial) {
     Footholds feet;

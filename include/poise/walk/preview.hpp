@@ -104,8 +104,10 @@ struct PreviewConfig {
   // is the box spanning both feet, as for a foothold, instead of the landing foot's own box.
   double touchdown_clearance = 0.02;
   // Feet whose yaws differ by at most this much (rad) count as aligned for the box spanning
-  // both, shrunk by the angle times the half diagonal of a sole box (then inside their hull).
-  double aligned_yaw_tolerance = 0.05;
+  // both, shrunk by the angle times the half diagonal of a sole box (then inside their hull, at
+  // any angle). A turning walk stops with the feet about 0.1 rad apart; beyond the tolerance
+  // the robot stands with its CoP in one foot (docs/walk.md, "Which support bounds ẑ_k").
+  double aligned_yaw_tolerance = 0.3;
 };
 
 // Which footstep bounds hold (docs/walk.md "Recovery reach"): per axis of the stance foot's
