@@ -86,7 +86,7 @@ if(TARGET poise_sim AND TARGET poise_wbc AND TARGET poise_hls_io)
   foreach(mode IN ITEMS Physics Ideal)
     string(TOLOWER ${mode} mode_lower)
     add_test(NAME robots_${mode_lower}
-             COMMAND poise_experiment_robots_tests --gtest_filter=${mode}/*)
+             COMMAND poise_experiment_robots_tests --gtest_filter=${mode}/*:${mode}.*)
     set_tests_properties(robots_${mode_lower} PROPERTIES LABELS "experiment;closedloop"
                                                          TIMEOUT 600)
     add_test(NAME turning_${mode_lower}

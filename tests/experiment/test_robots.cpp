@@ -58,6 +58,21 @@ TEST_P(Robots, Test2ReachWithPushesStillReaches) {
   expect_test(summary_of(robot + "_test2", mode), 2);
 }
 
+// The same Test 2 with the default controller (the file's `gait: fixed` dropped), ideal
+// simulation. Its last step before the first push leaves the feet 0.1 rad apart; when such a
+// stance counted as one foot's support the robot stood with its CoP in the left foot, the push
+// from the right put the capture point beyond that foot, and it fell at 3.6 s.
+TEST(Ideal, ChildSizeTest2WithTheDefaultControllerStandsThroughThePushes) {
+  scenario::Scenario s = testing::scenario_named("robots/icublike_test2");
+  s.controller.gait.reset();
+  RunOptions options;
+  options.simulation = SimulationMode::kIdeal;
+  const Summary summary = run(s, options).summary;
+  EXPECT_FALSE(summary.fell) << describe(summary);
+  EXPECT_NEAR(summary.simulated, summary.duration, 0.01) << describe(summary);
+  EXPECT_EQ(summary.pushes.size(), 2u);
+}
+
 std::string name_of(const ::testing::TestParamInfo<Robots::ParamType>& info) {
   return std::get<1>(info.param);
 }
