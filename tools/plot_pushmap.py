@@ -71,14 +71,14 @@ def draw(ax, plt, data, magnitude, show_colorbar):
     mesh = ax.imshow(np.ma.masked_invalid(image), cmap=cmap, vmin=0.0, vmax=observe,
                      aspect="auto", origin="lower")
     for r, row in enumerate(values):
-        for c, (kind, fall) in enumerate(row):
+        for c, (kind, value) in enumerate(row):
             if kind == "okN":
                 ax.add_patch(plt.Rectangle((c - 0.5, r - 0.5), 1.0, 1.0, color="#c8ecc8",
                                            linewidth=0))
-                text = f"ok{fall}"
+                text = f"ok{value}"
             else:
-                text = "ok" if kind == "ok" else "?" if kind == "x" else f"{fall:.1f}"
-            colour = "black" if kind != "fell" or fall > 0.6 * observe else "white"
+                text = "ok" if kind == "ok" else "?" if kind == "x" else f"{value:.1f}"
+            colour = "black" if kind != "fell" or value > 0.6 * observe else "white"
             ax.text(c, r, text, ha="center", va="center", fontsize=7, color=colour)
     ax.set_xticks(range(len(instants)))
     ax.set_xticklabels([f"{t:.2f}" for t in instants], rotation=45, fontsize=7)

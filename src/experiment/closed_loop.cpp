@@ -385,7 +385,7 @@ void ClosedLoop::record(double t, int waypoint, const wbc::TickReport& report, d
   sample.controller_ok = report.ok;
   if (report.timing.candidates > 0) {
     sample.timing_margin = report.timing.margin;
-    sample.recovery_reach = report.timing.reach.along || report.timing.reach.across;
+    sample.recovery_reach = report.timing.reach.extended() > 0;
   }
   if (options_.keep_samples)
     samples_.push_back(sample);

@@ -262,6 +262,17 @@ TEST(Preview, NearlyAlignedFeetSpanAShrunkSupport) {
   EXPECT_NEAR(preview.upper()[preview.cop_index(k) + 1], 0.029, 1e-12);
 }
 
+namespace {
+
+// Whether `point` (world), in `support`'s coordinates ẑ, lies within [lo, hi].
+bool within_support(const CopSupport& support, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi,
+                    const Eigen::Vector2d& point) {
+  const Eigen::Vector2d z = support.world_from_support.inverse() * (point - support.origin_world);
+  return (z.array() >= lo.array() - 1e-12).all() && (z.array() <= hi.array() + 1e-12).all();
+}
+
+}  // namespace
+
 // After a turning walk the feet stand about 0.1 rad apart (the child-size robot's Test 2: 0.098
 // rad). Standing there, the support must still span both feet: with one foot's box the CoP stayed
 // on that foot in double support, and a push towards it put the capture point beyond it.
@@ -279,10 +290,7 @@ TEST(Preview, FeetATurnApartStillSpanOneSupport) {
     const Eigen::Vector2d hi(preview.upper()[preview.cop_index(k)],
                              preview.upper()[preview.cop_index(k) + 1]);
     for (const Footstep* foot : {&feet.left, &feet.right}) {
-      const Eigen::Vector2d z =
-          support.world_from_support.inverse() * (foot->p_world - support.origin_world);
-      EXPECT_TRUE((z.array() >= lo.array() - 1e-12).all() &&
-                  (z.array() <= hi.array() + 1e-12).all())
+      EXPECT_TRUE(within_support(support, lo, hi, foot->p_world))
           << "interval " << k << ": the centre of the " << (foot == &feet.left ? "left" : "right")
           << " foot is outside the support";
     }
@@ -369,13 +377,8 @@ TEST(Preview, DoubleSupportBetweenStaggeredFeetStaysInTheirHull) {
                 -1e-12)
           << "trial " << trial;
     // Both centres inside the support: ẑ of each within the bounds.
-    for (const Footstep* foot : {&feet.left, &feet.right}) {
-      const Eigen::Vector2d z =
-          support.world_from_support.inverse() * (foot->p_world - support.origin_world);
-      EXPECT_TRUE((z.array() >= lo.array() - 1e-12).all() &&
-                  (z.array() <= hi.array() + 1e-12).all())
-          << "trial " << trial << ": ẑ " << z.transpose();
-    }
+    for (const Footstep* foot : {&feet.left, &feet.right})
+      EXPECT_TRUE(within_support(support, lo, hi, foot->p_world)) << "trial " << trial;
     // Along the feet: what the sole box leaves beside the line between the centres (half.x −
     // |d.x| half.y/|d.y|, more than the unsheared overlap half.x − |d.x|), less the shrink.
     const Eigen::Vector2d d =
