@@ -44,23 +44,19 @@ int phase_code(walk::Phase::Kind kind) {
 // order of Recorder::log_row's writes below; the tracked tasks' columns follow.
 const std::vector<std::string>& extra_columns() {
   static const std::vector<std::string> columns = {
-      "target_x",      "target_y",      "target_z",
-      "waypoint",      "com_vx",        "com_vy",
-      "com_vz",        "left_held",     "right_held",
-      "phase",         "support_x",     "support_y",
-      "cop_x",         "cop_y",         "capture_x",
-      "capture_y",     "step0_x",       "step0_y",
-      "step1_x",       "step1_y",       "hand_error",
-      "solve_ms",      "iterations",    "iteration_limit",
-      "budget",        "tick_ms",       "solve_cpu_ms",
-      "tick_cpu_ms",   "variables",     "equalities",
-      "inequalities",  "controller_ok", "walk_demand",
-      "timing_margin", "margin_x",      "margin_y",
-      "replanned",     "phase_end",     "left_cmd_fx",
-      "left_cmd_fy",   "left_cmd_fz",   "left_cmd_mx",
-      "left_cmd_my",   "left_cmd_mz",   "right_cmd_fx",
-      "right_cmd_fy",  "right_cmd_fz",  "right_cmd_mx",
-      "right_cmd_my",  "right_cmd_mz",  "joint_disturbance_max"};
+      "target_x",     "target_y",      "target_z",     "waypoint",
+      "com_vx",       "com_vy",        "com_vz",       "left_held",
+      "right_held",   "phase",         "support_x",    "support_y",
+      "cop_x",        "cop_y",         "capture_x",    "capture_y",
+      "step0_x",      "step0_y",       "step1_x",      "step1_y",
+      "hand_error",   "solve_ms",      "iterations",   "iteration_limit",
+      "budget",       "tick_ms",       "solve_cpu_ms", "tick_cpu_ms",
+      "variables",    "equalities",    "inequalities", "controller_ok",
+      "walk_demand",  "timing_margin", "margin_x",     "margin_y",
+      "replanned",    "phase_end",     "reach",        "left_cmd_fx",
+      "left_cmd_fy",  "left_cmd_fz",   "left_cmd_mx",  "left_cmd_my",
+      "left_cmd_mz",  "right_cmd_fx",  "right_cmd_fy", "right_cmd_fz",
+      "right_cmd_mx", "right_cmd_my",  "right_cmd_mz", "joint_disturbance_max"};
   return columns;
 }
 
@@ -158,6 +154,12 @@ struct ClosedLoop::Recorder {
     extra[i++] = report.timing.candidates > 0 ? report.timing.axis_margin.y() : kNaN;
     extra[i++] = report.timing.changed ? 1.0 : 0.0;
     extra[i++] = std::isfinite(report.phase.t_end) ? report.phase.t_end : -1.0;
+    // The footstep bounds the plan was made with: 1 the recovery reach along the stance foot's
+    // x, 2 across, 3 both; 0 the nominal ones.
+    const walk::StepReach& reach = report.timing.reach;
+    extra[i++] = report.timing.candidates > 0
+                     ? (reach.along ? 1.0 : 0.0) + (reach.across ? 2.0 : 0.0)
+                     : kNaN;
     for (int f = 0; f < 2; ++f) {  // the controller's contact wrenches (zero in the air)
       for (int k = 0; k < 3; ++k)
         extra[i++] = report.wrenches[f].force_world[k];

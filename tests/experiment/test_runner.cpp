@@ -491,6 +491,50 @@ controller: {solve_budget: {time_ms: 0, iterations: 6}}
   EXPECT_EQ(kept.summary.nonfinite_torque_ticks, 0);
 }
 
+// log.csv's `reach`: the footstep bounds each tick's plan was made with. A hard push sideways
+// while standing needs the recovery reach (the step timer's TickSample::recovery_reach); before
+// it every plan is within the nominal bounds.
+TEST_F(ShortRun, LogsTheRecoveryReachAHardPushNeeds) {
+  const scenario::Scenario s = scenario::parse(R"(
+duration: 1.2
+simulation: physics
+hand_target: {waypoints: [{t: 0.0, position: [0.8, -0.3, 0.8]}]}
+pushes: [{t: 0.5, impulse: [0, 25, 0]}]
+)",
+                                               "reach.yaml");
+  RunOptions options;
+  options.out_dir = dir_ / "run";
+  const RunResult result = run(s, options);
+  ASSERT_FALSE(result.summary.fell);
+  std::ifstream log_file(result.log_path);
+  std::string header, line;
+  std::getline(log_file, header);
+  std::vector<std::string> names;
+  for (std::stringstream in(header); std::getline(in, line, ',');)
+    names.push_back(line);
+  const auto column = std::find(names.begin(), names.end(), "reach") - names.begin();
+  ASSERT_LT(column, static_cast<std::ptrdiff_t>(names.size()));
+  std::size_t k = 0;
+  int extended = 0;
+  while (std::getline(log_file, line)) {
+    std::stringstream in(line);
+    std::string cell;
+    for (std::ptrdiff_t i = 0; i <= column; ++i)
+      std::getline(in, cell, ',');
+    const double reach = std::stod(cell);
+    ASSERT_LT(k, result.ticks.size());
+    EXPECT_TRUE(reach == 0.0 || reach == 1.0 || reach == 2.0 || reach == 3.0) << cell;
+    EXPECT_EQ(reach > 0.0, result.ticks[k].recovery_reach) << "tick " << k;
+    if (result.ticks[k].t < 0.5) {
+      EXPECT_EQ(reach, 0.0) << "before the push, t = " << result.ticks[k].t;
+    }
+    extended += reach > 0.0;
+    ++k;
+  }
+  EXPECT_EQ(k, result.ticks.size());
+  EXPECT_GT(extended, 0) << "the 25 N*s push needs no recovery reach now: push harder";
+}
+
 // The step API: one tick per step(), a reset replays the same run, interventions act.
 TEST(ClosedLoopSteps, StepResetAndInterventions) {
   const scenario::Scenario s = scenario::parse(R"(
