@@ -170,6 +170,7 @@ Description parse_description(const std::string& yaml_text, const std::filesyste
     throw std::invalid_argument(origin.string() + ":" + std::to_string(e.mark.line + 1) +
                                 ": not valid YAML: " + e.msg);
   }
+  r.require_unique_keys(root);
   if (!root.IsMap())
     r.expected(root, "", "a map with keys " + Reader::join(description_keys()));
   r.check_keys(root, "", description_keys());

@@ -215,6 +215,7 @@ Scenario parse_chain(const std::string& yaml_text, const std::filesystem::path& 
   // Read through a const view: yaml-cpp's non-const operator[] would insert missing keys.
   const YAML::Node& root = loaded;
   require_utf8_scalars(root, origin.empty() ? std::string("<scenario>") : origin.string());
+  r.require_unique_keys(root);
   if (!root.IsMap())
     r.expected(root, "", "a map with keys " + Reader::join(top_level_keys()));
   r.check_keys(root, "", top_level_keys());

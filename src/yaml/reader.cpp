@@ -63,6 +63,45 @@ std::string Reader::describe(const YAML::Node& node) {
   }
 }
 
+namespace {
+
+void unique_keys_below(const Reader& r, const YAML::Node& node, const std::string& field) {
+  if (node.IsSequence()) {
+    std::size_t i = 0;
+    for (const YAML::Node& item : node)
+      unique_keys_below(r, item, field + "[" + std::to_string(i++) + "]");
+    return;
+  }
+  if (!node.IsMap())
+    return;
+  std::vector<std::pair<std::string, int>> seen;  // key, line
+  for (const auto& entry : node) {
+    if (!entry.first.IsScalar())
+      continue;
+    const std::string& name = entry.first.Scalar();
+    for (const auto& [other, line] : seen) {
+      if (other == name) {
+        r.fail(entry.first, Reader::join_field(field, name),
+               "key '" + name + "' given twice" +
+                   (line >= 0 ? " (first at line " + std::to_string(line + 1) + ")" : "") +
+                   "; a map's keys must be unique: merge the two into one");
+      }
+    }
+    seen.emplace_back(name, entry.first.Mark().line);
+  }
+  for (const auto& entry : node) {
+    unique_keys_below(
+        r, entry.second,
+        Reader::join_field(field, entry.first.IsScalar() ? entry.first.Scalar() : "?"));
+  }
+}
+
+}  // namespace
+
+void Reader::require_unique_keys(const YAML::Node& root) const {
+  unique_keys_below(*this, root, "");
+}
+
 void Reader::check_keys(const YAML::Node& map, const std::string& field,
                         const std::vector<std::string>& valid) const {
   if (!map.IsMap())

@@ -225,6 +225,11 @@ TEST(RobotDescription, EveryBadFieldIsNamed) {
   expect_error("walking_key", "walking: {step_lenght_range: [0, 1]}\n", "walking.step_lenght_range",
                "valid keys");
   expect_error("fall", "fall_height: -1\n", "fall_height", "a positive number");
+  // yaml-cpp keeps the first of two equal keys and drops the second without a word.
+  expect_error("twice", "walking: {step_height: 0.05}\nwalking: {step_height: 0.09}\n", "walking",
+               "key 'walking' given twice (first at line 2)", 3);
+  expect_error("twice_nested", "walking: {step_height: 0.05, step_height: 0.09}\n",
+               "walking.step_height", "given twice", 2);
   // The model key itself.
   const fs::path dir = scratch("model_key");
   for (const auto& [text, expected] : std::vector<std::pair<std::string, std::string>>{

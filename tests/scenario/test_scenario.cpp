@@ -98,6 +98,25 @@ TEST(Scenario, UnknownTopLevelKeyListsValidKeys) {
   EXPECT_NE(message.find("example.yaml:1"), std::string::npos) << message;
 }
 
+// yaml-cpp keeps the first of two equal keys and drops the second without a word: a second
+// `controller:` line was ignored. Every map of the document is checked, in lists too.
+TEST(Scenario, AKeyGivenTwiceIsAnError) {
+  const std::string top = error_of("duration: 15\ncontroller: {gait: fixed}\ncontroller: {}\n");
+  EXPECT_NE(top.find("example.yaml:3: controller: key 'controller' given twice (first at line 2)"),
+            std::string::npos)
+      << top;
+  const std::string nested = error_of("controller: {gait: fixed, gait: adaptive}\n");
+  EXPECT_NE(nested.find("controller.gait"), std::string::npos) << nested;
+  const std::string listed =
+      error_of("hand_target:\n  waypoints:\n    - {t: 0, t: 1, position: [1, 0, 1]}\n");
+  EXPECT_NE(listed.find("example.yaml:3: hand_target.waypoints[0].t"), std::string::npos) << listed;
+  // Equal values under different parents are fine.
+  EXPECT_NO_THROW(
+      parse("hand_target:\n  waypoints:\n    - {t: 0, position: [1, 0, 1]}\n"
+            "    - {t: 1, position: [1, 0, 1]}\n",
+            kOrigin));
+}
+
 TEST(Scenario, UnknownControllerKeyListsEveryControllerKey) {
   const std::string message = error_of("controller: {preview_interval: 0.1, gaitt: fixed}\n");
   EXPECT_NE(message.find("controller.gaitt"), std::string::npos) << message;

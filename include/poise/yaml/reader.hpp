@@ -35,6 +35,11 @@ class Reader {
   // The value as an error shows it: 'text', a list of N item(s), a map, an empty value, nothing.
   static std::string describe(const YAML::Node& node);
 
+  // No map anywhere in the document gives a key twice. yaml-cpp keeps the first and drops the
+  // second without a word, so a second `controller:` line was silently ignored; the error names
+  // the second one's line and field and the first one's line.
+  void require_unique_keys(const YAML::Node& root) const;
+
   // Every key of the map must be one of `valid`.
   void check_keys(const YAML::Node& map, const std::string& field,
                   const std::vector<std::string>& valid) const;
