@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <stdexcept>
 
@@ -80,6 +81,19 @@ scenario::Scenario soak_scenario(const SoakConfig& c, std::uint64_t seed) {
          scenario::SiteName::kTorso});
   }
   return s;
+}
+
+scenario::Scenario soak_on_base(const scenario::Scenario& base, scenario::Scenario soak) {
+  const std::uint64_t seed = soak.imperfections.seed;
+  soak.imperfections = base.imperfections;
+  soak.imperfections.seed = seed;
+  const std::optional<scenario::GaitMode> gait = soak.controller.gait;
+  soak.controller = base.controller;
+  if (gait)
+    soak.controller.gait = gait;
+  if (soak.robot.empty())
+    soak.robot = base.robot;
+  return soak;
 }
 
 std::string soak_failures(const Summary& s) {

@@ -65,6 +65,46 @@ TEST(Soak, RunsTheDefaultControllerOrThePapersOnRequest) {
   EXPECT_EQ(fixed.hand_target, standard.hand_target);
 }
 
+// `poise soak --base`: the base's controller section and imperfections, the soak's seed,
+// duration, mode, targets and pushes; the base's robot when the soak has none, its gait unless
+// the soak asks for one.
+TEST(Soak, OnABaseKeepsItsControllerAndImperfections) {
+  const scenario::Scenario base = scenario::parse(R"(
+duration: 5
+simulation: {mode: ideal, seed: 7, delay: 2, model_errors: {friction: 0.8}}
+robot: other.xml
+hand_target: {waypoints: [{t: 0, position: [1, 0, 1]}]}
+pushes: [{t: 1, impulse: [0, 30, 0]}]
+controller: {gait: fixed, tasks: {pelvis_orientation: {weight: 3}}}
+)",
+                                                  "/data/base.yaml");
+  const scenario::Scenario soak = soak_scenario(SoakConfig{}, 4);
+  const scenario::Scenario s = soak_on_base(base, soak);
+  EXPECT_EQ(s.name, soak.name);
+  EXPECT_EQ(s.duration, 120.0);
+  EXPECT_EQ(s.simulation, scenario::SimulationMode::kPhysics);
+  EXPECT_EQ(s.hand_target, soak.hand_target);
+  EXPECT_EQ(s.pushes, soak.pushes);
+  EXPECT_EQ(s.imperfections.seed, 4u);
+  EXPECT_EQ(s.imperfections.delay, 2);
+  EXPECT_EQ(s.imperfections.model_errors.friction, 0.8);
+  EXPECT_EQ(s.controller, base.controller);
+  EXPECT_EQ(s.robot, base.robot);
+  // The soak's own gait and robot win.
+  scenario::Scenario adaptive = soak;
+  adaptive.controller.gait = scenario::GaitMode::kAdaptive;
+  adaptive.robot = "/data/mine.xml";
+  const scenario::Scenario mine = soak_on_base(base, adaptive);
+  EXPECT_EQ(mine.controller.gait, std::optional(scenario::GaitMode::kAdaptive));
+  EXPECT_EQ(mine.controller.tasks, base.controller.tasks);
+  EXPECT_EQ(mine.robot, std::filesystem::path("/data/mine.xml"));
+  // It replays: the written scenario reads back to the same one (as written; the tasks' origins
+  // name the file they were read from).
+  const std::string written = scenario::to_yaml(s);
+  EXPECT_NE(written.find("pelvis_orientation"), std::string::npos) << written;
+  EXPECT_EQ(scenario::to_yaml(scenario::parse(written, "soak.yaml")), written);
+}
+
 TEST(Soak, SeededAndAShortSoakIsThePrefixOfALongOne) {
   SoakConfig full, shorter;
   shorter.duration = 40.0;

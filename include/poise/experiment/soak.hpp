@@ -34,6 +34,12 @@ struct SoakConfig {
 // `adaptive_gait`). Same seed, same scenario; the run's own simulation.seed is the same seed.
 scenario::Scenario soak_scenario(const SoakConfig& config, std::uint64_t seed);
 
+// The soak scenario `soak` on top of a scenario `base` (`poise soak --base`): the base's
+// controller section and simulation imperfections (model errors, noise, delay) with the soak's
+// own seed, name, duration, physics mode, targets and pushes; the robot is the soak's unless it
+// has none (the default robot), then the base's.
+scenario::Scenario soak_on_base(const scenario::Scenario& base, scenario::Scenario soak);
+
 // What a soak run must show; empty when it passed, otherwise the failures, one per line.
 std::string soak_failures(const Summary& summary);
 
