@@ -74,7 +74,9 @@ nlohmann::json walking_json(const poise::robot::Model& model) {
   out["measured"] = {{"leg_length", w.leg_length},
                      {"standing_com_height", w.standing_com_height},
                      {"standing_stance_width", w.standing_stance_width},
-                     {"arm_length", w.arm_length}};
+                     {"arm_length", w.arm_length},
+                     {"hip_turn_in", std::isfinite(w.hip_turn_in) ? nlohmann::json(w.hip_turn_in)
+                                                                  : nlohmann::json(nullptr)}};
   return out;
 }
 

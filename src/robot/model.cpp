@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <regex>
@@ -388,6 +389,26 @@ bool is_ancestor_or_self(const mjModel* m, int ancestor, int body) {
   return ancestor == 0;
 }
 
+// How far the leg of sole `site` can turn its foot in (towards the other foot: clockwise seen
+// from above for the left foot) from the keyframe in `data`: the range left to its hinge nearest
+// the root whose axis is vertical there (within 25 degrees), +inf without one or unlimited.
+double hip_turn_in(const mjModel* m, const mjData* data, int site, int root, bool left) {
+  int hip = -1;
+  for (int b = m->site_bodyid[site]; b > 0 && b != root; b = m->body_parentid[b]) {
+    for (int j = m->body_jntadr[b]; j >= 0 && j < m->body_jntadr[b] + m->body_jntnum[b]; ++j) {
+      if (m->jnt_type[j] == mjJNT_HINGE && std::abs(data->xaxis[3 * j + 2]) > 0.9)
+        hip = j;
+    }
+  }
+  if (hip < 0 || !m->jnt_limited[hip])
+    return std::numeric_limits<double>::infinity();
+  const double q = data->qpos[m->jnt_qposadr[hip]];
+  const double low = m->jnt_range[2 * hip], high = m->jnt_range[2 * hip + 1];
+  // Turning in is a negative yaw for the left foot, a positive one for the right.
+  const bool up = data->xaxis[3 * hip + 2] > 0.0;
+  return (up == left) ? q - low : high - q;
+}
+
 SiteChain chain_below(const mjModel* m, int site, int stop_body) {
   SiteChain chain;
   chain.length = Eigen::Map<const Eigen::Vector3d>(m->site_pos + 3 * site).norm();
@@ -503,10 +524,13 @@ void Model::resolve_description() {
   const double ground = 0.5 * (pl.z() + pr.z());
   const double com_height = data->subtree_com[2] - ground;
   fall_height_ = d.fall_height.value_or(0.6 * (data->xpos[3 * root_body_ + 2] - ground));
+  const double turn_in = std::min(hip_turn_in(m, data, ls, root_body_, /*left=*/true),
+                                  hip_turn_in(m, data, rs, root_body_, /*left=*/false));
   mj_deleteData(data);
   const double leg = chain_below(m, ls, root_body_).length;
   walking_ = derive_walking(d.walking, stance, leg, com_height, sole_half_size_, gravity().norm());
   walking_.arm_length = chain_below(m, site_id(Site::kRightHand), head).length;
+  walking_.hip_turn_in = turn_in;
 }
 
 }  // namespace poise::robot

@@ -130,6 +130,15 @@ void ControllerConfig::apply_robot(const robot::Model& model) {
   // the robot are fractions of the arm (0.3 m and 0.5 m of the HRP-2-like's 0.6 m).
   stepping.min_horizontal_reach = std::round(0.5 * w.arm_length * 1e9) / 1e9;
   turning.distance = std::round(w.arm_length * 5.0 / 6.0 * 1e9) / 1e9;
+  // Hips that cannot turn the feet in by half a turning step: a step that closes the feet by
+  // max_step_turn needs that much of each hip with the pelvis midway between the feet, and the
+  // pelvis' yaw is free otherwise. Such a robot's pelvis is held to the feet's heading (the
+  // TALOS-like: 0.349 rad against 0.375; its hip yaws sat at their limits while it turned).
+  if (TaskSpec* pelvis = hierarchy.find("pelvis_orientation");
+      pelvis != nullptr && w.hip_turn_in < 0.5 * preview.max_step_turn) {
+    pelvis->params["axes"] = {"roll", "pitch", "yaw"};
+    pelvis->params["reference"] = "heading";
+  }
   if (TaskSpec* posture = hierarchy.find("posture"); posture != nullptr &&
                                                      !model.standing_keyframe().empty() &&
                                                      posture->params.contains("keyframe"))

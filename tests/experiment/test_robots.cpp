@@ -73,6 +73,18 @@ TEST(Ideal, ChildSizeTest2WithTheDefaultControllerStandsThroughThePushes) {
   EXPECT_EQ(summary.pushes.size(), 2u);
 }
 
+// The adult-size robot's Test 1 with the default controller, ideal simulation. Its hips turn a
+// foot in by only 0.35 rad; with the pelvis' yaw free, its hip yaws sat at their limits in the
+// turning steps, and this run missed the last waypoint (closest 0.034 m: the CoM ran past it and
+// the robot turned round). The pelvis held to the heading (ControllerConfig) reaches all four.
+TEST(Ideal, AdultSizeTest1WithTheDefaultControllerReachesEveryWaypoint) {
+  scenario::Scenario s = testing::scenario_named("robots/taloslike_test1");
+  s.controller.gait.reset();
+  RunOptions options;
+  options.simulation = SimulationMode::kIdeal;
+  expect_test(run(s, options).summary, 0);
+}
+
 std::string name_of(const ::testing::TestParamInfo<Robots::ParamType>& info) {
   return std::get<1>(info.param);
 }

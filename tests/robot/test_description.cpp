@@ -3,6 +3,8 @@
 // small broken models.
 #include <gtest/gtest.h>
 
+#include <numbers>
+
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -98,6 +100,8 @@ TEST(RobotDescription, WalkingGeometryDerivedFromTheModel) {
   EXPECT_NEAR(w.cop_half_size.x(), 0.0686, 1e-9);
   EXPECT_NEAR(w.cop_half_size.y(), 0.029, 1e-9);
   EXPECT_NEAR(model.fall_height(), 0.6 * 0.648702, 1e-5);
+  // The hip yaws turn a foot in by 30 degrees (each toe towards the other; out by 45).
+  EXPECT_NEAR(w.hip_turn_in, 30.0 * std::numbers::pi / 180.0, 1e-9);
   // A given value wins; the others stay derived.
   const Model some = Model::load(
       hrp2_description(dir, "walking: {step_height: 0.05, stance_width: 0.2}\n").string());

@@ -379,5 +379,24 @@ TEST(ControllerConfigForARobot, HrpTwoLikeDescriptionKeepsEveryDefault) {
   EXPECT_EQ(c.preview().config().step_height, 0.05);
 }
 
+// A step that closes the feet by max_step_turn (0.75 rad) needs half of it from each hip with the
+// pelvis between the feet. The HRP-2-like hips turn a foot in by 0.52 rad: the pelvis' yaw stays
+// free. The TALOS-like ones by 0.35 rad: its pelvis is held to the feet's heading.
+TEST(ControllerConfigForARobot, HoldsThePelvisYawWhenTheHipsCannotTakeATurningStep) {
+  const ControllerConfig hrp(hrp2());
+  EXPECT_EQ(hrp.hierarchy.at("pelvis_orientation").params.at("axes"),
+            TaskParams({"roll", "pitch"}));
+  EXPECT_FALSE(hrp.hierarchy.at("pelvis_orientation").params.contains("reference"));
+  const robot::Model talos = robot::Model::load(POISE_TALOSLIKE_DESCRIPTION);
+  ASSERT_LT(talos.walking().hip_turn_in, 0.5 * hrp.preview.max_step_turn);
+  const ControllerConfig theirs(talos);
+  const TaskParams& pelvis = theirs.hierarchy.at("pelvis_orientation").params;
+  EXPECT_EQ(pelvis.at("axes"), TaskParams({"roll", "pitch", "yaw"}));
+  EXPECT_EQ(pelvis.at("reference"), "heading");
+  // The paper's controller has no pelvis task to change.
+  EXPECT_EQ(ControllerConfig::paper(talos).hierarchy.find("pelvis_orientation"), nullptr);
+  Controller c(talos, theirs);  // a valid configuration
+}
+
 }  // namespace
 }  // namespace poise::wbc

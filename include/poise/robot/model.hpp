@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -78,6 +79,10 @@ struct Walking {
   // m, the right hand's chain from its site up to the first body below one carrying the head
   // (the shoulder), as wbc::TaskContext::reach_chain measures it.
   double arm_length = 0.0;
+  // rad, how far the hips can turn the feet in (toes towards each other) from the keyframe: the
+  // smaller of the two legs' vertical-axis joints nearest the root (a hip yaw), +inf for a leg
+  // without one or an unlimited one.
+  double hip_turn_in = std::numeric_limits<double>::infinity();
   // Names of the fields above (walking_keys()) that the description left out: derived.
   std::vector<std::string> derived;
   bool is_derived(std::string_view field) const;
