@@ -30,7 +30,7 @@ struct SoakArgs {
   std::string out;
   std::string robot;
   std::string base;              // a scenario whose controller and imperfections the soak uses
-  std::optional<bool> adaptive;  // --gait given
+  std::optional<bool> adaptive;  // --gait: the gait asked for; without it the base's (default)
   bool no_plots = false;
   std::optional<double> solve_budget_ms;  // the controller's default without it
 };
@@ -67,7 +67,6 @@ int soak_command(const SoakArgs& args) {
   if (!robot.empty())
     config = scaled_for(robot::Model::load(robot.string()), config);
   scenario::Scenario scenario = experiment::soak_scenario(config, args.seed);
-  scenario.controller.gait.reset();
   if (args.adaptive)
     scenario.controller.gait =
         *args.adaptive ? scenario::GaitMode::kAdaptive : scenario::GaitMode::kFixed;
@@ -152,11 +151,7 @@ const bool registered = register_command(
               "default 4; 0: none)")
            ->check(CLI::NonNegativeNumber);
        sub.add_option_function<std::string>(
-              "--gait",
-              [args](const std::string& gait) {
-                args->config.adaptive_gait = gait == "adaptive";
-                args->adaptive = gait == "adaptive";
-              },
+              "--gait", [args](const std::string& gait) { args->adaptive = gait == "adaptive"; },
               "adaptive (default: the default controller) or fixed (the paper's controller); "
               "replaces the --base scenario's gait")
            ->check(CLI::IsMember({"adaptive", "fixed"}));

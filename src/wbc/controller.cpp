@@ -134,6 +134,8 @@ void ControllerConfig::apply_robot(const robot::Model& model) {
   // max_step_turn needs that much of each hip with the pelvis midway between the feet, and the
   // pelvis' yaw is free otherwise. Such a robot's pelvis is held to the feet's heading (the
   // TALOS-like: 0.349 rad against 0.375; its hip yaws sat at their limits while it turned).
+  // Decided with the max_step_turn in force here; a scenario that changes it later does not
+  // revisit this (its own pelvis_orientation settings do).
   if (TaskSpec* pelvis = hierarchy.find("pelvis_orientation");
       pelvis != nullptr && w.hip_turn_in < 0.5 * preview.max_step_turn) {
     pelvis->params["axes"] = {"roll", "pitch", "yaw"};

@@ -331,6 +331,31 @@ controller:
   EXPECT_EQ(r.summary.hierarchy["levels"][3]["tasks"].back()["name"], "nod");  // after the table's
 }
 
+// The values of log.csv's column `name`, one per tick; none, with a test failure, if the header
+// has no such column.
+std::vector<double> log_column(const std::filesystem::path& log, const std::string& name) {
+  std::ifstream in(log);
+  std::string header, line;
+  std::getline(in, header);
+  std::vector<std::string> names;
+  for (std::stringstream cells(header); std::getline(cells, line, ',');)
+    names.push_back(line);
+  const auto column = std::find(names.begin(), names.end(), name) - names.begin();
+  if (column == static_cast<std::ptrdiff_t>(names.size())) {
+    ADD_FAILURE() << "log.csv has no column '" << name << "'";
+    return {};
+  }
+  std::vector<double> values;
+  while (std::getline(in, line)) {
+    std::stringstream cells(line);
+    std::string cell;
+    for (std::ptrdiff_t i = 0; i <= column; ++i)
+      std::getline(cells, cell, ',');
+    values.push_back(std::stod(cell));
+  }
+  return values;
+}
+
 class ShortRun : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -458,23 +483,9 @@ controller: {solve_budget: {time_ms: 0, iterations: 6}}
   const nlohmann::json summary = nlohmann::json::parse(summary_file);
   EXPECT_EQ(summary["solver"]["budget_ticks"], budget);
   // log.csv's budget column marks the same ticks.
-  std::ifstream log_file(result.log_path);
-  std::string header, line;
-  std::getline(log_file, header);
-  std::vector<std::string> names;
-  for (std::stringstream in(header); std::getline(in, line, ',');)
-    names.push_back(line);
-  const auto column = std::find(names.begin(), names.end(), "budget") - names.begin();
-  ASSERT_LT(column, static_cast<std::ptrdiff_t>(names.size()));
-  int logged = 0;
-  while (std::getline(log_file, line)) {
-    std::stringstream in(line);
-    std::string cell;
-    for (std::ptrdiff_t i = 0; i <= column; ++i)
-      std::getline(in, cell, ',');
-    logged += std::stod(cell) == 1.0;
-  }
-  EXPECT_EQ(logged, budget);
+  const std::vector<double> logged = log_column(result.log_path, "budget");
+  ASSERT_FALSE(logged.empty());
+  EXPECT_EQ(std::count(logged.begin(), logged.end(), 1.0), budget);
 
   // One change per solve is too few to certify the dynamics level: those ticks keep the previous
   // torques (a fallback tick, still finite), the others go on. The paper's controller, whose
@@ -506,32 +517,18 @@ pushes: [{t: 0.5, impulse: [0, 25, 0]}]
   options.out_dir = dir_ / "run";
   const RunResult result = run(s, options);
   ASSERT_FALSE(result.summary.fell);
-  std::ifstream log_file(result.log_path);
-  std::string header, line;
-  std::getline(log_file, header);
-  std::vector<std::string> names;
-  for (std::stringstream in(header); std::getline(in, line, ',');)
-    names.push_back(line);
-  const auto column = std::find(names.begin(), names.end(), "reach") - names.begin();
-  ASSERT_LT(column, static_cast<std::ptrdiff_t>(names.size()));
-  std::size_t k = 0;
+  const std::vector<double> logged = log_column(result.log_path, "reach");
+  ASSERT_EQ(logged.size(), result.ticks.size());
   int extended = 0;
-  while (std::getline(log_file, line)) {
-    std::stringstream in(line);
-    std::string cell;
-    for (std::ptrdiff_t i = 0; i <= column; ++i)
-      std::getline(in, cell, ',');
-    const double reach = std::stod(cell);
-    ASSERT_LT(k, result.ticks.size());
-    EXPECT_TRUE(reach == 0.0 || reach == 1.0 || reach == 2.0 || reach == 3.0) << cell;
+  for (std::size_t k = 0; k < logged.size(); ++k) {
+    const double reach = logged[k];
+    EXPECT_TRUE(reach == 0.0 || reach == 1.0 || reach == 2.0 || reach == 3.0) << reach;
     EXPECT_EQ(reach > 0.0, result.ticks[k].recovery_reach) << "tick " << k;
     if (result.ticks[k].t < 0.5) {
       EXPECT_EQ(reach, 0.0) << "before the push, t = " << result.ticks[k].t;
     }
     extended += reach > 0.0;
-    ++k;
   }
-  EXPECT_EQ(k, result.ticks.size());
   EXPECT_GT(extended, 0) << "the 25 N*s push needs no recovery reach now: push harder";
 }
 
