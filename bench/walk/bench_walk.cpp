@@ -24,7 +24,7 @@ void BM_PreviewUpdate(benchmark::State& state) {
     }
   }
 }
-BENCHMARK(BM_PreviewUpdate)->Arg(8)->Arg(16)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PreviewUpdate)->Arg(8)->Arg(16)->Arg(32)->Arg(48)->Unit(benchmark::kMicrosecond);
 
 // One StepTimer::choose (every candidate re-timing scored by Preview::capture_range) over the
 // phases of a walk, N = 16: what the adaptive gait adds to a control tick.

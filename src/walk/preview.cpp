@@ -249,13 +249,13 @@ Preview::Preview(const PreviewConfig& config, const GaitTimeline& timeline)
   candidate_.resize(n, max_steps_, nw);
   capture_gain_.setZero(n);
   step_coefficient_.setZero(2 * max_steps_);
-  Phi_.setZero(3 * n, 3);
-  Gamma_.setZero(3 * n, n);
   for (auto& rows : cop_axis_) {
     rows.resize(n, nw);
   }
-  scratch_.setZero(3 * n, nw);
   states_.resize(6 * n, nw);
+  state_now_.setZero(nw, 3);
+  state_before_.setZero(nw, 3);
+  cop_row_.setZero(nw);
   cop_world_.resize(2 * n, nw);
   cop_rate_.resize(2 * n, nw);
   cop_now_.resize(2, nw);
@@ -601,39 +601,39 @@ void Preview::compute_cop_maps() {
 
 void Preview::compute_condensed(const Eigen::Vector2d& com, const Eigen::Vector2d& com_velocity) {
   const int n = config_.intervals;
-  // x_{k+1} = Phi_k x_0 + sum_i Gamma_{k,i} z_{i+1}; the first step uses the shortened interval.
-  Phi_.block<3, 3>(0, 0) = first_model_.A;
-  Gamma_.setZero();
-  Gamma_.block<3, 1>(0, 0) = first_model_.B;
-  for (int k = 1; k < n; ++k) {
-    Phi_.block<3, 3>(3 * k, 0).noalias() = model_.A * Phi_.block<3, 3>(3 * (k - 1), 0);
-    for (int i = 0; i < k; ++i) {
-      Gamma_.block<3, 1>(3 * k, i).noalias() = model_.A * Gamma_.block<3, 1>(3 * (k - 1), i);
-    }
-    Gamma_.block<3, 1>(3 * k, k) = model_.B;
-  }
-
+  // States by recursion, x_{k+1} = A_k x_k + B_k z_{k+1} on the affine rows (the first interval
+  // is the shortened one): linear in N, where the condensed product of Gamma (3N x N) with the
+  // CoP rows was quadratic.
   const double w2 = omega_ * omega_;
   const double T = config_.interval;
-  states_.A.setZero();
-  cop_now_.A.setZero();
   for (int axis = 0; axis < 2; ++axis) {
     const AffineRows& cop = cop_axis_[axis];
-    // Coefficient-wise product: small sizes, no GEMM blocking buffers (and no GCC 12 AVX-512
-    // false positive in Eigen's GEMM kernel).
-    scratch_.noalias() = Gamma_.lazyProduct(cop.A);
+    // The recursion runs on contiguous columns (a state's three rows, transposed): the rows of
+    // the column-major matrices are strided, so each is read or written once per interval.
+    Eigen::Vector3d b_state;
     for (int k = 0; k < n; ++k) {
+      const IntervalModel& m = k == 0 ? first_model_ : model_;
+      cop_row_ = cop.A.row(k).transpose();
+      if (k == 0) {  // x_0 = (c, ċ, c̈₀): c̈₀ is a variable
+        state_now_.noalias() = cop_row_ * m.B.transpose();
+        state_now_.row(com_acc_index() + axis) += m.A.col(2).transpose();
+        b_state = m.A.col(0) * com[axis] + m.A.col(1) * com_velocity[axis];
+      } else {
+        state_now_.noalias() = state_before_.lazyProduct(m.A.transpose());
+        state_now_.noalias() += cop_row_ * m.B.transpose();
+        b_state = m.A * b_state;
+      }
+      b_state += m.B * cop.b[k];
       for (int order = 0; order < 3; ++order) {
         const int row = state_row(k, axis, order);
-        const int local = 3 * k + order;
-        states_.A.row(row) = scratch_.row(local);
-        states_.A(row, com_acc_index() + axis) += Phi_(local, 2);
-        states_.b[row] = Phi_(local, 0) * com[axis] + Phi_(local, 1) * com_velocity[axis] +
-                         Gamma_.row(local).dot(cop.b);
+        states_.A.row(row) = state_now_.col(order).transpose();
+        states_.b[row] = b_state[order];
       }
-      cop_world_.A.row(2 * k + axis) = cop.A.row(k);
+      state_before_.swap(state_now_);
+      cop_world_.A.row(2 * k + axis) = cop_row_.transpose();
       cop_world_.b[2 * k + axis] = cop.b[k];
     }
+    cop_now_.A.row(axis).setZero();
     cop_now_.A(axis, com_acc_index() + axis) = -1.0 / w2;
     cop_now_.b[axis] = com[axis];
 
@@ -662,10 +662,15 @@ void Preview::compute_condensed(const Eigen::Vector2d& com, const Eigen::Vector2
     capture_.A.row(axis) = states_.A.row(vel) + states_.A.row(acc) / omega_;
     capture_.b[axis] = states_.b[vel] + states_.b[acc] / omega_;
   }
-  // The same row per interval CoP, for capture_range(): it does not depend on the plan.
-  const int vel = 3 * (n - 1) + 1, acc = 3 * (n - 1) + 2;
-  capture_free_ = Phi_.row(vel) + Phi_.row(acc) / omega_;
-  capture_gain_ = Gamma_.row(vel) + Gamma_.row(acc) / omega_;
+  // The same row per interval CoP, for capture_range(): it does not depend on the plan. Backward:
+  // the last state's unstable mode u = (0, 1, 1/ω) · x_N takes u A^{N-1-k} B from z_{k+1}.
+  Eigen::RowVector3d mode(0.0, 1.0, 1.0 / omega_);
+  for (int k = n - 1; k >= 1; --k) {
+    capture_gain_[k] = mode.dot(model_.B);
+    mode = mode * model_.A;
+  }
+  capture_gain_[0] = mode.dot(first_model_.B);
+  capture_free_ = (mode * first_model_.A).transpose();
 }
 
 CaptureRange Preview::capture_range(const GaitTimeline& candidate, const Eigen::Vector2d& acc_lower,

@@ -538,10 +538,13 @@ TEST(Preview, CapturabilityBringsTheCoMToRestOverTheLastCop) {
         x_end = simulate_exact(x_end, 0.0L, 0.1L, w_l);
       }
       if (capturable) {
-        EXPECT_NEAR(static_cast<double>(x[0] + x[1] / w_l - z_previous), 0.0, 1e-12);  // ξ = z_N
-        EXPECT_NEAR(static_cast<double>(x_end[0] - z_previous), 0.0, 1e-6);
-        EXPECT_NEAR(static_cast<double>(x_end[1]), 0.0, 1e-6);
-        EXPECT_NEAR(static_cast<double>(x_end[2]), 0.0, 1e-5);
+        // The rounding left in ξ grows as e^{ωt} over the 5 s: so much of the end state's error
+        // is the double rounding of the preview's rows, not a missing capture.
+        const double xi_tolerance = 1e-13, grown = xi_tolerance * std::exp(5.0 * omega);
+        EXPECT_NEAR(static_cast<double>(x[0] + x[1] / w_l - z_previous), 0.0, xi_tolerance);
+        EXPECT_NEAR(static_cast<double>(x_end[0] - z_previous), 0.0, 1e-6 + grown);
+        EXPECT_NEAR(static_cast<double>(x_end[1]), 0.0, 1e-6 + omega * grown);
+        EXPECT_NEAR(static_cast<double>(x_end[2]), 0.0, 1e-5 + omega * omega * grown);
       } else {
         EXPECT_GT(std::abs(static_cast<double>(x_end[0] - z_previous)), 1.0);  // it falls
       }

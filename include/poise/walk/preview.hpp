@@ -345,11 +345,10 @@ class Preview {
 
   // Exact per-interval maps x_{k+1} = Abar x_k + bbar z_{k+1} (same for both axes).
   IntervalModel first_model_, model_;
-  // Condensed, per axis: x_{k+1} = Phi (c, ċ, c̈₀) + Gamma (z_1 .. z_N).
-  Eigen::MatrixXd Phi_;      // 3N x 3
-  Eigen::MatrixXd Gamma_;    // 3N x N
-  AffineRows cop_axis_[2];   // N rows each: world CoP of one axis
-  Eigen::MatrixXd scratch_;  // 3N x nw
+  AffineRows cop_axis_[2];  // N rows each: world CoP of one axis
+  // compute_condensed()'s scratch: one state's rows transposed (nw x 3), now and before; a CoP row.
+  Eigen::Matrix<double, Eigen::Dynamic, 3> state_now_, state_before_;
+  Eigen::VectorXd cop_row_;
 
   AffineRows states_, cop_world_, cop_rate_, cop_now_, capture_, centering_, cop_rate_objective_;
   AffineRows swing_acc_, swing_jerk_;
