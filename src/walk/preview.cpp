@@ -246,8 +246,10 @@ Preview::Preview(const PreviewConfig& config, const GaitTimeline& timeline)
   const int n = config.intervals;
   const int nw = num_variables();
   layout_.resize(n, max_steps_, nw);
+  previous_supports_.assign(n, CopSupport{});
   candidate_.resize(n, max_steps_, nw);
   capture_gain_.setZero(n);
+  support_kept_.assign(n, 0);
   step_coefficient_.setZero(2 * max_steps_);
   for (auto& rows : cop_axis_) {
     rows.resize(n, nw);
@@ -324,9 +326,18 @@ void Preview::update(double t, const Eigen::Vector2d& com, const Eigen::Vector2d
 
   const long grid = static_cast<long>(std::floor((t + kTimeEpsilon) / config_.interval));
   const int landed = timeline_.steps_landed(t);
-  cop_shift_ = updated_ ? static_cast<int>(std::max(0L, grid - grid_index_)) : 0;
-  step_shift_ = updated_ ? std::max(0, landed - layout_.first_step) : 0;
-  previous_steps_in_horizon_ = updated_ ? layout_.steps_in_horizon : 0;
+  // The warm start maps the solution of the layout before this instant. An update at the same
+  // instant again (the step timer re-timed the plan) keeps that mapping: measured from the
+  // layout it replaces, the grid would not have moved and no step landed.
+  const bool again = updated_ && t == t_;
+  if (!again) {
+    cop_shift_ = updated_ ? static_cast<int>(std::max(0L, grid - grid_index_)) : 0;
+    step_shift_ = updated_ ? std::max(0, landed - layout_.first_step) : 0;
+    previous_steps_in_horizon_ = updated_ ? layout_.steps_in_horizon : 0;
+    previous_supports_ = layout_.supports;  // same size: no allocation
+    previous_had_layout_ = updated_;
+  }
+  retimed_ = again;
   updated_ = true;
   t_ = t;
   grid_index_ = grid;
@@ -351,6 +362,7 @@ void Preview::update(double t, const Eigen::Vector2d& com, const Eigen::Vector2d
   compute_supports(timeline_, feet, reach_, layout_);
   lower_ = layout_.lower;
   upper_ = layout_.upper;
+  compare_supports();
   compute_cop_maps();
   compute_condensed(com, com_velocity);
   swing_acc_.A.setZero();
@@ -359,6 +371,33 @@ void Preview::update(double t, const Eigen::Vector2d& com, const Eigen::Vector2d
   swing_jerk_.b.setZero();
   if (swing_active()) {
     compute_swing(*swing);
+  }
+}
+
+// Interval k's CoP bounds hold the same support as the interval they are shifted from when the
+// phase and the foot under it are the same: a fixed foothold at the same place, or the same
+// variable footstep (step j now was step j + step_shift before). Bounds and rotations may move a
+// little (a turning step's yaw is decided every tick); a support that changed makes the old bound
+// states meaningless for ẑ_k. After a re-timing none is kept: the whole CoP plan moves with the
+// new times, and the old states cost more changes than starting from none (the replanned ticks
+// of a recorded soak, 33 ticks: 47 changes on average, at most 119, with the unchanged supports
+// kept; 32 and 69 with none).
+void Preview::compare_supports() {
+  const int n = config_.intervals;
+  constexpr double kSamePlace = 1e-3;  // m
+  for (int k = 0; k < n; ++k) {
+    const int from = k + cop_shift_;
+    bool kept = previous_had_layout_ && !retimed_ && from < n;
+    if (kept) {
+      const CopSupport& now = layout_.supports[k];
+      const CopSupport& before = previous_supports_[from];
+      kept = now.phase == before.phase;
+      if (kept && now.footstep >= 0)
+        kept = before.footstep == now.footstep + step_shift_;
+      else if (kept)
+        kept = before.footstep < 0 && (now.origin_world - before.origin_world).norm() <= kSamePlace;
+    }
+    support_kept_[k] = kept ? 1 : 0;
   }
 }
 

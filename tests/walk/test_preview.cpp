@@ -599,6 +599,51 @@ TEST(Preview, ShiftGuessFollowsTheGridAndTheLandings) {
   EXPECT_NEAR(w[preview.step_index(1) + 1], 0.245, 1e-12);
 }
 
+// The warm start after the step timer re-times the plan (a second update at the same instant):
+// the shift is still the one from the solved layout, and no interval's CoP bound states are
+// carried over; on the ticks between, the intervals whose support stayed are.
+TEST(Preview, ARetimedPlanKeepsTheHorizonShiftAndDropsTheSupportsItChanged) {
+  std::mt19937 rng(7);
+  Scenario s;
+  s.gait.adaptive = true;
+  Preview preview(s.config, GaitTimeline(s.gait));
+  const SwingState swing = some_swing(rng);
+  const Eigen::Vector2d com = Eigen::Vector2d::Zero();
+  preview.update(1.234, com, com, s.feet, &swing);  // single support of step 1, landing at 1.8
+  const int n = preview.intervals();
+  for (int k = 0; k < n; ++k)
+    EXPECT_FALSE(preview.cop_support_kept(k)) << "nothing to keep on the first update";
+  preview.update(1.305, com, com, s.feet, &swing);  // the grid moved by one interval
+  ASSERT_EQ(preview.cop_shift(), 1);
+  EXPECT_FALSE(preview.retimed());
+  for (int k = 0; k < n; ++k)
+    EXPECT_EQ(preview.cop_support_kept(k), k < n - 1) << "interval " << k;
+
+  StepPlan early;  // land at 1.5 instead of 1.8, then quick steps
+  early.next_event = 1.5;
+  early.single_support = 0.3;
+  early.double_support = 0.1;
+  preview.plan().replan(1.305, early);
+  preview.update(1.305, com, com, s.feet, &swing);
+  EXPECT_EQ(preview.cop_shift(), 1) << "measured from the layout the warm start was solved on";
+  EXPECT_EQ(preview.step_shift(), 0);
+  EXPECT_TRUE(preview.retimed());
+  for (int k = 0; k < n; ++k)
+    EXPECT_FALSE(preview.cop_support_kept(k)) << "interval " << k;
+
+  // The next tick, inside the same interval: the re-timed layout's supports all stay.
+  preview.update(1.31, com, com, s.feet, &swing);
+  EXPECT_EQ(preview.cop_shift(), 0);
+  EXPECT_FALSE(preview.retimed());
+  for (int k = 0; k < n; ++k)
+    EXPECT_TRUE(preview.cop_support_kept(k)) << "interval " << k;
+  // The grid moves again, the plan unchanged: every interval but the new last one keeps its own.
+  preview.update(1.405, com, com, s.feet, &swing);
+  EXPECT_EQ(preview.cop_shift(), 1);
+  for (int k = 0; k < n - 1; ++k)
+    EXPECT_TRUE(preview.cop_support_kept(k)) << "interval " << k;
+}
+
 // capture_range of a re-timed plan, O(N) from per-interval gains, against the capturability rows
 // of a preview updated with that plan (condensed matrices, another code path): the range of
 // A w + b over the box of the bounds, c̈₀ in the given interval. Rotated feet, both phases.

@@ -282,6 +282,13 @@ class Preview {
   // Warm start: how the layout moved since the previous update() (0 on the first one).
   int cop_shift() const { return cop_shift_; }    // intervals the grid advanced
   int step_shift() const { return step_shift_; }  // footsteps that landed
+  // Whether interval k's CoP support is the one of the interval it is shifted from (k +
+  // cop_shift()): the same phase over the same foot. False on the first update, for the
+  // intervals new to the horizon, where a landing changed the support and everywhere after a
+  // re-timing (retimed()): there the previous bound states of ẑ_k say nothing.
+  bool cop_support_kept(int k) const { return support_kept_[k] != 0; }
+  // This update re-timed the plan at the instant of the one before (the step timer's choice).
+  bool retimed() const { return retimed_; }
   // Maps a solution of the previous update() onto the current layout: ẑ and Δp̂ shifted by
   // cop_shift() / step_shift() (new tail entries: copies of the last ẑ / the centre of the step
   // bounds), then clamped to [lower(), upper()]. w must have num_variables() entries.
@@ -314,6 +321,7 @@ class Preview {
   void set_bounds(const StepReach& reach, SupportLayout& out) const;
   void compute_cop_maps();
   void compute_condensed(const Eigen::Vector2d& com, const Eigen::Vector2d& com_velocity);
+  void compare_supports();
   void compute_swing(const SwingState& swing);
 
   PreviewConfig config_;
@@ -326,6 +334,10 @@ class Preview {
   long grid_index_ = -1;  // index of the grid point that starts interval 0 (the one before t)
   int cop_shift_ = 0, step_shift_ = 0;
   int previous_steps_in_horizon_ = 0;
+  bool previous_had_layout_ = false;
+  bool retimed_ = false;
+  std::vector<CopSupport> previous_supports_;  // the layout the warm start was solved on
+  std::vector<char> support_kept_;             // cop_support_kept(), per interval
   bool updated_ = false;
   StepReach reach_;
   HeadingTarget heading_;
