@@ -646,8 +646,17 @@ const TickReport& Controller::tick(double t, const Eigen::VectorXd& q, const Eig
       const int k = task.info.level;
       if (k < 0 || !task.task->is_bounds() || k >= static_cast<int>(impl_->active_guess.size()))
         continue;
-      shift_states(impl_->active_guess[k].bounds, task.info.first_row, task.info.rows,
+      auto& states = impl_->active_guess[k].bounds;
+      shift_states(states, task.info.first_row, task.info.rows,
                    task.task->warm_start_shift(gait_->preview()));
+      for (int pair = 0; 2 * pair + 1 < task.info.rows; ++pair) {
+        if (task.task->warm_start_keeps(gait_->preview(), pair))
+          continue;
+        for (int r = task.info.first_row + 2 * pair; r < task.info.first_row + 2 * pair + 2; ++r) {
+          if (states[r] != hls::ActiveState::kEquality)
+            states[r] = hls::ActiveState::kInactive;
+        }
+      }
     }
   }
   impl_->started_warm = impl_->have_guess;

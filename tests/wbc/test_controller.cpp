@@ -331,6 +331,46 @@ TEST(ClosedLoop, RecoversFromThePapersSidePush) {
   EXPECT_LT(r.last_capture_violation, 1e-6);  // capturable again two steps later
 }
 
+// The warm start of a tick at which the step timer re-timed the plan holds none of the preview's
+// CoP and step bounds at a side: the new times move every later CoP and landing, and the old
+// states made the warm solve take up to 186 changes on a soak (docs/hls.md). On the other ticks
+// the states are carried over (the walk to the target holds some CoP bound at a side).
+TEST(ClosedLoop, ARetimedPlanStartsItsPreviewBoundsInactive) {
+  const robot::Model& model = hrp2();
+  Controller c(model, with_hand_target(Eigen::Vector3d(1.0, -0.3, 0.8)));
+  sim::Simulator plant(model, ideal_integration());
+  const double dt = plant.config().control_period;
+  c.reset(0.0, plant.q(), plant.v());
+  int retimed = 0, carried = 0;
+  for (int i = 0; i < static_cast<int>(4.0 / dt); ++i) {
+    if (i == static_cast<int>(2.5 / dt))
+      plant.apply_impulse(robot::Site::kTorso, Eigen::Vector3d(0.0, 15.0, 0.0), c.contacts());
+    const TickReport& r = c.tick(i * dt, plant.q(), plant.v());
+    ASSERT_TRUE(r.ok) << "t = " << i * dt;
+    const hls::WarmStart guess = c.warm_start();
+    if (guess.active != nullptr) {
+      int at_a_side = 0;
+      for (const char* name : {"cop_bounds", "step_bounds"}) {
+        const TaskInfo& info = c.task_info(c.find_task(name));
+        const auto& states = (*guess.active)[info.level].bounds;
+        for (int row = info.first_row; row < info.first_row + info.rows; ++row) {
+          at_a_side +=
+              states[row] == hls::ActiveState::kLower || states[row] == hls::ActiveState::kUpper;
+        }
+      }
+      if (c.preview().retimed()) {
+        ++retimed;
+        EXPECT_EQ(at_a_side, 0) << "t = " << i * dt;
+      } else if (at_a_side > 0) {
+        ++carried;
+      }
+    }
+    plant.step({}, c.qdd(), c.contacts());
+  }
+  EXPECT_GE(retimed, 3);
+  EXPECT_GT(carried, 100);
+}
+
 // The paper's ablation (its fixed timeline steps on; the default controller stands instead).
 TEST(ClosedLoop, WithoutTheHandObjectiveItStepsInPlace) {
   ControllerConfig config = ControllerConfig::paper();

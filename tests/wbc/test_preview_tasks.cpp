@@ -8,6 +8,8 @@
 
 #include <Eigen/Geometry>
 
+#include <string>
+
 #include "poise/robot/data.hpp"
 #include "poise/wbc/task.hpp"
 #include "task_bench.hpp"
@@ -106,7 +108,8 @@ TEST(PreviewUnits, CopyTheAffineRowsOfThePreview) {
 }
 
 // cop_bounds and step_bounds: simple bounds on the preview's CoPs (eq. 11) and footsteps
-// (eq. 12), each variable once, with the preview's own box, and their warm-start shifts.
+// (eq. 12), each variable once, with the preview's own box, and their warm-start shifts and
+// the pairs whose states they keep.
 TEST(PreviewBounds, CopAndStepBoundsAreThePreviewsBoxes) {
   Bench b(generic_state(25), 0.5);
   const walk::Preview& p = b.preview;
@@ -128,6 +131,10 @@ TEST(PreviewBounds, CopAndStepBoundsAreThePreviewsBoxes) {
       }
     }
     EXPECT_EQ(unit->warm_start_shift(p), shift);
+    for (int k = 0; k < count; ++k) {
+      const bool kept = std::string(type) == "cop_bounds" ? p.cop_support_kept(k) : !p.retimed();
+      EXPECT_EQ(unit->warm_start_keeps(p, k), kept) << "pair " << k;
+    }
   };
   check(
       "cop_bounds", p.intervals(), [&](int k) { return p.cop_index(k); }, p.cop_shift());

@@ -221,6 +221,13 @@ class Task {
     (void)preview;
     return 0;
   }
+  // ... and whether row pair `pair`'s shifted states still apply (false: they start inactive,
+  // as where the preview's support under that pair changed: walk::Preview::cop_support_kept).
+  virtual bool warm_start_keeps(const walk::Preview& preview, int pair) const {
+    (void)preview;
+    (void)pair;
+    return true;
+  }
   // Replaces the task's point reference at run time (a dragged target); false if it has none.
   virtual bool set_target(const Eigen::Vector3d& p_world) {
     (void)p_world;

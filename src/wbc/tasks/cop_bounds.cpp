@@ -23,6 +23,9 @@ class CopBounds final : public Task {
     }
   }
   int warm_start_shift(const walk::Preview& p) const override { return p.cop_shift(); }
+  bool warm_start_keeps(const walk::Preview& p, int pair) const override {
+    return p.cop_support_kept(pair);
+  }
 };
 
 }  // namespace

@@ -23,6 +23,8 @@ class StepBounds final : public Task {
     }
   }
   int warm_start_shift(const walk::Preview& p) const override { return p.step_shift(); }
+  // A re-timed plan moves every landing: the old states of the step bounds start inactive.
+  bool warm_start_keeps(const walk::Preview& p, int) const override { return !p.retimed(); }
 };
 
 }  // namespace
