@@ -375,8 +375,9 @@ void Preview::update(double t, const Eigen::Vector2d& com, const Eigen::Vector2d
 }
 
 // Interval k's CoP bounds hold the same support as the interval they are shifted from when the
-// phase and the foot under it are the same: a fixed foothold at the same place, or the same
-// variable footstep (step j now was step j + step_shift before). Bounds and rotations may move a
+// phase and the foot under it are the same: a fixed foothold at the same place, the same
+// variable footstep (step j now was step j + step_shift before), or the foothold a variable step
+// has become by landing. Bounds and rotations may move a
 // little (a turning step's yaw is decided every tick); a support that changed makes the old bound
 // states meaningless for ẑ_k. After a re-timing none is kept: the whole CoP plan moves with the
 // new times, and the old states cost more changes than starting from none (the replanned ticks
@@ -392,10 +393,13 @@ void Preview::compare_supports() {
       const CopSupport& now = layout_.supports[k];
       const CopSupport& before = previous_supports_[from];
       kept = now.phase == before.phase;
-      if (kept && now.footstep >= 0)
+      if (kept && now.footstep >= 0) {
         kept = before.footstep == now.footstep + step_shift_;
-      else if (kept)
-        kept = before.footstep < 0 && (now.origin_world - before.origin_world).norm() <= kSamePlace;
+      } else if (kept && before.footstep >= 0) {
+        kept = before.footstep < step_shift_;  // the variable step that has landed there since
+      } else if (kept) {
+        kept = (now.origin_world - before.origin_world).norm() <= kSamePlace;
+      }
     }
     support_kept_[k] = kept ? 1 : 0;
   }

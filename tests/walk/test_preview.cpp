@@ -642,6 +642,13 @@ TEST(Preview, ARetimedPlanKeepsTheHorizonShiftAndDropsTheSupportsItChanged) {
   EXPECT_EQ(preview.cop_shift(), 1);
   for (int k = 0; k < n - 1; ++k)
     EXPECT_TRUE(preview.cop_support_kept(k)) << "interval " << k;
+  // The step lands at 1.5: the variable footstep it was is now the foothold under the same
+  // intervals.
+  preview.update(1.505, com, com, s.feet);
+  EXPECT_EQ(preview.cop_shift(), 1);
+  EXPECT_EQ(preview.step_shift(), 1);
+  for (int k = 0; k < n - 1; ++k)
+    EXPECT_TRUE(preview.cop_support_kept(k)) << "interval " << k;
 }
 
 // capture_range of a re-timed plan, O(N) from per-interval gains, against the capturability rows
