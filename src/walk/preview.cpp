@@ -375,17 +375,18 @@ void Preview::update(double t, const Eigen::Vector2d& com, const Eigen::Vector2d
 }
 
 // Interval k's CoP bounds hold the same support as the interval they are shifted from when the
-// phase and the foot under it are the same: a fixed foothold at the same place, the same
-// variable footstep (step j now was step j + step_shift before), or the foothold a variable step
-// has become by landing. Bounds and rotations may move a
-// little (a turning step's yaw is decided every tick); a support that changed makes the old bound
-// states meaningless for ẑ_k. After a re-timing none is kept: the whole CoP plan moves with the
-// new times, and the old states cost more changes than starting from none (the replanned ticks
-// of a recorded soak, 33 ticks: 47 changes on average, at most 119, with the unchanged supports
-// kept; 32 and 69 with none).
+// phase and the foot under it are the same (a fixed foothold at the same place, the same variable
+// footstep: step j now was step j + step_shift before, or the foothold a variable step has become
+// by landing) and its box and frame moved by little (a turning step's yaw is decided every tick;
+// a touchdown's box spans both feet). Otherwise the old bound states say nothing about ẑ_k.
+// After a re-timing none is kept: the whole CoP plan moves with the new times, and the old
+// states cost more changes than none (33 re-timed ticks of a recorded soak: 47 on average, at
+// most 119, with the unchanged supports kept; 32 and 69 with none).
 void Preview::compare_supports() {
   const int n = config_.intervals;
   constexpr double kSamePlace = 1e-3;  // m
+  constexpr double kSameBox = 5e-3;    // m, each side of the box
+  constexpr double kSameFrame = 0.05;  // of the support's 2 x 2 map (about rad for a rotation)
   for (int k = 0; k < n; ++k) {
     const int from = k + cop_shift_;
     bool kept = previous_had_layout_ && !retimed_ && from < n;
@@ -400,6 +401,11 @@ void Preview::compare_supports() {
       } else if (kept) {
         kept = (now.origin_world - before.origin_world).norm() <= kSamePlace;
       }
+      // The same foot, another box (a touchdown's box spanning both feet, a turned step).
+      kept =
+          kept && (now.lower - before.lower).cwiseAbs().maxCoeff() <= kSameBox &&
+          (now.upper - before.upper).cwiseAbs().maxCoeff() <= kSameBox &&
+          (now.world_from_support - before.world_from_support).cwiseAbs().maxCoeff() <= kSameFrame;
     }
     support_kept_[k] = kept ? 1 : 0;
   }

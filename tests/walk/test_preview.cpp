@@ -651,6 +651,40 @@ TEST(Preview, ARetimedPlanKeepsTheHorizonShiftAndDropsTheSupportsItChanged) {
     EXPECT_TRUE(preview.cop_support_kept(k)) << "interval " << k;
 }
 
+// A swing that touches down early lands where it is: the double support after its landing becomes
+// the box spanning both feet around that point, another support for the warm start than the
+// landing foot's own box it was.
+TEST(Preview, ATouchdownMakesTheDoubleSupportAfterItANewSupport) {
+  std::mt19937 rng(8);
+  Scenario s;
+  s.gait.adaptive = true;
+  s.gait.transitional_double_support = 0.2;  // step 1: 1.2-1.9, then 1.9-2.1 on both feet
+  Preview preview(s.config, GaitTimeline(s.gait));
+  SwingState swing = some_swing(rng);  // the right foot, coming down beside the left one
+  swing.position_world.head<2>() = s.feet.right.p_world + Eigen::Vector2d(0.05, 0.0);
+  swing.velocity_world.z() = -0.1;
+  const Eigen::Vector2d com = Eigen::Vector2d::Zero();
+  preview.update(1.61, com, com, s.feet, &swing);  // high: not touching down
+  swing.position_world.z() = swing.ground_height + 0.005;
+  preview.update(1.615, com, com, s.feet, &swing);
+  ASSERT_EQ(preview.cop_shift(), 0);
+  const int n = preview.intervals();
+  int changed = 0;
+  for (int k = 0; k < n; ++k) {
+    const double end = preview.interval_end_time(k);
+    if (end < 1.9 + 1e-9) {
+      EXPECT_TRUE(preview.cop_support_kept(k)) << "interval " << k << " ends at " << end;
+    } else if (std::abs(end - 2.0) < 1e-9) {
+      EXPECT_FALSE(preview.cop_support_kept(k)) << "the spanning box, ending at " << end;
+    }
+    changed += preview.cop_support_kept(k) ? 0 : 1;
+  }
+  EXPECT_EQ(changed, 1);
+  preview.update(1.62, com, com, s.feet, &swing);
+  for (int k = 0; k < n; ++k)
+    EXPECT_TRUE(preview.cop_support_kept(k)) << "interval " << k;
+}
+
 // capture_range of a re-timed plan, O(N) from per-interval gains, against the capturability rows
 // of a preview updated with that plan (condensed matrices, another code path): the range of
 // A w + b over the box of the bounds, c̈₀ in the given interval. Rotated feet, both phases.
