@@ -231,6 +231,7 @@ struct Controller::Impl {
   // Warm start: our own copy of the last good solution, shifted to the current layout.
   Eigen::VectorXd x_guess;
   hls::ActiveSet active_guess;
+  robot::SoleContacts guess_contacts;  // the soles held when the guess was solved
   bool have_guess = false;
   // The guess the last solve started from (warm_start()): copies, since x_guess becomes the
   // solution.
@@ -642,10 +643,21 @@ const TickReport& Controller::tick(double t, const Eigen::VectorXd& q, const Eig
     impl_->w_scratch = impl_->x_guess.segment(layout_.preview.offset, layout_.preview.size);
     gait_->preview().shift_guess(impl_->w_scratch);
     impl_->x_guess.segment(layout_.preview.offset, layout_.preview.size) = impl_->w_scratch;
+    const bool contacts_changed = !(impl_->guess_contacts == gait_->contacts());
     for (const PlacedTask& task : impl_->tasks) {
       const int k = task.info.level;
-      if (k < 0 || !task.task->is_bounds() || k >= static_cast<int>(impl_->active_guess.size()))
+      if (k < 0 || k >= static_cast<int>(impl_->active_guess.size()))
         continue;
+      if (!task.task->is_bounds()) {
+        if (contacts_changed && task.task->warm_start_follows_contacts()) {
+          auto& states = impl_->active_guess[k].general;
+          for (int r = task.info.first_row; r < task.info.first_row + task.info.rows; ++r) {
+            if (states[r] != hls::ActiveState::kEquality)
+              states[r] = hls::ActiveState::kInactive;
+          }
+        }
+        continue;
+      }
       auto& states = impl_->active_guess[k].bounds;
       shift_states(states, task.info.first_row, task.info.rows,
                    task.task->warm_start_shift(gait_->preview()));
@@ -711,6 +723,7 @@ const TickReport& Controller::tick(double t, const Eigen::VectorXd& q, const Eig
   }
   impl_->x_guess = sol.x;
   impl_->active_guess = sol.active;
+  impl_->guess_contacts = gait_->contacts();
   impl_->have_guess = true;
   extract_solution();
   rep.ok = true;

@@ -331,17 +331,34 @@ TEST(ClosedLoop, RecoversFromThePapersSidePush) {
   EXPECT_LT(r.last_capture_violation, 1e-6);  // capturable again two steps later
 }
 
-// The warm start of a tick at which the step timer re-timed the plan holds none of the preview's
-// CoP and step bounds at a side: the new times move every later CoP and landing, and the old
-// states made the warm solve take up to 186 changes on a soak (docs/hls.md). On the other ticks
-// the states are carried over (the walk to the target holds some CoP bound at a side).
-TEST(ClosedLoop, ARetimedPlanStartsItsPreviewBoundsInactive) {
+// The warm start drops the states that no longer apply. At a tick at which the step timer
+// re-timed the plan it holds none of the preview's CoP and step bounds at a side: the new times
+// move every later CoP and landing, and the old states made the warm solve take up to 186
+// changes on a soak (docs/hls.md). At a tick whose soles held differ from the last solution's
+// (a lift-off, a landing) the rows tied to a held sole (its CoP, its torsion) start inactive.
+// On the other ticks the states are carried over (the walk to the target holds some of each at
+// a side).
+TEST(ClosedLoop, TheWarmStartDropsTheStatesThatNoLongerApply) {
   const robot::Model& model = hrp2();
   Controller c(model, with_hand_target(Eigen::Vector3d(1.0, -0.3, 0.8)));
   sim::Simulator plant(model, ideal_integration());
   const double dt = plant.config().control_period;
   c.reset(0.0, plant.q(), plant.v());
-  int retimed = 0, carried = 0;
+  const auto held_at_a_side = [&](const hls::WarmStart& guess,
+                                  std::initializer_list<const char*> names) {
+    int count = 0;
+    for (const char* name : names) {
+      const TaskInfo& info = c.task_info(c.find_task(name));
+      const hls::LevelActiveSet& level = (*guess.active)[info.level];
+      const auto& states = info.kind == RowKind::kBounds ? level.bounds : level.general;
+      for (int row = info.first_row; row < info.first_row + info.rows; ++row) {
+        count += states[row] == hls::ActiveState::kLower || states[row] == hls::ActiveState::kUpper;
+      }
+    }
+    return count;
+  };
+  robot::SoleContacts contacts_before = c.contacts();
+  int retimed = 0, preview_carried = 0, contacts_changed = 0, contact_rows_carried = 0;
   for (int i = 0; i < static_cast<int>(4.0 / dt); ++i) {
     if (i == static_cast<int>(2.5 / dt))
       plant.apply_impulse(robot::Site::kTorso, Eigen::Vector3d(0.0, 15.0, 0.0), c.contacts());
@@ -349,26 +366,29 @@ TEST(ClosedLoop, ARetimedPlanStartsItsPreviewBoundsInactive) {
     ASSERT_TRUE(r.ok) << "t = " << i * dt;
     const hls::WarmStart guess = c.warm_start();
     if (guess.active != nullptr) {
-      int at_a_side = 0;
-      for (const char* name : {"cop_bounds", "step_bounds"}) {
-        const TaskInfo& info = c.task_info(c.find_task(name));
-        const auto& states = (*guess.active)[info.level].bounds;
-        for (int row = info.first_row; row < info.first_row + info.rows; ++row) {
-          at_a_side +=
-              states[row] == hls::ActiveState::kLower || states[row] == hls::ActiveState::kUpper;
-        }
-      }
+      const int preview = held_at_a_side(guess, {"cop_bounds", "step_bounds"});
+      const int contact =
+          held_at_a_side(guess, {"cop_in_sole", "torsional_friction", "surface_torsion"});
       if (c.preview().retimed()) {
         ++retimed;
-        EXPECT_EQ(at_a_side, 0) << "t = " << i * dt;
-      } else if (at_a_side > 0) {
-        ++carried;
+        EXPECT_EQ(preview, 0) << "t = " << i * dt;
+      } else {
+        preview_carried += preview > 0;
+      }
+      if (!(c.contacts() == contacts_before)) {
+        ++contacts_changed;
+        EXPECT_EQ(contact, 0) << "t = " << i * dt;
+      } else {
+        contact_rows_carried += contact > 0;
       }
     }
+    contacts_before = c.contacts();
     plant.step({}, c.qdd(), c.contacts());
   }
   EXPECT_GE(retimed, 3);
-  EXPECT_GT(carried, 100);
+  EXPECT_GT(preview_carried, 100);
+  EXPECT_GE(contacts_changed, 4);
+  EXPECT_GT(contact_rows_carried, 100);
 }
 
 // The paper's ablation (its fixed timeline steps on; the default controller stands instead).

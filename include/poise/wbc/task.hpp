@@ -228,6 +228,10 @@ class Task {
     (void)pair;
     return true;
   }
+  // General rows whose meaning follows the soles held (a held sole's CoP or torsion): at a tick
+  // whose contacts differ from those of the solution the warm start comes from, their states
+  // start inactive (they described a sole that has since lifted off or landed).
+  virtual bool warm_start_follows_contacts() const { return false; }
   // Replaces the task's point reference at run time (a dragged target); false if it has none.
   virtual bool set_target(const Eigen::Vector3d& p_world) {
     (void)p_world;

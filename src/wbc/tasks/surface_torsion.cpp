@@ -16,6 +16,7 @@ namespace {
 class SurfaceTorsion final : public Task {
  public:
   RowKind kind() const override { return RowKind::kInequality; }
+  bool warm_start_follows_contacts() const override { return true; }
   int rows(const VariableLayout&, const walk::Preview&) const override { return 16; }
   void fill(const TickInputs& in, Rows rows) const override {
     const VariableLayout& L = *in.layout;
