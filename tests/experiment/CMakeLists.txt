@@ -45,10 +45,13 @@ if(TARGET poise_sim AND TARGET poise_wbc AND TARGET poise_hls_io)
   gtest_discover_tests(poise_experiment_fault_tests PROPERTIES LABELS experiment)
 
   # The soak run, shortened (make soak runs the full 120 s): random targets and pushes, no fall,
-  # no fallback tick, finite torques (`poise soak` exits 1 otherwise).
+  # no fallback tick, finite torques (`poise soak` exits 1 otherwise). Without a solve budget, so
+  # that the result does not depend on the machine: a stall of the test machine (14 ms of thread
+  # CPU time on one tick, seen in CI) made a budget tick and its fallback. The budget has tests
+  # of its own (SolverBudget.*, ShortRun.ATinySolveBudgetStopsSolvesAndTheControllerGoesOn).
   if(TARGET poise)
     add_test(NAME soak_short COMMAND poise soak --duration 40 --seed 1 --no-plots
-                                     --out ${CMAKE_BINARY_DIR}/soak_short)
+                                     --solve-budget-ms 0 --out ${CMAKE_BINARY_DIR}/soak_short)
     set_tests_properties(soak_short PROPERTIES LABELS "experiment;closedloop;soak" TIMEOUT 300)
     # A negative or too long --seed is an error naming the option, not a seed wrapped or saturated
     # to 2^64 - 1.
