@@ -15,9 +15,22 @@
 
 namespace poise::experiment::testing {
 
-// scenarios/NAME.yaml (NAME may hold a folder: "robots/taloslike_test1").
+// The closed-loop tests judge what the controller computes, not how fast the test machine is: a
+// stall of the machine (14 ms of thread CPU time on one tick, seen in CI) reached the default
+// solve budget and its fallback. Scenarios that set a time budget of their own keep it; the
+// budget has tests of its own (ShortRun.ATinySolveBudgetStopsSolvesAndTheControllerGoesOn).
+inline scenario::Scenario without_time_budget(scenario::Scenario s) {
+  if (!s.controller.solve_budget)
+    s.controller.solve_budget.emplace();
+  if (!s.controller.solve_budget->time_ms)
+    s.controller.solve_budget->time_ms = 0.0;
+  return s;
+}
+
+// scenarios/NAME.yaml (NAME may hold a folder: "robots/taloslike_test1"), without a time budget.
 inline scenario::Scenario scenario_named(const std::string& name) {
-  return scenario::load(std::filesystem::path(POISE_SCENARIOS_DIR) / (name + ".yaml"));
+  return without_time_budget(
+      scenario::load(std::filesystem::path(POISE_SCENARIOS_DIR) / (name + ".yaml")));
 }
 
 // The run of scenarios/NAME.yaml in `mode`, the first call runs it.

@@ -33,6 +33,7 @@
 
 #include "poise/experiment/runner.hpp"
 #include "poise/scenario/scenario.hpp"
+#include "scenario_runs.hpp"
 
 namespace poise::experiment {
 namespace {
@@ -52,8 +53,8 @@ const Summary& summary_of(const Case& c) {
   const auto key = std::make_pair(std::string(c.file), c.seed);
   auto found = cache.find(key);
   if (found == cache.end()) {
-    const scenario::Scenario s =
-        scenario::load(std::filesystem::path(POISE_SCENARIOS_DIR) / c.file);
+    const scenario::Scenario s = testing::without_time_budget(
+        scenario::load(std::filesystem::path(POISE_SCENARIOS_DIR) / c.file));
     RunOptions options;
     options.seed = c.seed;
     found = cache.emplace(key, run(s, options).summary).first;
