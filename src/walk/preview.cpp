@@ -380,8 +380,7 @@ void Preview::update(double t, const Eigen::Vector2d& com, const Eigen::Vector2d
 // by landing) and its box and frame moved by little (a turning step's yaw is decided every tick;
 // a touchdown's box spans both feet). Otherwise the old bound states say nothing about ẑ_k.
 // After a re-timing none is kept: the whole CoP plan moves with the new times, and the old
-// states cost more changes than none (33 re-timed ticks of a recorded soak: 47 on average, at
-// most 119, with the unchanged supports kept; 32 and 69 with none).
+// states cost more changes than none (docs/hls.md, "Where a warm solve's changes are").
 void Preview::compare_supports() {
   const int n = config_.intervals;
   constexpr double kSamePlace = 1e-3;  // m
@@ -651,8 +650,8 @@ void Preview::compute_cop_maps() {
 void Preview::compute_condensed(const Eigen::Vector2d& com, const Eigen::Vector2d& com_velocity) {
   const int n = config_.intervals;
   // States by recursion, x_{k+1} = A_k x_k + B_k z_{k+1} on the affine rows (the first interval
-  // is the shortened one): linear in N, where the condensed product of Gamma (3N x N) with the
-  // CoP rows was quadratic.
+  // is the shortened one): linear in N, where multiplying the condensed Gamma (3N x N) into the
+  // CoP rows would be quadratic.
   const double w2 = omega_ * omega_;
   const double T = config_.interval;
   for (int axis = 0; axis < 2; ++axis) {

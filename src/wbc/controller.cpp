@@ -587,6 +587,14 @@ void shift_states(std::vector<hls::ActiveState>& states, int first, int rows, in
   }
 }
 
+// Rows [first, first + rows) start inactive, but for the equalities (l == u), which are held.
+void drop_states(std::vector<hls::ActiveState>& states, int first, int rows) {
+  for (int r = first; r < first + rows; ++r) {
+    if (states[r] != hls::ActiveState::kEquality)
+      states[r] = hls::ActiveState::kInactive;
+  }
+}
+
 }  // namespace
 
 const TickReport& Controller::tick(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
@@ -643,31 +651,22 @@ const TickReport& Controller::tick(double t, const Eigen::VectorXd& q, const Eig
     impl_->w_scratch = impl_->x_guess.segment(layout_.preview.offset, layout_.preview.size);
     gait_->preview().shift_guess(impl_->w_scratch);
     impl_->x_guess.segment(layout_.preview.offset, layout_.preview.size) = impl_->w_scratch;
-    const bool contacts_changed = !(impl_->guess_contacts == gait_->contacts());
+    const bool contacts_changed = impl_->guess_contacts != gait_->contacts();
+    const walk::Preview& preview = gait_->preview();
     for (const PlacedTask& task : impl_->tasks) {
-      const int k = task.info.level;
+      const int k = task.info.level, first = task.info.first_row;
       if (k < 0 || k >= static_cast<int>(impl_->active_guess.size()))
         continue;
       if (!task.task->is_bounds()) {
-        if (contacts_changed && task.task->warm_start_follows_contacts()) {
-          auto& states = impl_->active_guess[k].general;
-          for (int r = task.info.first_row; r < task.info.first_row + task.info.rows; ++r) {
-            if (states[r] != hls::ActiveState::kEquality)
-              states[r] = hls::ActiveState::kInactive;
-          }
-        }
+        if (contacts_changed && task.task->warm_start_follows_contacts())
+          drop_states(impl_->active_guess[k].general, first, task.info.rows);
         continue;
       }
       auto& states = impl_->active_guess[k].bounds;
-      shift_states(states, task.info.first_row, task.info.rows,
-                   task.task->warm_start_shift(gait_->preview()));
+      shift_states(states, first, task.info.rows, task.task->warm_start_shift(preview));
       for (int pair = 0; 2 * pair + 1 < task.info.rows; ++pair) {
-        if (task.task->warm_start_keeps(gait_->preview(), pair))
-          continue;
-        for (int r = task.info.first_row + 2 * pair; r < task.info.first_row + 2 * pair + 2; ++r) {
-          if (states[r] != hls::ActiveState::kEquality)
-            states[r] = hls::ActiveState::kInactive;
-        }
+        if (!task.task->warm_start_keeps(preview, pair))
+          drop_states(states, first + 2 * pair, 2);
       }
     }
   }
