@@ -385,6 +385,7 @@ void ClosedLoop::record(double t, int waypoint, const wbc::TickReport& report, d
   sample.equalities = report.equalities;
   sample.inequalities = report.inequalities;
   sample.controller_ok = report.ok;
+  sample.joint_disturbance_max = report.joint_disturbance_max;
   if (report.timing.candidates > 0) {
     sample.timing_margin = report.timing.margin;
     sample.recovery_reach = report.timing.reach.extended() > 0;

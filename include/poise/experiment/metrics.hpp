@@ -53,6 +53,8 @@ struct TickSample {
   int equalities = 0;
   int inequalities = 0;
   bool controller_ok = true;  // false: the controller fell back (no valid solve)
+  // The largest |d̂_j| of the joint disturbance estimate, rad/s² (wbc::TickReport).
+  double joint_disturbance_max = 0.0;
   // The step timer's choice this tick (adaptive gait; NaN margin with the fixed gait): its plan's
   // capturability margin (m) and whether that plan needs the recovery step bounds.
   double timing_margin = std::numeric_limits<double>::quiet_NaN();
