@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -160,6 +161,22 @@ TEST_P(Turning, AVelocityCommandIsFollowedAndAStopStands) {
     last_landing = std::max(last_landing, f.t);
   EXPECT_LE(last_landing, 22.0) << describe(s);
   EXPECT_LT(r.ticks.back().com_velocity_world.head<2>().norm(), 0.05);
+}
+
+// The joint disturbance estimate learns torque errors, not what a held sole's contact does to the
+// joints of its leg: over the 26 s of walking and standing it stays small. Integrated in stance
+// too (hold_in_contact off), the ankles' estimates grew to 2.2 rad/s² here, and reached the
+// 10 rad/s² clip after 50 s of a soak, so that each swing began with a wrong ankle torque
+// (docs/wbc.md, "Joint disturbance estimate").
+TEST_P(Turning, TheJointDisturbanceEstimateDoesNotWindUpOverAWalk) {
+  if (GetParam() != SimulationMode::kPhysics)
+    GTEST_SKIP() << "physics only: the contacts are MuJoCo's";
+  const RunResult r = run_named("velocity", GetParam());
+  double largest = 0.0;
+  for (const TickSample& t : r.ticks)
+    largest = std::max(largest, t.joint_disturbance_max);
+  EXPECT_GT(largest, 0.0) << "the estimate is on";
+  EXPECT_LT(largest, 1.0) << "rad/s², largest |d̂_j| of the run";
 }
 
 INSTANTIATE_TEST_SUITE_P(Physics, Turning, ::testing::Values(SimulationMode::kPhysics));

@@ -191,6 +191,15 @@ TEST(Tick, JointDisturbanceEstimateConvergesToAConstantOffset) {
   EXPECT_NEAR(estimated_joint_disturbance(0.5, 2.0, 600, 0.2), 0.2, 1e-9);
 }
 
+// The default controller holds the joint disturbance estimate of a held sole's leg (docs/wbc.md,
+// "Joint disturbance estimate"); the paper's controller keeps its earlier results without.
+TEST(Config, TheDefaultHoldsTheEstimateOfAHeldLegAndThePapersDoesNot) {
+  EXPECT_TRUE(ControllerConfig{}.joint_disturbance.hold_in_contact);
+  EXPECT_FALSE(ControllerConfig::paper().joint_disturbance.hold_in_contact);
+  EXPECT_TRUE(ControllerConfig(hrp2()).joint_disturbance.hold_in_contact);
+  EXPECT_FALSE(ControllerConfig::paper(hrp2()).joint_disturbance.hold_in_contact);
+}
+
 TEST(Config, DisturbanceAndFilterSettingsAreChecked) {
   for (const auto& set : std::vector<std::function<void(ControllerConfig&)>>{
            [](ControllerConfig& c) { c.velocity_filter.gain = 0.0; },
