@@ -87,9 +87,9 @@ void SolveBudget::validate(const std::string& where) const {
 ControllerConfig::ControllerConfig() {
   gait.adaptive = true;
   turning.enabled = true;
-  // A joint on the chain of a held sole moves as the contact makes it: its estimate would
-  // integrate that, not a torque error: it reached the 10 rad/s² clip after 48 s of a soak
-  // (docs/wbc.md, "Joint disturbance estimate").
+  // A joint on the chain of a held sole moves as the contact makes it, so its estimate would
+  // integrate that, not a torque error (the 10 rad/s² clip after 48 s of a soak; docs/wbc.md,
+  // "Joint disturbance estimate").
   joint_disturbance.hold_in_contact = true;
   // Forward steps up to twice the nominal 0.2 m: at the nominal 0.8 s step, 0.5 m/s.
   scale_forward_steps(*this);

@@ -165,12 +165,14 @@ TEST_P(Turning, AVelocityCommandIsFollowedAndAStopStands) {
 
 // The joint disturbance estimate learns torque errors, not what a held sole's contact does to the
 // joints of its leg: over the 26 s of walking and standing it stays small. Integrated in stance
-// too (hold_in_contact off), the ankles' estimates grew to 2.2 rad/s² here, and reached the
-// 10 rad/s² clip after 50 s of a soak, so that each swing began with a wrong ankle torque
+// too (hold_in_contact off), the ankles' estimates grew to 2.3 rad/s² here, and reached the
+// 10 rad/s² clip after 48 s of a soak, so that each swing began with a wrong ankle torque
 // (docs/wbc.md, "Joint disturbance estimate").
 TEST_P(Turning, TheJointDisturbanceEstimateDoesNotWindUpOverAWalk) {
-  if (GetParam() != SimulationMode::kPhysics)
-    GTEST_SKIP() << "physics only: the contacts are MuJoCo's";
+  if (GetParam() != SimulationMode::kPhysics) {
+    GTEST_SKIP() << "physics only: in the ideal simulation the held soles' velocity corrections "
+                    "feed the estimate too, held or not (docs/wbc.md)";
+  }
   const RunResult r = run_named("velocity", GetParam());
   double largest = 0.0;
   for (const TickSample& t : r.ticks)
