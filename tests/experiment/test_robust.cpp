@@ -25,7 +25,6 @@
 // push, is the tight one (0.020-0.029 against the 0.03 tolerance).
 #include <gtest/gtest.h>
 
-#include <filesystem>
 #include <map>
 #include <sstream>
 #include <string>
@@ -40,7 +39,7 @@ namespace {
 
 struct Case {
   const char* name;  // for the test name
-  const char* file;  // under scenarios/
+  const char* file;  // under scenarios/, without .yaml
   std::uint64_t seed;
 };
 
@@ -53,8 +52,7 @@ const Summary& summary_of(const Case& c) {
   const auto key = std::make_pair(std::string(c.file), c.seed);
   auto found = cache.find(key);
   if (found == cache.end()) {
-    const scenario::Scenario s = testing::without_time_budget(
-        scenario::load(std::filesystem::path(POISE_SCENARIOS_DIR) / c.file));
+    const scenario::Scenario s = testing::scenario_named(c.file);
     RunOptions options;
     options.seed = c.seed;
     found = cache.emplace(key, run(s, options).summary).first;
@@ -77,16 +75,16 @@ std::string test_name(const ::testing::TestParamInfo<Case>& info) {
   return info.param.name;
 }
 
-const Case kTorsoMass{"torso_mass", "robust/torso_mass.yaml", 0};
-const Case kLinkMasses1{"link_masses_seed1", "robust/link_masses.yaml", 1};
-const Case kLinkMasses2{"link_masses_seed2", "robust/link_masses.yaml", 2};
-const Case kLinkMasses3{"link_masses_seed3", "robust/link_masses.yaml", 3};
-const Case kTorsoCom{"torso_com", "robust/torso_com.yaml", 0};
-const Case kDelay{"delay", "robust/delay.yaml", 0};
-const Case kNoise1{"sensor_noise_seed1", "robust/sensor_noise.yaml", 1};
-const Case kNoise2{"sensor_noise_seed2", "robust/sensor_noise.yaml", 2};
-const Case kNoise3{"sensor_noise_seed3", "robust/sensor_noise.yaml", 3};
-const Case kAll{"all", "robust/all.yaml", 1};
+const Case kTorsoMass{"torso_mass", "robust/torso_mass", 0};
+const Case kLinkMasses1{"link_masses_seed1", "robust/link_masses", 1};
+const Case kLinkMasses2{"link_masses_seed2", "robust/link_masses", 2};
+const Case kLinkMasses3{"link_masses_seed3", "robust/link_masses", 3};
+const Case kTorsoCom{"torso_com", "robust/torso_com", 0};
+const Case kDelay{"delay", "robust/delay", 0};
+const Case kNoise1{"sensor_noise_seed1", "robust/sensor_noise", 1};
+const Case kNoise2{"sensor_noise_seed2", "robust/sensor_noise", 2};
+const Case kNoise3{"sensor_noise_seed3", "robust/sensor_noise", 3};
+const Case kAll{"all", "robust/all", 1};
 
 class RobustBalance : public ::testing::TestWithParam<Case> {};
 

@@ -384,7 +384,7 @@ TEST(ClosedLoop, TheWarmStartDropsTheStatesThatNoLongerApply) {
       } else {
         preview_carried += preview > 0;
       }
-      if (!(c.contacts() == contacts_before)) {
+      if (c.contacts() != contacts_before) {
         ++contacts_changed;
         EXPECT_EQ(contact, 0) << "t = " << i * dt;
       } else {
