@@ -80,7 +80,8 @@ void Stepping::validate(const std::string& where) const {
                                               {hysteresis, "hysteresis"},
                                               {reached, "reached"},
                                               {stall_speed, "stall_speed"},
-                                              {stall_time, "stall_time"}});
+                                              {stall_time, "stall_time"},
+                                              {release, "release"}});
 }
 
 // ---- SteppingOnDemand ---------------------------------------------------------------------
@@ -94,7 +95,7 @@ void SteppingOnDemand::reset() {
   walking_ = false;
 }
 
-bool SteppingOnDemand::update(double t, std::span<const WalkRequest> requests) {
+bool SteppingOnDemand::update(double t, std::span<const WalkRequest> requests, bool stepping) {
   if (slots_.size() != requests.size())
     resize(requests.size());
   const Stepping& st = config_;
@@ -118,7 +119,8 @@ bool SteppingOnDemand::update(double t, std::span<const WalkRequest> requests) {
     const double hysteresis = walking_ ? -st.hysteresis : st.hysteresis;
     const bool out_of_reach = d.head<2>().norm() > horizontal_reach + hysteresis;
     const double error = (q.target - q.point).norm();
-    r.arrived = error <= st.reached || (r.arrived && error <= 2.0 * st.reached);
+    const double release = stepping ? std::max(st.release, 2.0 * st.reached) : 2.0 * st.reached;
+    r.arrived = error <= st.reached || (r.arrived && error <= release);
     // Stall: the error shrinks slower than stall_speed.
     if (r.last_error >= 0.0 && t > r.last_t) {
       const double closing = (r.last_error - error) / (t - r.last_t);
@@ -133,8 +135,9 @@ bool SteppingOnDemand::update(double t, std::span<const WalkRequest> requests) {
     r.last_t = t;
     // A stall starts the walk; once walking, getting closer does not stop it, only reaching.
     const bool stalled = r.stalled_since >= 0.0 && t - r.stalled_since >= st.stall_time;
-    // Stops once the point is within `reached`; starts again only twice as far.
-    const bool far = error > (walking_ ? st.reached : 2.0 * st.reached);
+    // Stops once the point is within `reached`; starts again only twice as far, and not while
+    // it has arrived.
+    const bool far = !r.arrived && error > (walking_ ? st.reached : 2.0 * st.reached);
     r.latched = far && (r.latched || stalled);
     any = any || (far && (out_of_reach || r.latched));
   }
@@ -226,7 +229,8 @@ void GaitDriver::update(double t_rel, std::span<const WalkRequest> requests,
   }
   timing_ = walk::StepTimingDecision{};
   const bool commanded = command != nullptr && command->moving();
-  walk_demand_ = timer_ && (demand_.update(t_rel, requests) || commanded);
+  const bool stepping = single || phase_.kind == walk::Phase::Kind::kTransitionalDouble;
+  walk_demand_ = timer_ && (demand_.update(t_rel, requests, stepping) || commanded);
   in.heading = feet_heading(robot);
   decide_heading(t_rel, requests, command, in);
 

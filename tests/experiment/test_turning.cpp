@@ -64,11 +64,18 @@ TEST_P(Turning, ATargetBehindIsReachedFacingIt) {
         << "at " << t.t << " s; " << describe(s);
     break;
   }
-  // Then it stands: a hand at its target neither turns nor walks the robot on (before, the
-  // shoulder was still beyond turning.distance of the low target and it stepped on for 2.5 s,
-  // the hand 7 cm off the target it had reached).
+  // Then it stops and stands with the hand on the target: a hand at its target neither turns
+  // nor walks the robot on (before, the shoulder was still beyond turning.distance of the low
+  // target and it stepped on for 2.5 s, the hand 7 cm off the target it had reached). Stopping
+  // takes the step in the air and at most one more, which the CoM's sway may need; the hand,
+  // reached at arm's length, is carried up to 5 cm off in them and comes back (walking on from
+  // there circled the target for 8 s in the ideal simulation).
+  int after = 0;
   for (const Footstep& f : s.footsteps)
-    EXPECT_LE(f.t, arrival + 0.8) << "a step landed at " << f.t << " s; " << describe(s);
+    after += f.t > arrival ? 1 : 0;
+  EXPECT_LE(after, 2) << describe(s);
+  ASSERT_TRUE(s.final_hand_error.has_value());
+  EXPECT_LT(*s.final_hand_error, 0.02) << describe(s);
   // It turned: the feet's heading changed by more than pi/2 from the start.
   EXPECT_GT(std::abs(wrap(feet_heading(r.ticks.back()) - feet_heading(r.ticks.front()))),
             0.5 * std::numbers::pi);

@@ -129,6 +129,35 @@ TEST(SteppingOnDemand, APointAtItsTargetHasArrivedWithHysteresis) {
   EXPECT_FALSE(s.arrived(1));  // no such slot
 }
 
+// While the robot is still stepping, an arrived point stays arrived up to `release` off (the
+// sway of the steps that stop a walk), and asks for no steps; standing, twice `reached` again.
+TEST(SteppingOnDemand, AnArrivedPointSwaysUpToReleaseWhileSteppingWithoutWalking) {
+  SteppingOnDemand s;
+  s.resize(1);
+  auto off_by = [](double error) {
+    WalkRequest r = request_at(0.9);  // beyond the 0.85 m reach: walks unless arrived
+    r.point = r.target - Eigen::Vector3d(error, 0.0, 0.0);
+    return r;
+  };
+  auto update = [&](double t, double error, bool stepping) {
+    const WalkRequest r = off_by(error);
+    return s.update(t, std::span<const WalkRequest>(&r, 1), stepping);
+  };
+  int k = 0;
+  EXPECT_TRUE(update(k++ * kDt, 0.2, true));
+  EXPECT_FALSE(update(k++ * kDt, 0.01, true));
+  EXPECT_TRUE(s.arrived(0));
+  EXPECT_FALSE(update(k++ * kDt, 0.09, true));  // within release (0.1 m) while stepping
+  EXPECT_TRUE(s.arrived(0));
+  EXPECT_FALSE(update(k++ * kDt, 0.03, false));  // standing: within 2 x reached
+  EXPECT_TRUE(s.arrived(0));
+  EXPECT_TRUE(update(k++ * kDt, 0.05, false));  // standing, beyond: gone, and out of reach
+  EXPECT_FALSE(s.arrived(0));
+  EXPECT_FALSE(update(k++ * kDt, 0.01, true));
+  EXPECT_TRUE(update(k++ * kDt, 0.11, true));  // beyond release even while stepping
+  EXPECT_FALSE(s.arrived(0));
+}
+
 TEST(SteppingOnDemand, AnyRequestAsksAndSlotsAreSeparate) {
   SteppingOnDemand s;
   const std::vector<WalkRequest> requests = {WalkRequest{}, request_at(0.5), request_at(1.2)};

@@ -36,6 +36,12 @@ struct Stepping {
   double reached = 0.02;              // m
   double stall_speed = 0.02;          // m/s
   double stall_time = 0.5;            // s
+  // m: while the robot is still stepping (SteppingOnDemand::update's `stepping`), a point that
+  // arrived stays arrived until it is this far from its target, and only then walks again: the
+  // CoM's sway in the steps that stop a walk carries a hand reached at arm's length up to 5 cm
+  // off (turn_around.yaml), and walking on from there circled the target. Standing, twice
+  // `reached`.
+  double release = 0.1;
   // Throws std::invalid_argument naming `where`.field.
   void validate(const std::string& where) const;
 };
@@ -79,17 +85,20 @@ class SteppingOnDemand {
   void reset();
   // At time t (s, any clock that moves forward) with one request per slot (a size that differs
   // from the slots' resizes them, which allocates): true while some request asks for steps.
-  bool update(double t, std::span<const WalkRequest> requests);
+  // `stepping`: a step is in the air or has just landed with the plan going on (single or
+  // transitional double support).
+  bool update(double t, std::span<const WalkRequest> requests, bool stepping = false);
   bool walking() const { return walking_; }
   // Whether request i's point is at its target: within `reached` of it, until it is twice as far
-  // or the waypoint changes (false for a slot that update() has not seen).
+  // (`release` while stepping) or the waypoint changes (false for a slot that update() has not
+  // seen).
   bool arrived(std::size_t i) const { return i < slots_.size() && slots_[i].arrived; }
 
  private:
   struct Slot {
     double last_error = -1.0, last_t = -1.0, stalled_since = -1.0;
     bool latched = false;  // stalled once: walks until the target is reached (or changes)
-    bool arrived = false;  // within `reached` (hysteresis: until twice as far)
+    bool arrived = false;  // within `reached` (hysteresis: until twice as far, or `release`)
     int waypoint = -1;
   };
   Stepping config_;
