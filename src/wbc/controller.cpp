@@ -69,6 +69,17 @@ void scale_forward_steps(ControllerConfig& c) {
       std::max(c.preview.recovery_step_x_range[1], c.preview.step_x_range[1]);
 }
 
+// gait.single_support for a nominal step of `step` s: step_duration_scale times it, on the
+// preview's grid, minus the transitional double support; at least the shortest single support.
+void scale_step_duration(ControllerConfig& c, double step) {
+  const double T = c.preview.interval;
+  const double scaled = std::round(step * c.step_duration_scale / T) * T;
+  const double single =
+      std::max(scaled - c.gait.transitional_double_support, c.gait.limits.min_single_support);
+  // On a nanosecond grid, so that 0.8 − 0.1 s is the 0.7 s the timeline checks against T.
+  c.gait.single_support = std::round(single * 1e9) / 1e9;
+}
+
 }  // namespace
 
 // ---- configuration ------------------------------------------------------------------------
@@ -91,8 +102,9 @@ ControllerConfig::ControllerConfig() {
   // integrate that, not a torque error (the 10 rad/s² clip after 48 s of a soak; docs/wbc.md,
   // "Joint disturbance estimate").
   joint_disturbance.hold_in_contact = true;
-  // Forward steps up to twice the nominal 0.2 m: at the nominal 0.8 s step, 0.5 m/s.
+  // Forward steps up to twice the nominal 0.2 m, in 0.7 s instead of the nominal 0.8 s: 0.57 m/s.
   scale_forward_steps(*this);
+  scale_step_duration(*this, gait.single_support + gait.transitional_double_support);
   solver.max_iterations = 200;
 }
 
@@ -101,6 +113,8 @@ ControllerConfig ControllerConfig::paper() {
   c.gait.adaptive = false;
   c.turning.enabled = false;
   c.forward_step_scale = 1.0;
+  c.step_duration_scale = 1.0;
+  c.gait.single_support = walk::GaitConfig{}.single_support;
   c.joint_disturbance.hold_in_contact = false;  // its results as measured before the hold
   c.preview = walk::PreviewConfig{};
   c.hierarchy = Hierarchy::paper();
@@ -129,8 +143,7 @@ void ControllerConfig::apply_robot(const robot::Model& model) {
   preview.cop_half_size = w.cop_half_size;
   preview.sole_half_size = model.sole_half_size();
   gait.transitional_double_support = w.double_support;
-  // On a nanosecond grid, so that 0.8 − 0.1 s is the 0.7 s the timeline checks against T.
-  gait.single_support = std::round((w.step_duration - w.double_support) * 1e9) / 1e9;
+  scale_step_duration(*this, w.step_duration);
   // Reaching: the horizontal reach always granted and the distance at which a far target turns
   // the robot are fractions of the arm (0.3 m and 0.5 m of the HRP-2-like's 0.6 m).
   stepping.min_horizontal_reach = std::round(0.5 * w.arm_length * 1e9) / 1e9;
@@ -204,6 +217,11 @@ void ControllerConfig::validate() const {
   com_disturbance.validate("ControllerConfig.com_disturbance");
   joint_disturbance.validate("ControllerConfig.joint_disturbance");
   velocity_filter.validate("ControllerConfig.velocity_filter");
+  if (!(step_duration_scale > 0.0) || !std::isfinite(step_duration_scale)) {
+    throw std::invalid_argument(
+        "ControllerConfig.step_duration_scale: expected a finite number > 0, got " +
+        std::to_string(step_duration_scale));
+  }
   if (!(last_level_damping >= 0.0)) {
     throw std::invalid_argument("ControllerConfig.last_level_damping: expected >= 0, got " +
                                 std::to_string(last_level_damping));

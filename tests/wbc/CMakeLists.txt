@@ -8,7 +8,8 @@ target_link_libraries(poise_wbc_tests PRIVATE poise_wbc poise_sim poise_warnings
 target_compile_options(poise_wbc_tests PRIVATE ${POISE_WBC_TEST_OPTIONS})
 target_compile_definitions(poise_wbc_tests PRIVATE POISE_WBC_TASKS_DIR="${CMAKE_SOURCE_DIR}/src/wbc/tasks"
                                                    POISE_DOCS_DIR="${CMAKE_SOURCE_DIR}/docs"
-                                                   POISE_TALOSLIKE_DESCRIPTION="${CMAKE_SOURCE_DIR}/models/taloslike/robot.yaml")
+                                                   POISE_TALOSLIKE_DESCRIPTION="${CMAKE_SOURCE_DIR}/models/taloslike/robot.yaml"
+                                                   POISE_ICUBLIKE_DESCRIPTION="${CMAKE_SOURCE_DIR}/models/icublike/robot.yaml")
 gtest_discover_tests(poise_wbc_tests PROPERTIES LABELS wbc DISCOVERY_TIMEOUT 60)
 
 # Counts heap allocations (tests/common/allocation_counter.hpp): its own executable.

@@ -200,6 +200,22 @@ TEST(Config, TheDefaultHoldsTheEstimateOfAHeldLegAndThePapersDoesNot) {
   EXPECT_FALSE(ControllerConfig::paper(hrp2()).joint_disturbance.hold_in_contact);
 }
 
+// The default controller steps in 0.875 of the robot's nominal step duration, on the preview's
+// grid; the paper's in the nominal one (docs/wbc.md, "Walking speed").
+TEST(Config, TheDefaultStepsFasterThanTheNominalCadence) {
+  EXPECT_NEAR(ControllerConfig{}.gait.single_support, 0.6, 1e-12);
+  EXPECT_NEAR(ControllerConfig(hrp2()).gait.single_support, 0.6, 1e-12);
+  EXPECT_NEAR(ControllerConfig::paper().gait.single_support, 0.7, 1e-12);
+  EXPECT_NEAR(ControllerConfig::paper(hrp2()).gait.single_support, 0.7, 1e-12);
+  const robot::Model child = robot::Model::load(POISE_ICUBLIKE_DESCRIPTION);
+  ASSERT_NEAR(child.walking().step_duration, 0.7, 1e-12);
+  EXPECT_NEAR(ControllerConfig(child).gait.single_support, 0.5, 1e-12)
+      << "0.6125 s: 0.6 on the grid";
+  ControllerConfig bad;
+  bad.step_duration_scale = 0.0;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+}
+
 TEST(Config, DisturbanceAndFilterSettingsAreChecked) {
   for (const auto& set : std::vector<std::function<void(ControllerConfig&)>>{
            [](ControllerConfig& c) { c.velocity_filter.gain = 0.0; },
@@ -441,7 +457,10 @@ TEST(ControllerConfigForARobot, HrpTwoLikeDescriptionKeepsEveryDefault) {
   const ControllerConfig theirs(other);
   EXPECT_EQ(theirs.preview.step_height, 0.05);
   EXPECT_NEAR(theirs.preview.step_lateral_range[0], 0.21, 1e-12);
-  EXPECT_EQ(theirs.gait.single_support, 0.9);
+  // The default controller's steps: 0.875 of the description's 1.0 s, on the 0.1 s grid (0.9 s),
+  // minus the 0.1 s double support.
+  EXPECT_NEAR(theirs.gait.single_support, 0.8, 1e-12);
+  EXPECT_NEAR(ControllerConfig::paper(other).gait.single_support, 0.9, 1e-12);
   // Derived (0.28 L), then twice that forward in the default controller (forward_step_scale).
   EXPECT_NEAR(theirs.preview.step_x_range[1], 2.0 * 0.28 * 0.705, 1e-12);
   Controller c(other, theirs);  // a valid configuration

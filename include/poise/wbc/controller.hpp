@@ -84,8 +84,13 @@ struct ControllerConfig {
   double last_level_damping = 1e-8;  // Tikhonov weight of the lowest level (unique solution)
   // The forward step length as a multiple of the robot's nominal one (the description's
   // step_length, walk::PreviewConfig's 0.2 m for the HRP-2-like): 2 in the default controller
-  // (0.4 m, about 0.5 m/s at 0.8 s steps), 1 in the paper's.
+  // (0.4 m: 0.57 m/s at most in the default's 0.7 s steps), 1 in the paper's.
   double forward_step_scale = 2.0;
+  // The step duration (single + transitional double support) as a multiple of the robot's
+  // nominal one (the description's step_duration, walk::GaitConfig's 0.8 s for the HRP-2-like),
+  // on the preview's grid: 0.875 in the default controller (0.7 s steps for the HRP-2-like's
+  // 0.8 s: 0.57 m/s at 0.4 m), 1 in the paper's.
+  double step_duration_scale = 0.875;
 
   // The library's defaults; the walking geometry in `preview` and `gait` (step ranges, step
   // height, CoM height, CoP box, step duration) is then that of the shipped HRP-2-like model.
@@ -99,7 +104,8 @@ struct ControllerConfig {
   // docs/robot.md): preview.step_x_range (its forward end times forward_step_scale),
   // step_lateral_range, recovery_step_x_range (containing the forward end),
   // recovery_step_lateral_range, step_height, com_height, cop_half_size, sole_half_size;
-  // gait.single_support and transitional_double_support (step_duration, double_support);
+  // gait.single_support and transitional_double_support (step_duration times
+  // step_duration_scale, double_support);
   // stepping.min_horizontal_reach and turning.distance (0.5 and 5/6 of the arm); the posture
   // task's keyframe (the standing one).
   void apply_robot(const robot::Model& model);
