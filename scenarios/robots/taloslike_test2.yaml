@@ -2,6 +2,8 @@
 # target x, y x 1.1518 (leg length 0.8120 / 0.705 m), height 0.854 m (0.80 m is 0.380 m below
 # HRP-2's shoulder; x 1.1500, the arm length ratio, below this robot's),
 # pushes 15 N*s x 95.01 / 58 kg = 24.57 N*s.
+# Run by the default controller; the paper's is the same file with `controller: {gait: fixed}`
+# (docs/robot.md, "Shipped robots").
 description: "Test 2 scaled to taloslike: 24.57 N*s pushes"
 duration: 15.0
 simulation: physics
@@ -16,4 +18,3 @@ hand_target:
 pushes:
   - {t: 2.5, impulse: [0.0, 24.57, 0.0], site: torso}    # from the right
   - {t: 7.0, impulse: [-24.57, 0.0, 0.0], site: torso}   # from the front
-controller: {gait: fixed}   # the paper's controller; docs/robot.md "Shipped robots"

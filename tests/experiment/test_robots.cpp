@@ -1,6 +1,7 @@
 // The shipped robots other than the HRP-2-like one (models/taloslike, models/icublike): the
-// paper's Tests 1 and 2 scaled to each (scenarios/robots/*_test{1,2}.yaml), judged like the
-// HRP-2-like's in test_closedloop.cpp. One ctest entry per simulation mode.
+// paper's Tests 1 and 2 scaled to each (scenarios/robots/*_test{1,2}.yaml), with the default
+// controller and the paper's, judged like the HRP-2-like's in test_closedloop.cpp. One ctest entry
+// per simulation mode.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -48,41 +49,31 @@ TEST_P(Robots, Test1ReachWalksToEveryTarget) {
   expect_test(summary_of(robot + "_test1", mode), 0);
 }
 
+// The child-size robot's Test 2 in the ideal simulation fell at 3.6 s while a stance whose feet
+// were 0.1 rad apart (its last step before the push turned) counted as one foot's support: it
+// stood with its CoP in the left foot and the push from the right put the capture point beyond
+// that foot.
 TEST_P(Robots, Test2ReachWithPushesStillReaches) {
   const auto& [mode, robot] = GetParam();
-  if (robot == "icublike") {
-    GTEST_SKIP() << "the child-size robot falls about 1 s after Test 2's first push (8.53 N*s "
-                    "from the right during a right swing) in both modes (docs/robot.md, "
-                    "\"Shipped robots\")";
-  }
   expect_test(summary_of(robot + "_test2", mode), 2);
 }
 
-// The same Test 2 with the default controller (the file's `gait: fixed` dropped), ideal
-// simulation. Its last step before the first push leaves the feet 0.1 rad apart; when such a
-// stance counted as one foot's support the robot stood with its CoP in the left foot, the push
-// from the right put the capture point beyond that foot, and it fell at 3.6 s.
-TEST(Ideal, ChildSizeTest2WithTheDefaultControllerStandsThroughThePushes) {
-  scenario::Scenario s = testing::scenario_named("robots/icublike_test2");
-  s.controller.gait.reset();
-  RunOptions options;
-  options.simulation = SimulationMode::kIdeal;
-  const Summary summary = run(s, options).summary;
-  EXPECT_FALSE(summary.fell) << describe(summary);
-  EXPECT_NEAR(summary.simulated, summary.duration, 0.01) << describe(summary);
-  EXPECT_EQ(summary.pushes.size(), 2u);
-}
-
-// The adult-size robot's Test 1 with the default controller, ideal simulation. Its hips turn a
-// foot in by only 0.35 rad; with the pelvis' yaw free, its hip yaws sat at their limits in the
-// turning steps, and this run missed the last waypoint (closest 0.034 m: the CoM ran past it and
-// the robot turned round). The pelvis held to the heading (ControllerConfig) reaches all four.
-TEST(Ideal, AdultSizeTest1WithTheDefaultControllerReachesEveryWaypoint) {
-  scenario::Scenario s = testing::scenario_named("robots/taloslike_test1");
-  s.controller.gait.reset();
-  RunOptions options;
-  options.simulation = SimulationMode::kIdeal;
-  expect_test(run(s, options).summary, 0);
+// The paper's controller on the same files (`gait: fixed`): it walks them too, except the
+// child-size robot's Test 2, which it falls in about 1 s after the first push (8.53 N*s from the
+// right during a right swing) in both modes: the right foot cannot land under the pushed CoM
+// without crossing the legs (docs/robot.md, "Shipped robots").
+TEST_P(Robots, ThePapersControllerWalksTheTestsItCan) {
+  const auto& [mode, robot] = GetParam();
+  for (const char* test : {"_test1", "_test2"}) {
+    if (robot == "icublike" && std::string(test) == "_test2")
+      continue;
+    scenario::Scenario s = testing::scenario_named("robots/" + robot + test);
+    s.controller.gait = scenario::GaitMode::kFixed;
+    RunOptions options;
+    options.simulation = mode;
+    SCOPED_TRACE(robot + test);
+    expect_test(run(s, options).summary, test == std::string("_test2") ? 2 : 0);
+  }
 }
 
 std::string name_of(const ::testing::TestParamInfo<Robots::ParamType>& info) {

@@ -726,16 +726,15 @@ TEST(ProjectScenarios, AllLoad) {
   }
   EXPECT_GE(robust, 6);
 
-  // Every scenario loads; those of paper/, robust/ (Test 2 of paper/ with imperfections) and
-  // robots/ (the paper's tests on the other robots) are the paper's controller (gait: fixed) and
-  // the rest run the default one.
+  // Every scenario loads; those of paper/ and robust/ (Test 2 of paper/ with imperfections) are
+  // the paper's controller (gait: fixed) and the rest, robots/ too, run the default one.
   int paper = 0, others = 0;
   for (const auto& entry : std::filesystem::recursive_directory_iterator(dir)) {
     if (entry.path().extension() != ".yaml")
       continue;
     const Scenario s = load(entry.path());
     const auto folder = entry.path().parent_path().filename();
-    if (folder == "paper" || folder == "robust" || folder == "robots") {
+    if (folder == "paper" || folder == "robust") {
       EXPECT_EQ(s.controller.gait, std::optional(GaitMode::kFixed)) << entry.path();
       ++paper;
     } else {
