@@ -278,6 +278,7 @@ Preview::Preview(const PreviewConfig& config, const GaitTimeline& timeline)
 void Preview::SupportLayout::resize(int intervals, int max_steps, int nw) {
   supports.assign(intervals, CopSupport{});
   step_yaw.assign(max_steps, 0.0);
+  step_rotation.assign(max_steps, Eigen::Matrix2d::Identity());
   step_turn.assign(max_steps, 0.0);
   step_foot.assign(max_steps, Foot::kLeft);
   steps_A.assign(max_steps, Eigen::MatrixXd::Zero(2, 2 * max_steps));
@@ -503,6 +504,12 @@ void Preview::assign_cop_supports(const GaitTimeline& plan, const Footholds& fee
   const double tolerance = config_.aligned_yaw_tolerance;
   const Phase now = plan.at(t_);
   const int first = out.first_step;
+  // The feet's and the steps' rotations, once per call: the step timer calls this for every
+  // candidate plan, and a sine and cosine per interval were a twentieth of the tick.
+  const Eigen::Matrix2d left_rotation = feet.left.R_world_foot();
+  const Eigen::Matrix2d right_rotation = feet.right.R_world_foot();
+  for (int j = 0; j < out.steps_in_horizon; ++j)
+    out.step_rotation[j] = yaw_rotation(out.step_yaw[j]);
   auto single_box = [&](CopSupport& support) {
     support.lower = -half;
     support.upper = half;
@@ -512,34 +519,43 @@ void Preview::assign_cop_supports(const GaitTimeline& plan, const Footholds& fee
     const Footstep& step = feet.of(foot);
     support.footstep = -1;
     support.origin_world = step.p_world;
-    support.world_from_support = step.R_world_foot();
+    support.world_from_support = foot == Foot::kLeft ? left_rotation : right_rotation;
     single_box(support);
   };
   // Both feet on the ground and known: the box spanning both when they are aligned (same yaw,
   // overlapping along their x axis), centred at their midpoint; otherwise `fallback`'s own box.
+  // The same for every such interval of the call: computed at the first.
+  bool spanned_known = false, spanned = false;
+  Eigen::Vector2d spanned_lower, spanned_upper;
+  Eigen::Matrix2d spanned_frame;
   auto both_feet = [&](CopSupport& support, Foot fallback) {
     const Footstep& l = feet.left;
     const Footstep& r = feet.right;
-    const Eigen::Vector2d mid = 0.5 * (l.p_world + r.p_world);
-    Eigen::Vector2d lower, upper;
-    double shear = 0.0;
-    // Sheared only while standing (no step in the horizon): between steps the CoP goes to the
-    // feet of the plan, and the room along the line let it stay back on the foot about to lift.
-    if (!spanning_box(l.p_world, l.yaw, r.p_world, r.yaw, half, tolerance, lower, upper, shear,
-                      out.steps_in_horizon == 0)) {
+    if (!spanned_known) {
+      double shear = 0.0;
+      // Sheared only while standing (no step in the horizon): between steps the CoP goes to the
+      // feet of the plan, and the room along the line let it stay back on the foot about to
+      // lift.
+      spanned = spanning_box(l.p_world, l.yaw, r.p_world, r.yaw, half, tolerance, spanned_lower,
+                             spanned_upper, shear, out.steps_in_horizon == 0);
+      if (spanned)
+        spanned_frame = sheared_frame(l.yaw, shear);
+      spanned_known = true;
+    }
+    if (!spanned) {
       fixed_foot(support, fallback);
       return;
     }
     support.footstep = -1;
-    support.origin_world = mid;
-    support.world_from_support = sheared_frame(l.yaw, shear);
-    support.lower = lower;
-    support.upper = upper;
+    support.origin_world = 0.5 * (l.p_world + r.p_world);
+    support.world_from_support = spanned_frame;
+    support.lower = spanned_lower;
+    support.upper = spanned_upper;
   };
   auto variable_foot = [&](CopSupport& support, int j) {
     support.footstep = j;
     support.origin_world = out.reference_foot.p_world;  // plus steps_A[j] Δp̂
-    support.world_from_support = yaw_rotation(out.step_yaw[j]);
+    support.world_from_support = out.step_rotation[j];
     single_box(support);
   };
   // Where `foot` stands before step `step` lifts off: its latest landing before that step if
