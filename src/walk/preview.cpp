@@ -480,11 +480,13 @@ void Preview::chain_footsteps(const GaitTimeline& plan, const Footholds& feet,
     if (chained >= 0) {
       out.steps_A[j] = out.steps_A[chained];
       stance_yaw = out.step_yaw[chained];
+      out.steps_A[j].block<2, 2>(0, 2 * j) = out.step_rotation[chained];
     } else if (stance != reference) {
       // Only the reference foot can start a chain (see above); anything else is a bug.
       throw std::logic_error("Preview: footstep chain does not start at the reference foot");
+    } else {
+      out.steps_A[j].block<2, 2>(0, 2 * j) = yaw_rotation(stance_yaw);
     }
-    out.steps_A[j].block<2, 2>(0, 2 * j) = yaw_rotation(stance_yaw);
     double turn = config_.turn_per_step;
     if (heading_.active) {
       const double wanted = heading_.yaw + heading_.yaw_rate * (plan.landing_time(first + j) - t_);
@@ -493,6 +495,7 @@ void Preview::chain_footsteps(const GaitTimeline& plan, const Footholds& feet,
     }
     out.step_turn[j] = turn;
     out.step_yaw[j] = stance_yaw + turn;
+    out.step_rotation[j] = yaw_rotation(out.step_yaw[j]);
     out.step_foot[j] = landing_foot;
   }
 }
@@ -504,12 +507,11 @@ void Preview::assign_cop_supports(const GaitTimeline& plan, const Footholds& fee
   const double tolerance = config_.aligned_yaw_tolerance;
   const Phase now = plan.at(t_);
   const int first = out.first_step;
-  // The feet's and the steps' rotations, once per call: the step timer calls this for every
-  // candidate plan, and a sine and cosine per interval were a twentieth of the tick.
+  // The feet's rotations once per call (the steps' are chain_footsteps'): the step timer calls
+  // this for every candidate plan, and a sine and cosine per interval were a twentieth of the
+  // tick.
   const Eigen::Matrix2d left_rotation = feet.left.R_world_foot();
   const Eigen::Matrix2d right_rotation = feet.right.R_world_foot();
-  for (int j = 0; j < out.steps_in_horizon; ++j)
-    out.step_rotation[j] = yaw_rotation(out.step_yaw[j]);
   auto single_box = [&](CopSupport& support) {
     support.lower = -half;
     support.upper = half;
@@ -605,8 +607,8 @@ void Preview::assign_cop_supports(const GaitTimeline& plan, const Footholds& fee
         // Relative to the landing point: the midpoint is at (other − p) / 2 from it, in the
         // sheared frame's coordinates.
         support.world_from_support = sheared_frame(out.step_yaw[0], shear);
-        const Eigen::Vector2d rotated = yaw_rotation(out.step_yaw[0]).transpose() *
-                                        (0.5 * (other_foot.p_world - touchdown_point_));
+        const Eigen::Vector2d rotated =
+            out.step_rotation[0].transpose() * (0.5 * (other_foot.p_world - touchdown_point_));
         const Eigen::Vector2d to_mid(rotated.x() - shear * rotated.y(), rotated.y());  // S⁻¹
         support.lower = lower + to_mid;
         support.upper = upper + to_mid;

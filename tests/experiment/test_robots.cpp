@@ -4,8 +4,10 @@
 // per simulation mode.
 #include <gtest/gtest.h>
 
+#include <cstddef>
 #include <string>
 #include <tuple>
+#include <utility>
 
 #include "poise/experiment/closed_loop.hpp"
 #include "poise/experiment/runner.hpp"
@@ -64,15 +66,16 @@ TEST_P(Robots, Test2ReachWithPushesStillReaches) {
 // without crossing the legs (docs/robot.md, "Shipped robots").
 TEST_P(Robots, ThePapersControllerWalksTheTestsItCan) {
   const auto& [mode, robot] = GetParam();
-  for (const char* test : {"_test1", "_test2"}) {
-    if (robot == "icublike" && std::string(test) == "_test2")
+  for (const auto& [test, pushes] : {std::pair<std::string, std::size_t>{"_test1", 0},
+                                     std::pair<std::string, std::size_t>{"_test2", 2}}) {
+    if (robot == "icublike" && test == "_test2")
       continue;
     scenario::Scenario s = testing::scenario_named("robots/" + robot + test);
     s.controller.gait = scenario::GaitMode::kFixed;
     RunOptions options;
     options.simulation = mode;
     SCOPED_TRACE(robot + test);
-    expect_test(run(s, options).summary, test == std::string("_test2") ? 2 : 0);
+    expect_test(run(s, options).summary, pushes);
   }
 }
 

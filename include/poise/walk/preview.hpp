@@ -302,7 +302,7 @@ class Preview {
     Footstep reference_foot;
     std::vector<CopSupport> supports;            // N
     std::vector<double> step_yaw;                // max_steps
-    std::vector<Eigen::Matrix2d> step_rotation;  // max_steps: yaw_rotation(step_yaw), once
+    std::vector<Eigen::Matrix2d> step_rotation;  // max_steps: yaw_rotation(step_yaw)
     std::vector<double> step_turn;  // max_steps: yaw relative to the step's stance foot
     std::vector<Foot> step_foot;    // max_steps, the landing foot
     // Variable footstep positions: p_j = reference + steps_A[j] Δp̂ (2 x 2 max_steps).

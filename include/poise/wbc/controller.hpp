@@ -90,6 +90,8 @@ struct ControllerConfig {
   // nominal one (the description's step_duration, walk::GaitConfig's 0.8 s for the HRP-2-like),
   // on the preview's grid: 0.875 in the default controller (0.7 s steps for the HRP-2-like's
   // 0.8 s: 0.57 m/s at 0.4 m), 1 in the paper's.
+  // Both scales are applied by the constructors and apply_robot(): set them before apply_robot;
+  // changed afterwards, they change nothing.
   double step_duration_scale = 0.875;
 
   // The library's defaults; the walking geometry in `preview` and `gait` (step ranges, step
